@@ -6,6 +6,8 @@
 #include <set>
 #include <vector>
 
+#include "api/sweep_json.hpp"
+#include "jobs/canonical.hpp"
 #include "jobs/presets.hpp"
 
 namespace cablessail::api {
@@ -265,15 +267,7 @@ struct HttpApi::Impl {
       auto body = ReadJsonBody(req, res);
       if (!body) return;
       std::optional<std::string> key;
-      if (req.has_header("Idempotency-Key")) {
-        key = req.get_header_value("Idempotency-Key");
-        if (key->empty() || key->size() > 200) {
-          SendProblem(
-              res, MakeProblem(Code::kUnprocessable, "Idempotency-Key must be 1 to 200 characters",
-                               {{"/headers/Idempotency-Key", "must be 1 to 200 characters"}}));
-          return;
-        }
-      }
+      if (!ReadIdempotencyKey(req, res, key)) return;
       auto outcome = service.Submit(*body, key);
       if (auto* problem = std::get_if<Problem>(&outcome)) {
         SendProblem(res, *problem);
@@ -364,17 +358,101 @@ struct HttpApi::Impl {
                       "text/plain; version=0.0.4");
     });
     Add("GET", "/openapi.json", [this](auto&, auto& res, auto&) { SendJson(res, 200, openapi); });
+    AddSweepRoutes();
   }
 
-  void ListJobs(const httplib::Request& req, httplib::Response& res) {
+  // Optional Idempotency-Key header; false when it was invalid (and answered).
+  bool ReadIdempotencyKey(const httplib::Request& req, httplib::Response& res,
+                          std::optional<std::string>& key) {
+    if (!req.has_header("Idempotency-Key")) return true;
+    key = req.get_header_value("Idempotency-Key");
+    if (key->empty() || key->size() > 200) {
+      SendProblem(res,
+                  MakeProblem(Code::kUnprocessable, "Idempotency-Key must be 1 to 200 characters",
+                              {{"/headers/Idempotency-Key", "must be 1 to 200 characters"}}));
+      return false;
+    }
+    return true;
+  }
+
+  void SendSweep(const httplib::Request& req, httplib::Response& res, int status,
+                 const jobs::SweepRecord& sweep) {
+    const auto definition = jobs::SweepDefinition::FromJson(json::parse(sweep.definition));
+    const std::string body =
+        SweepToJson(sweep, service.SweepParallelism(definition)).dump();
+    const std::string etag = "W/\"" + jobs::Sha256Hex(body).substr(0, 32) + "\"";
+    res.set_header("ETag", etag);
+    if (sweep.counts.queued + sweep.counts.running > 0) res.set_header("Retry-After", "1");
+    if (status == 200 && req.get_header_value("If-None-Match") == etag) {
+      res.status = 304;
+      return;
+    }
+    res.status = status;
+    res.set_content(body, kJson);
+  }
+
+  void NotFoundSweep(httplib::Response& res, const std::string& id) {
+    SendProblem(res, MakeProblem(Code::kNotFound, "no sweep " + id));
+  }
+
+  void SendSweepTable(const httplib::Request& req, httplib::Response& res, const std::string& id,
+                      bool csv) {
+    const auto table = service.SweepTable(id);
+    if (!table) return NotFoundSweep(res, id);
+    res.status = 200;
+    if (csv || req.get_header_value("Accept").find("text/csv") != std::string::npos) {
+      res.set_header("Content-Disposition", "attachment; filename=\"" + id + ".csv\"");
+      res.set_content(jobs::SweepTableCsv(table->definition, table->rows), "text/csv");
+    } else {
+      res.set_content(jobs::SweepTableJson(table->definition, table->rows), kJson);
+    }
+  }
+
+  void AddSweepRoutes() {
+    Add("POST", "/v1/sweeps", [this](auto& req, auto& res, auto&) {
+      auto body = ReadJsonBody(req, res);
+      std::optional<std::string> key;
+      if (!body || !ReadIdempotencyKey(req, res, key)) return;
+      auto outcome = service.SubmitSweep(*body, key);
+      if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
+      const auto& submitted = std::get<jobs::SweepSubmitResult>(outcome);
+      res.set_header("Location", "/v1/sweeps/" + submitted.sweep.id);
+      SendSweep(req, res, submitted.created ? 202 : 200, submitted.sweep);
+    });
+    Add("GET", "/v1/sweeps", [this](auto& req, auto& res, auto&) { ListSweeps(req, res); });
+    Add("GET", "/v1/sweeps/{id}", [this](auto& req, auto& res, auto& m) {
+      const auto sweep = service.GetSweep(m[0]);
+      if (!sweep) return NotFoundSweep(res, m[0]);
+      SendSweep(req, res, 200, *sweep);
+    });
+    Add("GET", "/v1/sweeps/{id}/table",
+        [this](auto& req, auto& res, auto& m) { SendSweepTable(req, res, m[0], false); });
+    Add("GET", "/v1/sweeps/{id}/table.csv",
+        [this](auto& req, auto& res, auto& m) { SendSweepTable(req, res, m[0], true); });
+    Add("POST", "/v1/sweeps/{id}/cancel", [this](auto& req, auto& res, auto& m) {
+      const auto sweep = service.CancelSweep(m[0]);
+      if (!sweep) return NotFoundSweep(res, m[0]);
+      SendSweep(req, res, 202, *sweep);
+    });
+    Add("POST", "/v1/sweeps/{id}/retry", [this](auto& req, auto& res, auto& m) {
+      const auto sweep = service.RetrySweep(m[0]);
+      if (!sweep) return NotFoundSweep(res, m[0]);
+      SendSweep(req, res, 202, *sweep);
+    });
+    Add("POST", "/v1/sweeps/{id}/extend", [this](auto& req, auto& res, auto& m) {
+      auto body = ReadJsonBody(req, res);
+      if (!body) return;
+      auto outcome = service.ExtendSweep(m[0], *body);
+      if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
+      SendSweep(req, res, 202, std::get<jobs::SweepRecord>(outcome));
+    });
+  }
+
+  // Shared by the job and sweep listings: kind, tag, limit and cursor (and state, checked here).
+  void ParseListFilter(const httplib::Request& req, jobs::ListFilter& filter,
+                       engine::FieldErrors& errors) {
     static const std::set<std::string> kStates = {"queued", "running", "succeeded", "failed",
                                                   "cancelled"};
-    static const std::set<std::string> kParams = {"state", "kind", "tag", "limit", "cursor"};
-    engine::FieldErrors errors;
-    for (const auto& [name, value] : req.params) {
-      if (!kParams.count(name)) errors.push_back({"/query/" + name, "is not a known parameter"});
-    }
-    jobs::ListFilter filter;
     if (req.has_param("state")) {
       filter.state = req.get_param_value("state");
       if (!kStates.count(*filter.state)) {
@@ -407,6 +485,60 @@ struct HttpApi::Impl {
         errors.push_back({"/query/cursor", "is not a cursor this server issued"});
       }
     }
+  }
+
+  bool CheckParams(const httplib::Request& req, const std::set<std::string>& known,
+                   engine::FieldErrors& errors) {
+    for (const auto& [name, value] : req.params) {
+      if (!known.count(name)) errors.push_back({"/query/" + name, "is not a known parameter"});
+    }
+    return errors.empty();
+  }
+
+  void ListSweeps(const httplib::Request& req, httplib::Response& res) {
+    engine::FieldErrors errors;
+    CheckParams(req, {"state", "kind", "tag", "limit", "cursor"}, errors);
+    jobs::ListFilter filter;
+    ParseListFilter(req, filter, errors);
+    if (!errors.empty()) {
+      return SendProblem(res,
+                         MakeProblem(Code::kUnprocessable, "invalid query parameters", errors));
+    }
+    // A sweep's state is derived from its children, so the state filter runs over pages here.
+    const int limit = filter.limit;
+    const auto wanted = filter.state;
+    filter.state.reset();
+    filter.limit = wanted ? 200 : limit + 1;
+    std::vector<json> items;
+    std::optional<std::int64_t> last_seq;
+    bool more = false;
+    for (;;) {
+      auto rows = service.ListSweeps(filter);
+      for (const auto& r : rows) {
+        const auto d = jobs::SweepDefinition::FromJson(json::parse(r.definition));
+        json item = SweepToJson(r, service.SweepParallelism(d));
+        if (wanted && item["state"] != *wanted) continue;
+        if (static_cast<int>(items.size()) == limit) {
+          more = true;
+          break;
+        }
+        items.push_back(std::move(item));
+        last_seq = r.seq;
+      }
+      if (more || static_cast<int>(rows.size()) < filter.limit || rows.empty()) break;
+      filter.before_seq = rows.back().seq;
+    }
+    json next = more && last_seq ? json(Base64UrlEncode("s" + std::to_string(*last_seq)))
+                                 : json(nullptr);
+    SendJson(res, 200, {{"items", items}, {"next_cursor", next}});
+  }
+
+  void ListJobs(const httplib::Request& req, httplib::Response& res) {
+    engine::FieldErrors errors;
+    CheckParams(req, {"state", "kind", "tag", "limit", "cursor", "sweep"}, errors);
+    jobs::ListFilter filter;
+    ParseListFilter(req, filter, errors);
+    if (req.has_param("sweep")) filter.sweep = req.get_param_value("sweep");
     if (!errors.empty()) {
       return SendProblem(res,
                          MakeProblem(Code::kUnprocessable, "invalid query parameters", errors));

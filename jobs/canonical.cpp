@@ -1,6 +1,7 @@
 #include "jobs/canonical.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 namespace cablessail::jobs {
@@ -58,7 +59,40 @@ void CompressBlock(std::array<std::uint32_t, 8>& h, const unsigned char* block) 
 
 }  // namespace
 
-std::string CanonicalJson(const nlohmann::json& value) { return value.dump(); }
+// Numbers by value, not by spelling: 2, 2.0, 1e0 and 20e-1 are one double, so they must give one
+// text. Integral values in the exactly representable range print as integers, -0 as 0, and every
+// other double in its shortest round-trip form (nlohmann's dump). Keys are already sorted.
+nlohmann::json CanonicalValue(const nlohmann::json& value) {
+  using value_t = nlohmann::json::value_t;
+  switch (value.type()) {
+    case value_t::number_float: {
+      const double d = value.get<double>();
+      if (d == std::floor(d) && std::fabs(d) <= 9007199254740992.0) {
+        return static_cast<std::int64_t>(d);
+      }
+      return d;
+    }
+    case value_t::number_unsigned: {
+      const auto u = value.get<std::uint64_t>();
+      if (u <= static_cast<std::uint64_t>(INT64_MAX)) return static_cast<std::int64_t>(u);
+      return value;
+    }
+    case value_t::object: {
+      nlohmann::json out = nlohmann::json::object();
+      for (auto it = value.begin(); it != value.end(); ++it) out[it.key()] = CanonicalValue(*it);
+      return out;
+    }
+    case value_t::array: {
+      nlohmann::json out = nlohmann::json::array();
+      for (const auto& v : value) out.push_back(CanonicalValue(v));
+      return out;
+    }
+    default:
+      return value;
+  }
+}
+
+std::string CanonicalJson(const nlohmann::json& value) { return CanonicalValue(value).dump(); }
 
 std::string Sha256Hex(std::string_view bytes) {
   std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,

@@ -7,9 +7,12 @@
 
 namespace cablessail::jobs {
 
-// Compact JSON with object keys sorted (nlohmann's default map keeps them sorted) and numbers in
-// shortest round-trip form: equal values give equal bytes.
+// Compact JSON with object keys sorted (nlohmann's default map keeps them sorted) and numbers by
+// value: integral doubles up to 2^53 as integers (2.0, 1e0 → 2; -0.0 → 0), others in shortest
+// round-trip form. Equal values give equal bytes, whoever wrote the JSON.
 std::string CanonicalJson(const nlohmann::json& value);
+// The value CanonicalJson prints.
+nlohmann::json CanonicalValue(const nlohmann::json& value);
 
 // SHA-256 (FIPS 180-4) of bytes, as 64 lowercase hex digits.
 std::string Sha256Hex(std::string_view bytes);

@@ -7,17 +7,8 @@
 
 namespace cablessail::jobs {
 
-std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRegistry& kinds) {
-  engine::FieldErrors errors;
-  if (!body.is_object()) {
-    return MakeProblem(Code::kUnprocessable, "the request body must be a JSON object",
-                       {{"", "must be an object"}});
-  }
-  for (auto it = body.begin(); it != body.end(); ++it) {
-    if (it.key() != "kind" && it.key() != "spec" && it.key() != "name" && it.key() != "tags") {
-      errors.push_back({JsonPointerAppend("", it.key()), "is not a known field"});
-    }
-  }
+const JobKind* FindKindField(const json& body, const KindRegistry& kinds,
+                             engine::FieldErrors& errors) {
   const JobKind* kind = nullptr;
   if (!body.contains("kind")) {
     errors.push_back({"/kind", "is required"});
@@ -28,18 +19,17 @@ std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRe
     for (const auto* k : kinds.All()) known += (known.empty() ? "" : ", ") + k->name();
     errors.push_back({"/kind", "must be one of the registered kinds (" + known + ")"});
   }
-  if (!body.contains("spec")) {
-    errors.push_back({"/spec", "is required"});
-  } else if (!body["spec"].is_object()) {
-    errors.push_back({"/spec", "must be an object"});
-  }
-  JobRequest request;
+  return kind;
+}
+
+void ParseNameAndTags(const json& body, std::optional<std::string>& name,
+                      std::vector<std::string>& tags, engine::FieldErrors& errors) {
   if (body.contains("name")) {
     if (!body["name"].is_string() || body["name"].get<std::string>().empty() ||
         body["name"].get<std::string>().size() > 200) {
       errors.push_back({"/name", "must be a string of 1 to 200 characters"});
     } else {
-      request.name = body["name"].get<std::string>();
+      name = body["name"].get<std::string>();
     }
   }
   if (body.contains("tags")) {
@@ -57,14 +47,35 @@ std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRe
           errors.push_back({"/tags/" + std::to_string(i),
                             "must be 1 to 64 characters of letters, digits and _ . : = -"});
         } else {
-          request.tags.push_back(tag.get<std::string>());
+          tags.push_back(tag.get<std::string>());
         }
       }
     }
   }
+}
+
+std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRegistry& kinds) {
+  engine::FieldErrors errors;
+  if (!body.is_object()) {
+    return MakeProblem(Code::kUnprocessable, "the request body must be a JSON object",
+                       {{"", "must be an object"}});
+  }
+  for (auto it = body.begin(); it != body.end(); ++it) {
+    if (it.key() != "kind" && it.key() != "spec" && it.key() != "name" && it.key() != "tags") {
+      errors.push_back({JsonPointerAppend("", it.key()), "is not a known field"});
+    }
+  }
+  const JobKind* kind = FindKindField(body, kinds, errors);
+  if (!body.contains("spec")) {
+    errors.push_back({"/spec", "is required"});
+  } else if (!body["spec"].is_object()) {
+    errors.push_back({"/spec", "must be an object"});
+  }
+  JobRequest request;
+  ParseNameAndTags(body, request.name, request.tags, errors);
   if (errors.empty() && kind != nullptr) {
     engine::FieldErrors spec_errors;
-    auto normalized = kind->Normalize(body["spec"], spec_errors);
+    auto normalized = kind->Normalize(CanonicalValue(body["spec"]), spec_errors);
     engine::AppendErrors(errors, "/spec", spec_errors);
     if (normalized) request.spec = std::move(*normalized);
   }

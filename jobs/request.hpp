@@ -21,6 +21,13 @@ struct JobRequest {
   std::string request_hash;  // sha256 of the canonical request as sent (for Idempotency-Key)
 };
 
+// The envelope fields shared with sweep requests: "kind" (must be registered; nullptr and an
+// error otherwise) and "name"/"tags" (appending errors at /name, /tags/i).
+const JobKind* FindKindField(const json& body, const KindRegistry& kinds,
+                             engine::FieldErrors& errors);
+void ParseNameAndTags(const json& body, std::optional<std::string>& name,
+                      std::vector<std::string>& tags, engine::FieldErrors& errors);
+
 // Checks the envelope, finds the kind, validates and normalises the spec. Error paths are JSON
 // pointers into the request body ("/spec/x/3").
 std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRegistry& kinds);

@@ -60,6 +60,9 @@ json JobToJson(const JobRecord& job, bool with_spec) {
           {"error", ParseOrNull(job.error)},
           {"name", OptString(job.name)},
           {"tags", json::parse(job.tags)},
+          {"sweep_id", OptString(job.sweep_id)},
+          {"sweep_index", job.sweep_index >= 0 ? json(job.sweep_index) : json(nullptr)},
+          {"reused_from", OptString(job.reused_from)},
           {"links",
            {{"self", "/v1/jobs/" + job.id},
             {"result", "/v1/jobs/" + job.id + "/result"},
@@ -123,14 +126,138 @@ std::variant<SubmitResult, Problem> JobService::Submit(
                        "Idempotency-Key was already used with a different request body",
                        {{"", "differs from the request first sent with this Idempotency-Key"}});
   }
-  if (outcome.status == InsertOutcome::Status::kCreated) {
-    {
-      std::lock_guard lock(mutex_);
-      ++work_signals_;
-    }
-    wake_.notify_all();
-  }
+  if (outcome.status == InsertOutcome::Status::kCreated) SignalWork();
   return SubmitResult{std::move(outcome.job), outcome.status == InsertOutcome::Status::kCreated};
+}
+
+void JobService::SignalWork() {
+  {
+    std::lock_guard lock(mutex_);
+    ++work_signals_;
+  }
+  wake_.notify_all();
+}
+
+std::vector<NewSweepChild> JobService::ToNewChildren(const PreparedSweep& prepared) {
+  std::vector<NewSweepChild> children;
+  children.reserve(prepared.children.size());
+  for (const auto& c : prepared.children) {
+    children.push_back({c.index, c.values.dump(), c.spec, c.spec_hash, std::nullopt, std::nullopt});
+  }
+  if (prepared.definition.reuse) LinkReusable(prepared.definition, children);
+  return children;
+}
+
+void JobService::LinkReusable(const SweepDefinition& d, std::vector<NewSweepChild>& children) {
+  const std::string version = EngineVersion();
+  for (auto& c : children) {
+    auto found = store_.FindReusable(c.spec_hash, version);
+    if (!found) continue;
+    c.reused_from = found->job_id;
+    c.collected = CollectValues(json::parse(found->result), d.collect).dump();
+  }
+}
+
+std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
+    const json& body, const std::optional<std::string>& idempotency_key) {
+  auto parsed = ParseSweepRequest(body, kinds_, SweepLimits{options_.max_sweep_points});
+  if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
+  const auto& prepared = std::get<PreparedSweep>(parsed);
+  NewSweep sweep;
+  sweep.kind = prepared.definition.kind;
+  sweep.definition = prepared.definition.ToJson().dump();
+  sweep.engine_version = EngineVersion();
+  sweep.name = prepared.definition.name;
+  sweep.tags = prepared.definition.tags;
+  sweep.max_parallel = prepared.definition.max_parallel;
+  sweep.points = prepared.definition.PointCount();
+  sweep.timeout_s = std::min(prepared.timeout_s, options_.max_timeout_s);
+  sweep.idempotency_key = idempotency_key;
+  sweep.request_hash = prepared.request_hash;
+  sweep.children = ToNewChildren(prepared);
+  auto outcome = store_.InsertSweep(sweep);
+  if (outcome.status == SweepInsertOutcome::Status::kKeyConflict) {
+    return MakeProblem(Code::kUnprocessable,
+                       "Idempotency-Key was already used with a different request body",
+                       {{"", "differs from the request first sent with this Idempotency-Key"}});
+  }
+  const bool created = outcome.status == SweepInsertOutcome::Status::kCreated;
+  if (created) SignalWork();
+  return SweepSubmitResult{std::move(*outcome.sweep), created};
+}
+
+std::optional<SweepTableData> JobService::SweepTable(const std::string& id) {
+  const auto text = store_.SweepDefinitionText(id);
+  if (!text) return std::nullopt;
+  SweepTableData data{SweepDefinition::FromJson(json::parse(*text)), {}};
+  for (auto& r : store_.SweepTable(id)) {
+    data.rows.push_back({r.index, std::move(r.point), std::move(r.state), std::move(r.job_id),
+                         std::move(r.collected), std::move(r.reason)});
+  }
+  return data;
+}
+
+std::optional<SweepRecord> JobService::CancelSweep(const std::string& id) {
+  if (!store_.SweepDefinitionText(id)) return std::nullopt;
+  const auto running = store_.CancelSweep(id);
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& job_id : running) {
+      if (auto it = running_.find(job_id); it != running_.end()) it->second->cancel = true;
+    }
+  }
+  return store_.GetSweep(id);
+}
+
+std::optional<SweepRecord> JobService::RetrySweep(const std::string& id) {
+  if (!store_.SweepDefinitionText(id)) return std::nullopt;
+  if (store_.RetrySweep(id) > 0) SignalWork();
+  return store_.GetSweep(id);
+}
+
+std::variant<SweepRecord, Problem> JobService::ExtendSweep(const std::string& id,
+                                                           const json& body) {
+  const auto record = store_.GetSweep(id);
+  if (!record) return MakeProblem(Code::kNotFound, "no sweep " + id);
+  const auto current = SweepDefinition::FromJson(json::parse(record->definition));
+  auto parsed = jobs::ExtendSweep(current, body, kinds_, SweepLimits{options_.max_sweep_points});
+  if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
+  const auto& prepared = std::get<PreparedSweep>(parsed);
+  NewSweep more;
+  more.definition = prepared.definition.ToJson().dump();
+  more.engine_version = EngineVersion();
+  more.points = prepared.definition.PointCount();
+  more.timeout_s = std::min(prepared.timeout_s, options_.max_timeout_s);
+  more.children = ToNewChildren(prepared);
+  if (!store_.ExtendSweep(id, record->points, more)) {
+    return MakeProblem(Code::kConflict, "sweep " + id + " was extended meanwhile; read it and retry");
+  }
+  SignalWork();
+  return *store_.GetSweep(id);
+}
+
+int JobService::SweepParallelism(const SweepDefinition& d) const {
+  const int workers = std::max(1, static_cast<int>(workers_.size()));
+  return d.max_parallel ? std::min(workers, *d.max_parallel) : workers;
+}
+
+std::optional<std::string> JobService::Collect(const JobRecord& job, const json& result) {
+  if (!job.sweep_id) return std::nullopt;
+  std::vector<std::pair<std::string, std::string>> columns;
+  {
+    std::lock_guard lock(collect_mutex_);
+    auto it = collect_by_sweep_.find(*job.sweep_id);
+    if (it != collect_by_sweep_.end()) columns = it->second;
+  }
+  if (columns.empty()) {
+    const auto text = store_.SweepDefinitionText(*job.sweep_id);
+    if (!text) return std::nullopt;
+    columns = SweepDefinition::FromJson(json::parse(*text)).collect;
+    std::lock_guard lock(collect_mutex_);
+    if (collect_by_sweep_.size() > 1000) collect_by_sweep_.clear();  // a bound, not an LRU
+    collect_by_sweep_[*job.sweep_id] = columns;
+  }
+  return CollectValues(result, columns).dump();
 }
 
 CancelOutcome JobService::Cancel(const std::string& id) {
@@ -222,6 +349,11 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
     if (outcome.result) {
       ended.finish.state = ended.label = "succeeded";
       ended.finish.result = outcome.result->dump();
+      try {
+        ended.finish.collected = Collect(job, *outcome.result);
+      } catch (const std::exception& e) {  // the result stands; its table row shows nulls
+        std::fprintf(stderr, "cablessail: collecting sweep columns failed: %s\n", e.what());
+      }
     } else if (outcome.cancelled && running->cancel) {
       ended.finish.state = ended.label = "cancelled";
     } else if (outcome.cancelled && timed_out) {

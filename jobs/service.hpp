@@ -17,6 +17,7 @@
 #include "jobs/kind.hpp"
 #include "jobs/metrics.hpp"
 #include "jobs/store.hpp"
+#include "jobs/sweep.hpp"
 
 namespace cablessail::jobs {
 
@@ -25,6 +26,7 @@ struct ServiceOptions {
   double lease_s = 10.0;  // a worker that misses heartbeats this long has lost its job
   double heartbeat_s = 0.5;     // progress and cancellation are synced at this interval
   int max_attempts = 3;         // lost workers tolerated before a job fails as worker_lost
+  int max_sweep_points = kDefaultMaxSweepPoints;
   double max_timeout_s = 3600;  // caps each kind's default timeout
   std::string owner;            // lease owner name; default host:pid
 };
@@ -32,6 +34,17 @@ struct ServiceOptions {
 struct SubmitResult {
   JobRecord job;
   bool created = true;  // false: an Idempotency-Key replay
+};
+
+struct SweepSubmitResult {
+  SweepRecord sweep;
+  bool created = true;  // false: an Idempotency-Key replay
+};
+
+// A sweep's table: its definition (columns) and its rows.
+struct SweepTableData {
+  SweepDefinition definition;
+  std::vector<SweepRow> rows;
 };
 
 // The job resource as the API shows it (without the result).
@@ -58,6 +71,19 @@ class JobService {
   std::optional<std::string> Result(const std::string& id) { return store_.GetResult(id); }
   CancelOutcome Cancel(const std::string& id);
 
+  // Sweeps: validated and expanded whole before anything is stored; children are jobs.
+  std::variant<SweepSubmitResult, Problem> SubmitSweep(
+      const json& body, const std::optional<std::string>& idempotency_key);
+  std::optional<SweepRecord> GetSweep(const std::string& id) { return store_.GetSweep(id); }
+  std::vector<SweepRecord> ListSweeps(const ListFilter& f) { return store_.ListSweeps(f); }
+  std::optional<SweepTableData> SweepTable(const std::string& id);
+  // nullopt: no such sweep.
+  std::optional<SweepRecord> CancelSweep(const std::string& id);
+  std::optional<SweepRecord> RetrySweep(const std::string& id);
+  std::variant<SweepRecord, Problem> ExtendSweep(const std::string& id, const json& body);
+  // How many children of a sweep can run at once here (workers, capped by max_parallel).
+  int SweepParallelism(const SweepDefinition& d) const;
+
   const KindRegistry& kinds() const { return kinds_; }
   Metrics& metrics() { return metrics_; }
   Store& store() { return store_; }
@@ -69,6 +95,12 @@ class JobService {
     std::atomic<bool> cancel{false};
   };
   void WorkerLoop();
+  // Sweep children reuse identical succeeded work: links it and collects its columns.
+  void LinkReusable(const SweepDefinition& d, std::vector<NewSweepChild>& children);
+  std::vector<NewSweepChild> ToNewChildren(const PreparedSweep& prepared);
+  void SignalWork();
+  // The collected columns of a sweep child's result (nullopt for plain jobs).
+  std::optional<std::string> Collect(const JobRecord& job, const json& result);
   void HeartbeatLoop();
   struct Ended {
     Store::Finish finish;
@@ -93,6 +125,8 @@ class JobService {
   int claims_in_flight_ = 0;        // workers between "claim" and "registered as running"
   std::vector<std::thread> workers_;
   std::thread heartbeat_;
+  std::mutex collect_mutex_;
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> collect_by_sweep_;
 };
 
 }  // namespace cablessail::jobs

@@ -1,5 +1,7 @@
 #include "jobs/store.hpp"
 
+#include "jobs/store_rows.hpp"
+
 #include <chrono>
 #include <ctime>
 #include <nlohmann/json.hpp>
@@ -47,12 +49,45 @@ CREATE TABLE results (
   result TEXT NOT NULL
 );
 )SQL",
+    // 2: sweeps. A sweep row keeps its definition; its points are ordinary jobs that name it.
+    R"SQL(
+CREATE TABLE sweeps (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  id TEXT NOT NULL UNIQUE,
+  kind TEXT NOT NULL,
+  name TEXT,
+  tags TEXT NOT NULL DEFAULT '[]',
+  definition TEXT NOT NULL,
+  points INTEGER NOT NULL,
+  max_parallel INTEGER,
+  created_at TEXT NOT NULL,
+  cancel_requested INTEGER NOT NULL DEFAULT 0,
+  idempotency_key TEXT UNIQUE,
+  request_hash TEXT,
+  version INTEGER NOT NULL DEFAULT 1
+);
+CREATE TABLE sweep_tags (
+  tag TEXT NOT NULL,
+  sweep_seq INTEGER NOT NULL REFERENCES sweeps(seq),
+  PRIMARY KEY (tag, sweep_seq)
+) WITHOUT ROWID;
+ALTER TABLE jobs ADD COLUMN sweep_id TEXT;
+ALTER TABLE jobs ADD COLUMN sweep_index INTEGER;
+ALTER TABLE jobs ADD COLUMN sweep_point TEXT;
+ALTER TABLE jobs ADD COLUMN collected TEXT;
+ALTER TABLE jobs ADD COLUMN reused_from TEXT;
+CREATE UNIQUE INDEX jobs_by_sweep ON jobs(sweep_id, sweep_index) WHERE sweep_id IS NOT NULL;
+CREATE INDEX jobs_by_sweep_state ON jobs(sweep_id, state) WHERE sweep_id IS NOT NULL;
+CREATE INDEX jobs_succeeded_by_hash ON jobs(spec_hash, engine_version) WHERE state = 'succeeded';
+)SQL",
 };
 
-constexpr const char* kJobColumns =
+}  // namespace
+
+const char* const kJobColumns =
     "seq, id, kind, state, progress, spec, spec_hash, engine_version, name, tags, created_at, "
     "started_at, finished_at, attempt, error, lease_owner, lease_expires_at, cancel_requested, "
-    "timeout_s, version";
+    "timeout_s, version, sweep_id, sweep_index, reused_from";
 
 JobRecord ReadJob(const Statement& s) {
   JobRecord r;
@@ -76,6 +111,9 @@ JobRecord ReadJob(const Statement& s) {
   r.cancel_requested = s.Int(17) != 0;
   r.timeout_s = s.Real(18);
   r.version = s.Int(19);
+  r.sweep_id = s.OptText(20);
+  r.sweep_index = s.IsNull(21) ? -1 : static_cast<int>(s.Int(21));
+  r.reused_from = s.OptText(22);
   return r;
 }
 
@@ -85,8 +123,6 @@ std::optional<JobRecord> SelectJob(Connection& db, const std::string& id) {
   if (!s.Step()) return std::nullopt;
   return ReadJob(s);
 }
-
-}  // namespace
 
 double UnixNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -108,7 +144,9 @@ std::string Rfc3339Now() {
 
 // ULID-like: 48-bit millisecond time + 80 random bits in Crockford base32, so ids sort by
 // creation time and never collide across processes.
-std::string NewJobId() {
+std::string NewJobId() { return NewId('j'); }
+
+std::string NewId(char prefix) {
   static constexpr char kAlphabet[] = "0123456789abcdefghjkmnpqrstvwxyz";
   thread_local std::mt19937_64 rng{std::random_device{}() ^
                                    (static_cast<std::uint64_t>(UnixNow() * 1e6) << 1)};
@@ -116,7 +154,7 @@ std::string NewJobId() {
       static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::milliseconds>(
                                      std::chrono::system_clock::now().time_since_epoch())
                                      .count());
-  std::string id = "j";
+  std::string id(1, prefix);
   for (int shift = 45; shift >= 0; shift -= 5) id.push_back(kAlphabet[(ms >> shift) & 31]);
   const std::uint64_t r1 = rng(), r2 = rng();
   for (int i = 0; i < 8; ++i) id.push_back(kAlphabet[(r1 >> (5 * i)) & 31]);
@@ -247,30 +285,6 @@ void Store::WriterLoop() {
   }
 }
 
-template <typename F>
-auto Store::Read(F&& f) {
-  std::unique_ptr<Connection> db;
-  {
-    std::unique_lock lock(read_mutex_);
-    read_cv_.wait(lock, [this] { return !idle_readers_.empty(); });
-    db = std::move(idle_readers_.back());
-    idle_readers_.pop_back();
-  }
-  struct Return {
-    Store* store;
-    std::unique_ptr<Connection>& db;
-    ~Return() {
-      {
-        std::lock_guard lock(store->read_mutex_);
-        store->idle_readers_.push_back(std::move(db));
-      }
-      store->read_cv_.notify_one();
-    }
-  } give_back{this, db};
-  // A read is one implicit transaction: a consistent snapshot of the WAL.
-  return f(*db);
-}
-
 InsertOutcome Store::Insert(const NewJob& job) {
   InsertOutcome outcome{InsertOutcome::Status::kCreated, {}};
   Write([&](Connection& db) {
@@ -280,7 +294,7 @@ InsertOutcome Store::Insert(const NewJob& job) {
       s.Bind(1, *job.idempotency_key);
       if (s.Step()) {
         outcome.job = ReadJob(s);
-        outcome.status = s.Text(20) == job.request_hash ? InsertOutcome::Status::kExisting
+        outcome.status = s.Text(kJobColumnCount) == job.request_hash ? InsertOutcome::Status::kExisting
                                                         : InsertOutcome::Status::kKeyConflict;
         return;
       }
@@ -324,6 +338,7 @@ std::vector<JobRecord> Store::List(const ListFilter& f) {
     if (f.kind) sql += " AND kind = ?2";
     if (f.tag) sql += " AND seq IN (SELECT job_seq FROM job_tags WHERE tag = ?3)";
     if (f.before_seq) sql += " AND seq < ?4";
+    if (f.sweep) sql += " AND sweep_id = ?6";
     sql += " ORDER BY seq DESC LIMIT ?5";
     auto s = db.Prepare(sql);
     if (f.state) s.Bind(1, *f.state);
@@ -331,6 +346,7 @@ std::vector<JobRecord> Store::List(const ListFilter& f) {
     if (f.tag) s.Bind(3, *f.tag);
     if (f.before_seq) s.Bind(4, *f.before_seq);
     s.Bind(5, static_cast<std::int64_t>(f.limit));
+    if (f.sweep) s.Bind(6, *f.sweep);
     std::vector<JobRecord> out;
     while (s.Step()) out.push_back(ReadJob(s));
     return out;
@@ -339,8 +355,10 @@ std::vector<JobRecord> Store::List(const ListFilter& f) {
 
 std::optional<std::string> Store::GetResult(const std::string& id) {
   return Read([&](Connection& db) -> std::optional<std::string> {
+    // A reused sweep child links to the job that computed its result.
     auto s = db.Prepare(
-        "SELECT r.result FROM results r JOIN jobs j ON j.seq = r.job_seq WHERE j.id = ?1");
+        "SELECT r.result FROM jobs j JOIN results r ON r.job_seq = COALESCE((SELECT o.seq FROM "
+        "jobs o WHERE o.id = j.reused_from), j.seq) WHERE j.id = ?1");
     s.Bind(1, id);
     if (!s.Step()) return std::nullopt;
     return s.Text(0);
@@ -359,13 +377,20 @@ std::map<std::string, std::int64_t> Store::CountByState() {
 
 namespace {
 
+// Sweeps with queued children that already run max_parallel of them: their children wait.
+constexpr const char* kSaturatedSweeps =
+    "SELECT s.id FROM sweeps s WHERE s.max_parallel IS NOT NULL AND EXISTS (SELECT 1 FROM jobs q "
+    "WHERE q.sweep_id = s.id AND q.state = 'queued') AND s.max_parallel <= (SELECT COUNT(*) FROM "
+    "jobs c WHERE c.sweep_id = s.id AND c.state = 'running')";
+
 std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s) {
   std::optional<JobRecord> claimed;
   auto s = db.Prepare(
       std::string("UPDATE jobs SET state = 'running', attempt = attempt + 1, "
                   "started_at = ?1, lease_owner = ?2, lease_expires_at = ?3, "
                   "version = version + 1 WHERE seq = (SELECT seq FROM jobs WHERE state = "
-                  "'queued' ORDER BY seq LIMIT 1) RETURNING ") +
+                  "'queued' AND (sweep_id IS NULL OR sweep_id NOT IN (" +
+      std::string(kSaturatedSweeps) + ")) ORDER BY seq LIMIT 1) RETURNING ") +
       kJobColumns);
   s.Bind(1, Rfc3339Now()).Bind(2, owner).Bind(3, UnixNow() + lease_s);
   if (s.Step()) claimed = ReadJob(s);
@@ -435,6 +460,10 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
         db.Prepare("INSERT INTO results (job_seq, result) SELECT seq, ?1 FROM jobs WHERE id = ?2");
     s.Bind(1, *f.result).Bind(2, f.id).Run();
   }
+  if (f.collected) {
+    auto s = db.Prepare("UPDATE jobs SET collected = ?1 WHERE id = ?2");
+    s.Bind(1, *f.collected).Bind(2, f.id).Run();
+  }
   return true;
 }
 
@@ -451,22 +480,22 @@ Store::FinishOutcome Store::FinishAndClaim(const Finish* finish, const std::stri
 }
 
 bool Store::Complete(const std::string& id, const std::string& owner, const std::string& result) {
-  const Finish f{id, "succeeded", result, std::nullopt};
+  const Finish f{id, "succeeded", result, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Fail(const std::string& id, const std::string& owner, const std::string& problem) {
-  const Finish f{id, "failed", std::nullopt, problem};
+  const Finish f{id, "failed", std::nullopt, problem, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::FinishCancelled(const std::string& id, const std::string& owner) {
-  const Finish f{id, "cancelled", std::nullopt, std::nullopt};
+  const Finish f{id, "cancelled", std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Requeue(const std::string& id, const std::string& owner) {
-  const Finish f{id, "queued", std::nullopt, std::nullopt};
+  const Finish f{id, "queued", std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "jobs/sqlite.hpp"
+#include "jobs/sweep_progress.hpp"
 
 namespace cablessail::jobs {
 
@@ -39,6 +40,11 @@ struct JobRecord {
   bool cancel_requested = false;
   double timeout_s = 0.0;
   std::int64_t version = 0;  // bumped on every change: the ETag's source
+  // Sweep children: the sweep, the point's index; reused_from: the job whose result this one
+  // links to instead of recomputing it (same spec_hash and engine version).
+  std::optional<std::string> sweep_id;
+  int sweep_index = -1;
+  std::optional<std::string> reused_from;
 };
 
 struct NewJob {
@@ -56,12 +62,59 @@ struct InsertOutcome {
 };
 
 struct ListFilter {
-  std::optional<std::string> state, kind, tag;
+  std::optional<std::string> state, kind, tag, sweep;
   int limit = 50;
   std::optional<std::int64_t> before_seq;  // cursor: only jobs older than this
 };
 
 enum class CancelOutcome { kCancelled, kRequested, kNotFound, kFinished };
+
+struct NewSweepChild {
+  int index = 0;
+  std::string point;  // JSON array text of the axis values
+  std::string spec, spec_hash;
+  // Reuse: the succeeded job whose result this child links to, and its collected columns.
+  std::optional<std::string> reused_from, collected;
+};
+
+struct NewSweep {
+  std::string kind, definition, engine_version;  // definition: SweepDefinition JSON text
+  std::optional<std::string> name;
+  std::vector<std::string> tags;
+  std::optional<int> max_parallel;
+  int points = 0;
+  double timeout_s = 0.0;
+  std::optional<std::string> idempotency_key;
+  std::string request_hash;
+  std::vector<NewSweepChild> children;
+};
+
+using SweepCounts = SweepProgress;
+
+struct SweepRecord {
+  std::int64_t seq = 0;
+  std::string id, kind, definition, created_at;
+  std::optional<std::string> name;
+  std::string tags = "[]";
+  int points = 0;
+  bool cancel_requested = false;
+  SweepCounts counts;
+};
+
+struct SweepInsertOutcome {
+  enum class Status { kCreated, kExisting, kKeyConflict } status;
+  std::optional<SweepRecord> sweep;
+};
+
+struct SweepTableRow {
+  int index = 0;
+  std::string point, state, job_id;
+  std::optional<std::string> collected, reason;
+};
+
+struct ReusableResult {
+  std::string job_id, result;
+};
 
 struct StoreOptions {
   // "full" syncs the WAL on each group commit (survives power loss); "normal" survives a process
@@ -97,6 +150,7 @@ class Store {
   struct Finish {
     std::string id, state;
     std::optional<std::string> result, error;
+    std::optional<std::string> collected;  // sweep children: the collected columns (JSON array)
   };
   struct FinishOutcome {
     bool finished = false;  // false: the lease was lost, someone else owns the job now
@@ -114,6 +168,24 @@ class Store {
   bool Requeue(const std::string& id, const std::string& owner);
 
   CancelOutcome RequestCancel(const std::string& id);
+
+  // Sweeps (jobs/sweep_store.cpp). A sweep row holds its definition; its points are ordinary jobs.
+  SweepInsertOutcome InsertSweep(const NewSweep& sweep);
+  // Appends `more.children` to a sweep whose point count is still `expected_points` (false: it
+  // changed meanwhile), storing its new definition and point count.
+  bool ExtendSweep(const std::string& id, int expected_points, const NewSweep& more);
+  std::optional<SweepRecord> GetSweep(const std::string& id);
+  // Only the definition JSON text (what a worker needs to collect a child's columns).
+  std::optional<std::string> SweepDefinitionText(const std::string& id);
+  std::vector<SweepRecord> ListSweeps(const ListFilter& filter);
+  std::vector<SweepTableRow> SweepTable(const std::string& id);
+  // Queued children → cancelled, running ones asked to stop (their ids returned).
+  std::vector<std::string> CancelSweep(const std::string& id);
+  // Failed and cancelled children → queued (attempts reset); returns how many.
+  int RetrySweep(const std::string& id);
+  // The latest succeeded job with this hash and engine version (a reusable result), if any.
+  std::optional<ReusableResult> FindReusable(const std::string& spec_hash,
+                                             const std::string& engine_version);
   // Jobs whose lease expired go back to queued, or fail as worker_lost after max_attempts.
   // Returns how many were requeued and failed.
   std::pair<int, int> RecoverExpired(int max_attempts);
@@ -123,7 +195,28 @@ class Store {
   void Write(WriteOp op);
   void WriterLoop();
   template <typename F>
-  auto Read(F&& f);
+  auto Read(F&& f) {
+    std::unique_ptr<Connection> db;
+    {
+      std::unique_lock lock(read_mutex_);
+      read_cv_.wait(lock, [this] { return !idle_readers_.empty(); });
+      db = std::move(idle_readers_.back());
+      idle_readers_.pop_back();
+    }
+    struct Return {
+      Store* store;
+      std::unique_ptr<Connection>& db;
+      ~Return() {
+        {
+          std::lock_guard lock(store->read_mutex_);
+          store->idle_readers_.push_back(std::move(db));
+        }
+        store->read_cv_.notify_one();
+      }
+    } give_back{this, db};
+    // A read is one implicit transaction: a consistent snapshot of the WAL.
+    return f(*db);
+  }
   void Migrate(Connection& db);
 
   std::string path_;
@@ -157,5 +250,7 @@ class Store {
 double UnixNow();
 std::string Rfc3339Now();
 std::string NewJobId();
+// A time-ordered id with a one-letter prefix ('j' jobs, 's' sweeps).
+std::string NewId(char prefix);
 
 }  // namespace cablessail::jobs

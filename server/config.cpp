@@ -38,6 +38,9 @@ const std::map<std::string, std::pair<Setter, std::string>>& Options() {
       {"lease-s",
        {[](Config& c, const std::string& v) { c.service.lease_s = ToDouble(v); },
         "job lease; a crashed worker's job is retried after it (10)"}},
+      {"max-sweep-points",
+       {[](Config& c, const std::string& v) { c.service.max_sweep_points = ToInt(v); },
+        "most points one sweep may have (100000)"}},
       {"max-attempts",
        {[](Config& c, const std::string& v) { c.service.max_attempts = ToInt(v); },
         "lost workers before a job fails as worker_lost (3)"}},
@@ -130,6 +133,7 @@ std::string ParseServeArgs(const std::vector<std::string>& args, Config& config)
   if (config.port < 0 || config.port > 65535) return "port must be 0..65535";
   if (config.service.lease_s <= 0) return "lease-s must be > 0";
   if (config.service.max_attempts < 1) return "max-attempts must be >= 1";
+  if (config.service.max_sweep_points < 1) return "max-sweep-points must be >= 1";
   if (config.service.max_timeout_s <= 0) return "max-timeout-s must be > 0";
   if (config.api.http_threads < 1) return "http-threads must be >= 1";
   config.service.heartbeat_s = std::min(0.5, config.service.lease_s / 4);

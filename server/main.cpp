@@ -2,7 +2,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -11,6 +13,7 @@
 
 #include "api/http_api.hpp"
 #include "jobs/request.hpp"
+#include "jobs/sweep.hpp"
 #include "server/config.hpp"
 
 namespace {
@@ -19,7 +22,9 @@ using namespace cablessail;
 
 constexpr const char* kUsage =
     "usage: cablessail serve [options]   serve the HTTP API (see: cablessail serve --help)\n"
-    "       cablessail run FILE|-        run one job request in-process; result JSON on stdout\n"
+    "       cablessail run FILE|- [--csv] [--threads N]\n"
+    "                                    run one job (or sweep) request in-process; result JSON\n"
+    "                                    (or the sweep's table, JSON or CSV) on stdout\n"
     "       cablessail version\n";
 
 int Serve(const std::vector<std::string>& args) {
@@ -74,7 +79,43 @@ int Serve(const std::vector<std::string>& args) {
   return 0;
 }
 
-int Run(const std::vector<std::string>& args) {
+// A sweep request (`axes` and `base`) runs every point here on all cores and prints the table;
+// exit 0 when every point succeeded, 1 when any failed, 2 when the request is invalid.
+int RunSweep(const jobs::json& body, bool csv, int threads) {
+  auto parsed = jobs::ParseSweepRequest(body, jobs::BuiltinKinds(), jobs::SweepLimits{});
+  if (auto* problem = std::get_if<jobs::Problem>(&parsed)) {
+    std::cerr << problem->ToJson().dump(2) << "\n";
+    return 2;
+  }
+  const auto& prepared = std::get<jobs::PreparedSweep>(parsed);
+  std::function<void(int, int)> progress;
+  if (isatty(STDERR_FILENO)) {
+    progress = [](int done, int total) { std::fprintf(stderr, "\r%d/%d points", done, total); };
+  }
+  const auto rows = jobs::RunSweepLocally(prepared, jobs::BuiltinKinds(), threads, progress);
+  if (progress) std::fprintf(stderr, "\n");
+  std::cout << (csv ? jobs::SweepTableCsv(prepared.definition, rows)
+                    : jobs::SweepTableJson(prepared.definition, rows) + "\n");
+  for (const auto& row : rows) {
+    if (row.state != "succeeded") return 1;
+  }
+  return 0;
+}
+
+int Run(std::vector<std::string> args) {
+  bool csv = false;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  for (size_t i = 0; i < args.size();) {
+    if (args[i] == "--csv") {
+      csv = true;
+      args.erase(args.begin() + static_cast<long>(i));
+    } else if (args[i] == "--threads" && i + 1 < args.size()) {
+      threads = std::max(1, std::atoi(args[i + 1].c_str()));
+      args.erase(args.begin() + static_cast<long>(i), args.begin() + static_cast<long>(i) + 2);
+    } else {
+      ++i;
+    }
+  }
   if (args.size() != 1) {
     std::cerr << kUsage;
     return 2;
@@ -100,6 +141,9 @@ int Run(const std::vector<std::string>& args) {
                      .dump(2)
               << "\n";
     return 2;
+  }
+  if (body.is_object() && body.contains("axes") && body.contains("base")) {
+    return RunSweep(body, csv, threads);
   }
   auto parsed = jobs::ParseJobRequest(body, jobs::BuiltinKinds());
   if (auto* problem = std::get_if<jobs::Problem>(&parsed)) {

@@ -1,0 +1,19 @@
+// Internal to the store's translation units (store.cpp, sweep_store.cpp): the job row's columns
+// and how a row becomes a JobRecord, in one place.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "jobs/sqlite.hpp"
+#include "jobs/store.hpp"
+
+namespace cablessail::jobs {
+
+// SELECT list of a job row, in ReadJob's order.
+extern const char* const kJobColumns;
+constexpr int kJobColumnCount = 23;
+JobRecord ReadJob(const Statement& s);
+std::optional<JobRecord> SelectJob(Connection& db, const std::string& id);
+
+}  // namespace cablessail::jobs
