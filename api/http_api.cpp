@@ -378,8 +378,7 @@ struct HttpApi::Impl {
   void SendSweep(const httplib::Request& req, httplib::Response& res, int status,
                  const jobs::SweepRecord& sweep) {
     const auto definition = jobs::SweepDefinition::FromJson(json::parse(sweep.definition));
-    const std::string body =
-        SweepToJson(sweep, service.SweepParallelism(definition)).dump();
+    const std::string body = SweepToJson(sweep, service.SweepParallelism(definition)).dump();
     const std::string etag = "W/\"" + jobs::Sha256Hex(body).substr(0, 32) + "\"";
     res.set_header("ETag", etag);
     if (sweep.counts.queued + sweep.counts.running > 0) res.set_header("Retry-After", "1");
@@ -528,8 +527,8 @@ struct HttpApi::Impl {
       if (more || static_cast<int>(rows.size()) < filter.limit || rows.empty()) break;
       filter.before_seq = rows.back().seq;
     }
-    json next = more && last_seq ? json(Base64UrlEncode("s" + std::to_string(*last_seq)))
-                                 : json(nullptr);
+    json next =
+        more && last_seq ? json(Base64UrlEncode("s" + std::to_string(*last_seq))) : json(nullptr);
     SendJson(res, 200, {{"items", items}, {"next_cursor", next}});
   }
 

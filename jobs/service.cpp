@@ -230,7 +230,8 @@ std::variant<SweepRecord, Problem> JobService::ExtendSweep(const std::string& id
   more.timeout_s = std::min(prepared.timeout_s, options_.max_timeout_s);
   more.children = ToNewChildren(prepared);
   if (!store_.ExtendSweep(id, record->points, more)) {
-    return MakeProblem(Code::kConflict, "sweep " + id + " was extended meanwhile; read it and retry");
+    return MakeProblem(Code::kConflict,
+                       "sweep " + id + " was extended meanwhile; read it and retry");
   }
   SignalWork();
   return *store_.GetSweep(id);

@@ -24,8 +24,8 @@ namespace cablessail::jobs {
 struct ServiceOptions {
   int workers = -1;       // -1: one per hardware thread; 0: accept only (another process runs jobs)
   double lease_s = 10.0;  // a worker that misses heartbeats this long has lost its job
-  double heartbeat_s = 0.5;     // progress and cancellation are synced at this interval
-  int max_attempts = 3;         // lost workers tolerated before a job fails as worker_lost
+  double heartbeat_s = 0.5;  // progress and cancellation are synced at this interval
+  int max_attempts = 3;      // lost workers tolerated before a job fails as worker_lost
   int max_sweep_points = kDefaultMaxSweepPoints;
   double max_timeout_s = 3600;  // caps each kind's default timeout
   std::string owner;            // lease owner name; default host:pid

@@ -294,8 +294,9 @@ InsertOutcome Store::Insert(const NewJob& job) {
       s.Bind(1, *job.idempotency_key);
       if (s.Step()) {
         outcome.job = ReadJob(s);
-        outcome.status = s.Text(kJobColumnCount) == job.request_hash ? InsertOutcome::Status::kExisting
-                                                        : InsertOutcome::Status::kKeyConflict;
+        outcome.status = s.Text(kJobColumnCount) == job.request_hash
+                             ? InsertOutcome::Status::kExisting
+                             : InsertOutcome::Status::kKeyConflict;
         return;
       }
     }
@@ -390,7 +391,7 @@ std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, doubl
                   "started_at = ?1, lease_owner = ?2, lease_expires_at = ?3, "
                   "version = version + 1 WHERE seq = (SELECT seq FROM jobs WHERE state = "
                   "'queued' AND (sweep_id IS NULL OR sweep_id NOT IN (" +
-      std::string(kSaturatedSweeps) + ")) ORDER BY seq LIMIT 1) RETURNING ") +
+                  std::string(kSaturatedSweeps) + ")) ORDER BY seq LIMIT 1) RETURNING ") +
       kJobColumns);
   s.Bind(1, Rfc3339Now()).Bind(2, owner).Bind(3, UnixNow() + lease_s);
   if (s.Step()) claimed = ReadJob(s);

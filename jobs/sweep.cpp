@@ -70,10 +70,10 @@ std::optional<AxisRange> ParseRange(const json& j, const std::string& path, Swee
   }
   if (j.contains("spacing")) {
     r.spacing = j["spacing"].is_string() ? j["spacing"].get<std::string>() : "";
-    const bool known = mode == SweepMode::kSample
-                           ? (r.spacing == "uniform" || r.spacing == "log")
-                           : (r.spacing == "uniform" || r.spacing == "chebyshev" ||
-                              r.spacing == "log");
+    const bool known =
+        mode == SweepMode::kSample
+            ? (r.spacing == "uniform" || r.spacing == "log")
+            : (r.spacing == "uniform" || r.spacing == "chebyshev" || r.spacing == "log");
     if (!known) {
       errors.push_back({path + "/spacing", mode == SweepMode::kSample
                                                ? "must be uniform or log in sample mode"
@@ -356,19 +356,19 @@ std::variant<std::vector<SweepChild>, Problem> MakeChildren(const SweepDefinitio
     if (e.count > 1) where += " and " + std::to_string(e.count - 1) + " more";
     errors.push_back({e.path, where + ": " + e.message});
   }
-  Problem p = MakeProblem(Code::kUnprocessable,
-                          std::to_string(bad.failed_points) + " of " +
-                              std::to_string(points.size()) +
-                              " sweep point(s) failed validation; nothing was queued",
-                          std::move(errors));
+  Problem p =
+      MakeProblem(Code::kUnprocessable,
+                  std::to_string(bad.failed_points) + " of " + std::to_string(points.size()) +
+                      " sweep point(s) failed validation; nothing was queued",
+                  std::move(errors));
   p.reason = "invalid_spec";
   return p;
 }
 
 Problem Invalid(FieldErrors errors) {
-  Problem p = MakeProblem(Code::kUnprocessable,
-                          std::to_string(errors.size()) + " field(s) failed validation; see errors",
-                          std::move(errors));
+  const std::string detail =
+      std::to_string(errors.size()) + " field(s) failed validation; see errors";
+  Problem p = MakeProblem(Code::kUnprocessable, detail, std::move(errors));
   p.reason = "invalid_spec";
   return p;
 }
@@ -378,8 +378,8 @@ void CheckAxisPaths(const std::vector<SweepAxis>& axes, FieldErrors& errors) {
     for (size_t b = 0; b < a; ++b) {
       const std::string &pa = axes[a].path, &pb = axes[b].path;
       if (pa == pb || pa.rfind(pb + "/", 0) == 0 || pb.rfind(pa + "/", 0) == 0) {
-        errors.push_back({"/axes/" + Index(a) + "/path", "overlaps axis " + Index(b) + " (" + pb +
-                                                             ")"});
+        errors.push_back(
+            {"/axes/" + Index(a) + "/path", "overlaps axis " + Index(b) + " (" + pb + ")"});
       }
     }
   }
@@ -433,8 +433,8 @@ void CheckPointCount(const SweepDefinition& d, int max_points, FieldErrors& erro
     long double n = 1;
     for (const auto& a : d.axes) n *= static_cast<long double>(a.values.size());
     if (n > max_points) {
-      errors.push_back({"/axes", "the grid has " + std::to_string(static_cast<double>(n)) +
-                                     " points, over this server's limit of " +
+      const std::string count = n < 1e18L ? std::to_string(static_cast<long long>(n)) : "over 1e18";
+      errors.push_back({"/axes", "the grid has " + count + " points, over this server's limit of " +
                                      std::to_string(max_points) + " (--max-sweep-points)"});
     }
   }
@@ -593,9 +593,9 @@ SweepDefinition SweepDefinition::FromJson(const json& j) {
 std::variant<PreparedSweep, Problem> ParseSweepRequest(const json& body, const KindRegistry& kinds,
                                                        const SweepLimits& limits) {
   if (!body.is_object()) return Invalid({{"", "must be an object"}});
-  static const std::set<std::string> kFields = {
-      "kind", "base",    "axes", "mode",         "samples", "seed", "sampling",
-      "collect", "name", "tags", "max_parallel", "reuse"};
+  static const std::set<std::string> kFields = {"kind",    "base", "axes",         "mode",
+                                                "samples", "seed", "sampling",     "collect",
+                                                "name",    "tags", "max_parallel", "reuse"};
   FieldErrors errors;
   for (auto it = body.begin(); it != body.end(); ++it) {
     if (!kFields.count(it.key())) {
@@ -610,8 +610,8 @@ std::variant<PreparedSweep, Problem> ParseSweepRequest(const json& body, const K
     d.base = body["base"];
   }
   if (body.contains("mode")) {
-    const auto mode = body["mode"].is_string() ? ParseMode(body["mode"].get<std::string>())
-                                               : std::nullopt;
+    const auto mode =
+        body["mode"].is_string() ? ParseMode(body["mode"].get<std::string>()) : std::nullopt;
     if (!mode) {
       errors.push_back({"/mode", "must be grid, zip or sample"});
     } else {
@@ -668,7 +668,8 @@ std::variant<PreparedSweep, Problem> ExtendSweep(const SweepDefinition& current,
                                                  const KindRegistry& kinds,
                                                  const SweepLimits& limits) {
   const JobKind* kind = kinds.Find(current.kind);
-  if (kind == nullptr) return MakeProblem(Code::kConflict, "this server has no kind " + current.kind);
+  if (kind == nullptr)
+    return MakeProblem(Code::kConflict, "this server has no kind " + current.kind);
   FieldErrors errors;
   if (!body.is_object()) return Invalid({{"", "must be an object {axes} or {samples}"}});
   for (auto it = body.begin(); it != body.end(); ++it) {

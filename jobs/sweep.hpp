@@ -31,7 +31,7 @@ enum class Sampling { kLatinHypercube, kUniformRandom };
 
 struct AxisRange {
   double from = 0.0, to = 0.0;
-  int points = 0;                  // grid/zip: values made from the range; sample: unused
+  int points = 0;                   // grid/zip: values made from the range; sample: unused
   std::string spacing = "uniform";  // uniform | chebyshev | log (sample: uniform | log)
 };
 
@@ -99,7 +99,8 @@ std::variant<PreparedSweep, Problem> ExtendSweep(const SweepDefinition& current,
 std::vector<json> ExpandPoints(const SweepDefinition& definition);
 
 // The collected values of one result: one per collect column, null where the pointer is absent.
-json CollectValues(const json& result, const std::vector<std::pair<std::string, std::string>>& cols);
+json CollectValues(const json& result,
+                   const std::vector<std::pair<std::string, std::string>>& cols);
 
 // A sweep table row as stored: point and collected are JSON array texts (collected may be absent).
 struct SweepRow {

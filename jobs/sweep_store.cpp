@@ -74,14 +74,15 @@ std::optional<SweepRecord> SelectSweep(Connection& db, const std::string& id) {
 void InsertChildren(Connection& db, const std::string& sweep_id, const std::string& kind,
                     const std::string& engine_version, double timeout_s,
                     const std::vector<NewSweepChild>& children) {
-  auto s = db.Prepare(
+  static constexpr const char* kInsert =
       "INSERT INTO jobs (id, kind, state, spec, spec_hash, engine_version, created_at, timeout_s, "
       "sweep_id, sweep_index, sweep_point, reused_from, collected, progress, started_at, "
       "finished_at) VALUES (?1, ?2, CASE WHEN ?11 IS NULL THEN 'queued' ELSE 'succeeded' END, ?3, "
       "?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, CASE WHEN ?11 IS NULL THEN 0 ELSE 1 END, "
-      "CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END, CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END)");
+      "CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END, CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END)";
   const std::string now = Rfc3339Now();
   for (const auto& c : children) {
+    auto s = db.Prepare(kInsert);  // cached: reset and cleared for each row
     s.Bind(1, NewJobId())
         .Bind(2, kind)
         .Bind(3, c.spec)
@@ -107,9 +108,8 @@ SweepInsertOutcome Store::InsertSweep(const NewSweep& sweep) {
       auto s = db.Prepare("SELECT id, request_hash FROM sweeps WHERE idempotency_key = ?1");
       s.Bind(1, *sweep.idempotency_key);
       if (s.Step()) {
-        outcome.status = s.Text(1) == sweep.request_hash
-                             ? SweepInsertOutcome::Status::kExisting
-                             : SweepInsertOutcome::Status::kKeyConflict;
+        outcome.status = s.Text(1) == sweep.request_hash ? SweepInsertOutcome::Status::kExisting
+                                                         : SweepInsertOutcome::Status::kKeyConflict;
         const std::string existing = s.Text(0);
         outcome.sweep = SelectSweep(db, existing);
         return;
@@ -209,8 +209,9 @@ std::vector<SweepTableRow> Store::SweepTable(const std::string& id) {
 std::vector<std::string> Store::CancelSweep(const std::string& id) {
   std::vector<std::string> running;
   Write([&](Connection& db) {
-    auto mark = db.Prepare("UPDATE sweeps SET cancel_requested = 1, version = version + 1 "
-                           "WHERE id = ?1");
+    auto mark = db.Prepare(
+        "UPDATE sweeps SET cancel_requested = 1, version = version + 1 "
+        "WHERE id = ?1");
     mark.Bind(1, id).Run();
     auto queued = db.Prepare(
         "UPDATE jobs SET state = 'cancelled', finished_at = ?1, version = version + 1 "
@@ -228,8 +229,9 @@ std::vector<std::string> Store::CancelSweep(const std::string& id) {
 int Store::RetrySweep(const std::string& id) {
   int requeued = 0;
   Write([&](Connection& db) {
-    auto mark = db.Prepare("UPDATE sweeps SET cancel_requested = 0, version = version + 1 "
-                           "WHERE id = ?1");
+    auto mark = db.Prepare(
+        "UPDATE sweeps SET cancel_requested = 0, version = version + 1 "
+        "WHERE id = ?1");
     mark.Bind(1, id).Run();
     auto s = db.Prepare(
         "UPDATE jobs SET state = 'queued', attempt = 0, error = NULL, started_at = NULL, "

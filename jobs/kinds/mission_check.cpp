@@ -158,6 +158,13 @@ class MissionCheckKind final : public JobKind {
     const bool boom_length_given_in_spec = raw.contains("boom") && raw["boom"].contains("length_m");
     for (auto it = raw.begin(); it != raw.end(); ++it) {
       if (it.key() == "preset") continue;
+      // A boom given on a spacecraft preset overrides fields of the preset's boom (so a sweep can
+      // vary /spacecraft/boom/cable_radius_m of either craft), unless it names its own preset.
+      if (it.key() == "boom" && craft.contains("boom") && it.value().is_object() &&
+          !it.value().contains("preset")) {
+        craft["boom"].update(it.value());
+        continue;
+      }
       craft[it.key()] = it.value();
     }
     if (!craft.contains("boom")) errors.push_back({"/spacecraft/boom", "is required (no preset)"});

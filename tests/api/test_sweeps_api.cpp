@@ -90,8 +90,9 @@ TEST_F(SweepApiTest, GridRunsAsJobsAndComesBackAsOneTable) {
   auto t = c.Get(("/v1/sweeps/" + id + "/table").c_str());
   ASSERT_EQ(t->status, 200);
   const json table = Body(t);
-  EXPECT_EQ(table["columns"],
-            json::parse(R"(["index","/y/a/4","/orders/0","absent","r2","state","reason","job_id"])"));
+  EXPECT_EQ(
+      table["columns"],
+      json::parse(R"(["index","/y/a/4","/orders/0","absent","r2","state","reason","job_id"])"));
   ASSERT_EQ(table["rows"].size(), 6u);
   // Point 0: y4 = 9 is the exact line, so the order-1 fit has R² = 1; the missing column is null.
   EXPECT_EQ(table["rows"][0][1], 9);
@@ -166,7 +167,8 @@ TEST_F(SweepApiTest, ABadPointIsA422AndNothingIsStored) {
   json big = FitSweep({1, 2, 3, 4, 5, 6, 7, 8}, {0, 1, 2, 3, 4, 5, 6});
   r = Post(c, "/v1/sweeps", big);
   ASSERT_EQ(r->status, 422);
-  EXPECT_NE(r->body.find("56 points, over this server's limit of 50"), std::string::npos) << r->body;
+  EXPECT_NE(r->body.find("56 points, over this server's limit of 50"), std::string::npos)
+      << r->body;
   json unknown = FitSweep({9}, {1});
   unknown["axes"][0]["path"] = "/y/b/0/x";
   r = Post(c, "/v1/sweeps", unknown);
@@ -230,8 +232,7 @@ TEST_F(SweepApiTest, IdempotencyKeyReplaysTheSweep) {
   EXPECT_EQ(a->status, 202);
   EXPECT_EQ(b->status, 200);
   EXPECT_EQ(Body(a)["id"], Body(b)["id"]);
-  EXPECT_EQ(Post(c, "/v1/sweeps", FitSweep({10}, {1}), {{"Idempotency-Key", "sw-1"}})->status,
-            422);
+  EXPECT_EQ(Post(c, "/v1/sweeps", FitSweep({10}, {1}), {{"Idempotency-Key", "sw-1"}})->status, 422);
 }
 
 TEST_F(SweepApiTest, KillNineMidSweepLosesNoChildAndRunsNoneTwice) {
@@ -255,11 +256,12 @@ TEST_F(SweepApiTest, KillNineMidSweepLosesNoChildAndRunsNoneTwice) {
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* st = nullptr;
-  sqlite3_prepare_v2(raw,
-                     "SELECT COUNT(*), COUNT(DISTINCT sweep_index), (SELECT COUNT(*) FROM results r "
-                     "JOIN jobs j ON j.seq = r.job_seq WHERE j.sweep_id = ?1) FROM jobs WHERE "
-                     "sweep_id = ?1",
-                     -1, &st, nullptr);
+  sqlite3_prepare_v2(
+      raw,
+      "SELECT COUNT(*), COUNT(DISTINCT sweep_index), (SELECT COUNT(*) FROM results r "
+      "JOIN jobs j ON j.seq = r.job_seq WHERE j.sweep_id = ?1) FROM jobs WHERE "
+      "sweep_id = ?1",
+      -1, &st, nullptr);
   sqlite3_bind_text(st, 1, id.c_str(), -1, SQLITE_TRANSIENT);
   ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
   EXPECT_EQ(sqlite3_column_int(st, 0), 10);

@@ -71,6 +71,23 @@ TEST(MissionCheckKind, NormalizesPresetsIntoNumbers) {
   EXPECT_NEAR((*exact)["spacecraft"]["boom"]["length_m"].get<double>(), 28.7228, 1e-4);
 }
 
+TEST(MissionCheckKind, BoomFieldsOnASpacecraftPresetOverrideItsBoom) {
+  // What a sweep over /spacecraft/boom/cable_radius_m of either craft sends.
+  engine::FieldErrors errors;
+  auto partial = Kind().Normalize(
+      json::parse(
+          R"({"spacecraft": {"preset": "solar_polar_imager", "boom": {"cable_radius_m": 0.03}}})"),
+      errors);
+  ASSERT_TRUE(partial) << errors[0].path << " " << errors[0].message;
+  auto full = Kind().Normalize(json::parse(R"({"spacecraft": {"preset": "solar_polar_imager",
+      "boom": {"preset": "solar_polar_imager", "cable_radius_m": 0.03}}})"),
+                               errors);
+  ASSERT_TRUE(full);
+  EXPECT_EQ((*partial)["spacecraft"]["boom"]["cable_radius_m"], 0.03);
+  EXPECT_EQ((*partial)["spacecraft"]["boom"]["length_m"], 59.0);
+  EXPECT_EQ(SpecHash("mission_check", *partial), SpecHash("mission_check", *full));
+}
+
 TEST(MissionCheckKind, RunsAndMatchesItsResultSchema) {
   engine::FieldErrors errors;
   auto n = Kind().Normalize(

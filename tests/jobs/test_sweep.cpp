@@ -11,7 +11,8 @@
 namespace cablessail::jobs {
 namespace {
 
-const json kPolyBase = json::parse(R"({"x": [0, 1, 2, 3, 4], "y": {"a": [1, 3, 5, 7, 9]}})");
+const json kPolyBase =
+    json::parse(R"({"x": [0, 1, 2, 3, 4], "y": {"a": [1, 3, 5, 7, 9]}, "orders": [1]})");
 
 json PolySweep(json axes, const std::string& mode = "grid") {
   return {{"kind", "poly_fit"}, {"base", kPolyBase}, {"axes", std::move(axes)}, {"mode", mode}};
@@ -65,16 +66,15 @@ TEST(SpecHash, SweepChildrenAndSingleJobsAgree) {
   ASSERT_EQ(sweep.children.size(), 2u);
   json spec = kPolyBase;
   spec["orders"] = {1, 3};
-  FieldErrors errors;
+  engine::FieldErrors errors;
   const auto normalized = BuiltinKinds().Find("poly_fit")->Normalize(spec, errors);
   ASSERT_TRUE(normalized);
   EXPECT_EQ(sweep.children[1].spec_hash, SpecHash("poly_fit", *normalized));
 }
 
 TEST(SweepExpansion, GridIsTheProductWithTheLastAxisFastest) {
-  auto s = Prepare(
-      PolySweep({{{"path", "/orders/0"}, {"values", {1, 2, 3}}},
-                 {{"path", "/y/a/4"}, {"values", {0.0, 0.2}}}}));
+  auto s = Prepare(PolySweep({{{"path", "/orders/0"}, {"values", {1, 2, 3}}},
+                              {{"path", "/y/a/4"}, {"values", {0.0, 0.2}}}}));
   ASSERT_EQ(s.children.size(), 6u);
   const auto points = ExpandPoints(s.definition);
   EXPECT_EQ(points[0], json::parse("[1, 0.0]"));
@@ -96,16 +96,18 @@ TEST(SweepExpansion, ZipPairsAxesAndNeedsEqualLengths) {
 }
 
 TEST(SweepExpansion, RangesUniformChebyshevLog) {
-  auto s = Prepare(PolySweep({{{"path", "/y/a/4"},
-                               {"range", {{"from", 0.1}, {"to", 0.5}, {"points", 5}}}}}));
+  auto s = Prepare(
+      PolySweep({{{"path", "/y/a/4"}, {"range", {{"from", 0.1}, {"to", 0.5}, {"points", 5}}}}}));
   ASSERT_EQ(s.definition.axes[0].values.size(), 5u);
   EXPECT_DOUBLE_EQ(s.definition.axes[0].values[2].get<double>(), 0.3);
-  s = Prepare(PolySweep({{{"path", "/y/a/4"},
-                          {"range", {{"from", 0.01}, {"to", 0.64}, {"points", 4}, {"spacing", "log"}}}}}));
+  s = Prepare(
+      PolySweep({{{"path", "/y/a/4"},
+                  {"range", {{"from", 0.01}, {"to", 0.64}, {"points", 4}, {"spacing", "log"}}}}}));
   EXPECT_NEAR(s.definition.axes[0].values[1].get<double>(), 0.04, 1e-15);
   EXPECT_EQ(s.definition.axes[0].values[3].get<double>(), 0.64);
-  s = Prepare(PolySweep({{{"path", "/y/a/4"},
-                          {"range", {{"from", 0}, {"to", 0.5}, {"points", 3}, {"spacing", "chebyshev"}}}}}));
+  s = Prepare(PolySweep(
+      {{{"path", "/y/a/4"},
+        {"range", {{"from", 0}, {"to", 0.5}, {"points", 3}, {"spacing", "chebyshev"}}}}}));
   const auto& v = s.definition.axes[0].values;
   // Chebyshev nodes of Eq 3.2 on [0, 0.5], ascending: 0.25 (1 - cos(pi/6)), 0.25, 0.25 (1 + ...).
   EXPECT_NEAR(v[0].get<double>(), 0.25 * (1 - std::cos(M_PI / 6)), 1e-15);
@@ -130,7 +132,7 @@ TEST(SweepExpansion, LatinHypercubeHasOnePointPerStratumAndIsSeeded) {
   }
   EXPECT_EQ(strata.size(), 8u);  // every eighth of [0, 0.5) holds exactly one point
   for (const auto& [order, count] : orders) EXPECT_EQ(count, 2) << order;  // 8 draws, 4 values
-  EXPECT_EQ(ExpandPoints(Prepare(req).definition), points);  // same seed, same points
+  EXPECT_EQ(ExpandPoints(Prepare(req).definition), points);                // same seed, same points
   req["seed"] = 43;
   EXPECT_NE(ExpandPoints(Prepare(req).definition), points);
   req["sampling"] = "uniform_random";
@@ -167,9 +169,11 @@ TEST(SweepValidation, EnvelopeRules) {
   EXPECT_TRUE(HasError(p, "/axes/0/values", "non-empty")) << Errors(p);
   p = Reject(PolySweep({{{"path", "orders"}, {"values", {1}}}}));
   EXPECT_TRUE(HasError(p, "/axes/0/path", "JSON pointer")) << Errors(p);
-  p = Reject(PolySweep({{{"path", "/orders"}, {"values", {{1}}}}, {{"path", "/orders/0"}, {"values", {1}}}}));
+  p = Reject(PolySweep(
+      {{{"path", "/orders"}, {"values", {{1}}}}, {{"path", "/orders/0"}, {"values", {1}}}}));
   EXPECT_TRUE(HasError(p, "/axes/1/path", "overlaps axis 0")) << Errors(p);
-  p = Reject(PolySweep({{{"path", "/y/a/4"}, {"range", {{"from", "a"}, {"to", 1}, {"points", 3}}}}}));
+  p = Reject(
+      PolySweep({{{"path", "/y/a/4"}, {"range", {{"from", "a"}, {"to", 1}, {"points", 3}}}}}));
   EXPECT_TRUE(HasError(p, "/axes/0/range/from", "finite number")) << Errors(p);
   p = Reject(PolySweep({{{"path", "/y/a/4"},
                          {"range", {{"from", 0}, {"to", 1}, {"points", 3}, {"spacing", "log"}}}}}));
@@ -193,20 +197,21 @@ TEST(SweepValidation, EnvelopeRules) {
 TEST(SweepValidation, GridOverTheLimitIsRefusedBeforeExpansion) {
   json values = json::array();
   for (int i = 0; i < 1000; ++i) values.push_back(0.0001 * i);
-  auto p = Reject(PolySweep({{{"path", "/y/a/4"}, {"values", values}},
-                             {{"path", "/orders/0"}, {"values", {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10}}},
-                             {{"path", "/orders/1"}, {"values", {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10}}}}),
-                  SweepLimits{100000});
+  auto p =
+      Reject(PolySweep({{{"path", "/y/a/4"}, {"values", values}},
+                        {{"path", "/orders/0"}, {"values", {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10}}},
+                        {{"path", "/orders/1"}, {"values", {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10}}}}),
+             SweepLimits{100000});
   EXPECT_TRUE(HasError(p, "/axes", "121000 points, over this server's limit of 100000"))
       << Errors(p);
 }
 
 TEST(SweepExtend, GridAddsOnlyTheNewCombinationsAfterTheOldIndices) {
-  auto s = Prepare(PolySweep({{{"path", "/orders/0"}, {"values", {1, 2}}},
-                              {{"path", "/y/a/4"}, {"values", {0.0, 0.2}}}}));
+  auto s = Prepare(PolySweep(
+      {{{"path", "/orders/0"}, {"values", {1, 2}}}, {{"path", "/y/a/4"}, {"values", {0.0, 0.2}}}}));
   const auto before = ExpandPoints(s.definition);
-  auto more = ExtendSweep(s.definition,
-                          {{"axes", {{{"path", "/orders/0"}, {"values", {3}}}}}}, BuiltinKinds(), {});
+  auto more = ExtendSweep(s.definition, {{"axes", {{{"path", "/orders/0"}, {"values", {3}}}}}},
+                          BuiltinKinds(), {});
   ASSERT_TRUE(std::holds_alternative<PreparedSweep>(more)) << Errors(std::get<Problem>(more));
   const auto& ext = std::get<PreparedSweep>(more);
   ASSERT_EQ(ext.children.size(), 2u);
@@ -219,8 +224,7 @@ TEST(SweepExtend, GridAddsOnlyTheNewCombinationsAfterTheOldIndices) {
   // The extended definition survives a round trip through its stored JSON.
   EXPECT_EQ(ExpandPoints(SweepDefinition::FromJson(ext.definition.ToJson())), after);
   // Extending the other axis now adds the new value against all three orders.
-  auto again = ExtendSweep(ext.definition,
-                           {{"axes", {{{"path", "/y/a/4"}, {"values", {0.4}}}}}},
+  auto again = ExtendSweep(ext.definition, {{"axes", {{{"path", "/y/a/4"}, {"values", {0.4}}}}}},
                            BuiltinKinds(), {});
   EXPECT_EQ(std::get<PreparedSweep>(again).children.size(), 3u);
   auto bad = ExtendSweep(s.definition, {{"axes", {{{"path", "/x/0"}, {"values", {3}}}}}},
@@ -229,8 +233,7 @@ TEST(SweepExtend, GridAddsOnlyTheNewCombinationsAfterTheOldIndices) {
 }
 
 TEST(SweepExtend, SamplesAppendANewSeededBatch) {
-  json req = PolySweep({{{"path", "/y/a/4"}, {"range", {{"from", 0}, {"to", 0.5}}}}},
-                       "sample");
+  json req = PolySweep({{{"path", "/y/a/4"}, {"range", {{"from", 0}, {"to", 0.5}}}}}, "sample");
   req["samples"] = 4;
   auto s = Prepare(req);
   auto more = ExtendSweep(s.definition, {{"samples", 3}}, BuiltinKinds(), {});
@@ -251,7 +254,8 @@ TEST(SweepTable, JsonAndCsvWithMissingColumnsAsNull) {
   std::vector<SweepRow> rows = {{0, "[1]", "succeeded", "j1", R"([0.5,"a, \"b\""])", std::nullopt},
                                 {1, "[2]", "failed", "j2", std::nullopt, "did_not_converge"}};
   const json table = json::parse(SweepTableJson(s.definition, rows));
-  EXPECT_EQ(table["columns"], json::parse(R"(["index","/orders/0","note","r2","state","reason","job_id"])"));
+  EXPECT_EQ(table["columns"],
+            json::parse(R"(["index","/orders/0","note","r2","state","reason","job_id"])"));
   EXPECT_EQ(table["rows"][0], json::parse(R"([0,1,0.5,"a, \"b\"","succeeded",null,"j1"])"));
   EXPECT_EQ(table["rows"][1], json::parse(R"([1,2,null,null,"failed","did_not_converge","j2"])"));
   const std::string csv = SweepTableCsv(s.definition, rows);

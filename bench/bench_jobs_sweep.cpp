@@ -1,0 +1,183 @@
+// Sweep benchmarks against the targets, through the real service and a real SQLite file:
+//   submit a 10,000-point mission_check grid (validation + one transaction)   ≤ 2 s
+//   /table of 10,000 rows as JSON and as CSV                                   ≤ 200 ms
+//   cancelling a 10,000-point sweep                                            ≤ 1 s
+//   children through the queue on 2 workers vs the kind run raw on 2 threads   ≥ 90 %
+// Run: build/bench_jobs_sweep --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "jobs/service.hpp"
+#include "jobs/sweep.hpp"
+
+namespace cablessail::jobs {
+namespace {
+
+struct TempDb {
+  std::string dir;
+  TempDb() {
+    char tmpl[] = "/tmp/cablessail-bench-XXXXXX";
+    dir = mkdtemp(tmpl);
+  }
+  ~TempDb() { std::filesystem::remove_all(dir); }
+  std::string path() const { return dir + "/bench.db"; }
+};
+
+// margin (100 values) × max_tension_n (100 values) = 10,000 mission_check points.
+json MissionGrid(int margins, int tensions) {
+  json m = json::array(), t = json::array();
+  for (int i = 0; i < margins; ++i) m.push_back(1.0 + 0.02 * i);
+  for (int i = 0; i < tensions; ++i) t.push_back(100.0 + i);
+  return {
+      {"kind", "mission_check"},
+      {"base", {{"spacecraft", "solar_cruiser"}, {"roll_method", "none"}}},
+      {"axes", {{{"path", "/margin"}, {"values", m}}, {{"path", "/max_tension_n"}, {"values", t}}}},
+      {"collect",
+       {{"outcome", "/outcome"},
+        {"tension_n", "/required_tension_n"},
+        {"stroke_m", "/cable_displacement_m"},
+        {"deflection_m", "/boom_displacement_m"},
+        {"binding", "/binding/pitch_yaw"}}},
+      {"reuse", "never"}};
+}
+
+void BM_SubmitMissionGrid10k(benchmark::State& state) {
+  for (auto _ : state) {
+    state.PauseTiming();
+    TempDb db;
+    {
+      Store store(db.path());
+      ServiceOptions options;
+      options.workers = 0;  // accept only: measure submission, not running
+      JobService service(store, BuiltinKinds(), options);
+      const json request = MissionGrid(100, 100);
+      state.ResumeTiming();
+      auto out = service.SubmitSweep(request, std::nullopt);
+      state.PauseTiming();
+      if (!std::holds_alternative<SweepSubmitResult>(out)) state.SkipWithError("rejected");
+    }
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_SubmitMissionGrid10k)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// A stored 10,000-point sweep whose children have finished with five collected columns.
+struct FinishedSweep {
+  TempDb db;
+  std::unique_ptr<Store> store;
+  std::unique_ptr<JobService> service;
+  std::string id;
+  FinishedSweep() {
+    store = std::make_unique<Store>(db.path());
+    ServiceOptions options;
+    options.workers = 0;
+    service = std::make_unique<JobService>(*store, BuiltinKinds(), options);
+    auto out = service->SubmitSweep(MissionGrid(100, 100), std::nullopt);
+    id = std::get<SweepSubmitResult>(out).sweep.id;
+    Connection db_write(db.path(), false);
+    db_write.Exec(
+        "UPDATE jobs SET state = 'succeeded', collected = json_array('pass', 86.43859500397262, "
+        "0.01283936251494211, 8.303080730161442, 'sia35_clock90') WHERE sweep_id = '" +
+        id + "'");
+  }
+};
+
+void BM_Table10kJson(benchmark::State& state) {
+  FinishedSweep sweep;
+  size_t bytes = 0;
+  for (auto _ : state) {
+    const auto table = sweep.service->SweepTable(sweep.id);
+    const std::string body = SweepTableJson(table->definition, table->rows);
+    bytes = body.size();
+    benchmark::DoNotOptimize(body.data());
+  }
+  state.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_Table10kJson)->Unit(benchmark::kMillisecond);
+
+void BM_Table10kCsv(benchmark::State& state) {
+  FinishedSweep sweep;
+  for (auto _ : state) {
+    const auto table = sweep.service->SweepTable(sweep.id);
+    const std::string body = SweepTableCsv(table->definition, table->rows);
+    benchmark::DoNotOptimize(body.data());
+  }
+}
+BENCHMARK(BM_Table10kCsv)->Unit(benchmark::kMillisecond);
+
+void BM_Cancel10k(benchmark::State& state) {
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto sweep = std::make_unique<FinishedSweep>();
+    Connection w(sweep->db.path(), false);
+    w.Exec("UPDATE jobs SET state = 'queued', collected = NULL");
+    state.ResumeTiming();
+    sweep->service->CancelSweep(sweep->id);
+    state.PauseTiming();
+    sweep.reset();
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_Cancel10k)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Children per second: a 200-point mission_check sweep through the queue on 2 workers, against
+// the same 200 specs run by RunSweepLocally on 2 threads (the kind's raw throughput).
+json MissionMargins(int n) {
+  json m = json::array();
+  for (int i = 0; i < n; ++i) m.push_back(1.0 + 0.01 * i);
+  return {{"kind", "mission_check"},
+          {"base", {{"spacecraft", "solar_cruiser"}, {"roll_method", "trapezoid"}}},
+          {"axes", {{{"path", "/margin"}, {"values", m}}}},
+          {"collect", {{"tension_n", "/required_tension_n"}}},
+          {"reuse", "never"}};
+}
+
+void BM_ChildrenThroughQueue(benchmark::State& state) {
+  const int n = 200;
+  for (auto _ : state) {
+    state.PauseTiming();
+    TempDb db;
+    Store store(db.path());
+    ServiceOptions options;
+    options.workers = 2;
+    JobService service(store, BuiltinKinds(), options);
+    service.Start();
+    state.ResumeTiming();
+    const auto out = service.SubmitSweep(MissionMargins(n), std::nullopt);
+    const std::string id = std::get<SweepSubmitResult>(out).sweep.id;
+    for (;;) {
+      const auto s = service.GetSweep(id);
+      if (s->counts.succeeded + s->counts.failed == n) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    state.PauseTiming();
+    service.Stop(1.0);
+    state.ResumeTiming();
+  }
+  state.counters["children_per_s"] =
+      benchmark::Counter(n * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ChildrenThroughQueue)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+void BM_ChildrenRawOnTwoThreads(benchmark::State& state) {
+  const int n = 200;
+  auto parsed = ParseSweepRequest(MissionMargins(n), BuiltinKinds(), {});
+  const auto& prepared = std::get<PreparedSweep>(parsed);
+  for (auto _ : state) {
+    auto rows = RunSweepLocally(prepared, BuiltinKinds(), 2);
+    benchmark::DoNotOptimize(rows.data());
+  }
+  state.counters["children_per_s"] =
+      benchmark::Counter(n * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ChildrenRawOnTwoThreads)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
+}  // namespace cablessail::jobs
+
+BENCHMARK_MAIN();
