@@ -206,6 +206,8 @@ Store::~Store() {
                             nullptr);
 }
 
+int Store::LatestSchemaVersion() { return static_cast<int>(std::size(kMigrations)); }
+
 void Store::Migrate(Connection& db) {
   auto s = db.Prepare("PRAGMA user_version");
   s.Step();

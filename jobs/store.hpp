@@ -132,6 +132,8 @@ class Store {
   Store& operator=(const Store&) = delete;
 
   int schema_version() const { return schema_version_; }
+  // The version this build migrates every database to (the number of migrations).
+  static int LatestSchemaVersion();
 
   InsertOutcome Insert(const NewJob& job);
   std::optional<JobRecord> Get(const std::string& id);

@@ -343,7 +343,7 @@ std::variant<std::vector<SweepChild>, Problem> MakeChildren(const SweepDefinitio
     }
     SweepChild child;
     child.index = index;
-    child.values = points[i];
+    child.values = CanonicalValue(points[i]);
     child.spec = CanonicalJson(*normalized);
     child.spec_hash = SpecHash(kind.name(), *normalized);
     children.push_back(std::move(child));

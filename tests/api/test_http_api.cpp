@@ -8,6 +8,7 @@
 #include <set>
 #include <thread>
 
+#include "jobs/store.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -200,7 +201,7 @@ TEST_F(ApiTest, DiscoveryEndpoints) {
   auto c = server.Client();
   auto health = Body(c.Get("/healthz"));
   EXPECT_EQ(health["status"], "ok");
-  EXPECT_EQ(health["schema_version"], 1);
+  EXPECT_EQ(health["schema_version"], jobs::Store::LatestSchemaVersion());
   const auto kinds = Body(c.Get("/v1/kinds"));
   std::set<std::string> names;
   for (const auto& k : kinds["items"]) names.insert(k["name"]);

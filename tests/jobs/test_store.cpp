@@ -31,11 +31,12 @@ TEST_F(StoreTest, MigratesAndReopens) {
   std::string id;
   {
     Store store(path);
-    EXPECT_EQ(store.schema_version(), 1);
+    EXPECT_EQ(store.schema_version(), Store::LatestSchemaVersion());
+    EXPECT_GE(Store::LatestSchemaVersion(), 2);  // 1 jobs, 2 sweeps
     id = store.Insert(MakeJob()).job.id;
   }
   Store again(path);
-  EXPECT_EQ(again.schema_version(), 1);
+  EXPECT_EQ(again.schema_version(), Store::LatestSchemaVersion());
   const auto job = again.Get(id);
   ASSERT_TRUE(job);
   EXPECT_EQ(job->state, "queued");
