@@ -124,9 +124,13 @@ std::string Sha256Hex(std::string_view bytes) {
 }
 
 std::string SpecHash(std::string_view kind, const nlohmann::json& normalized_spec) {
+  return SpecHashOfCanonical(kind, CanonicalJson(normalized_spec));
+}
+
+std::string SpecHashOfCanonical(std::string_view kind, std::string_view canonical_spec) {
   std::string bytes(kind);
   bytes.push_back('\n');
-  bytes += CanonicalJson(normalized_spec);
+  bytes += canonical_spec;
   return Sha256Hex(bytes);
 }
 

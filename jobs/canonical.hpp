@@ -19,5 +19,7 @@ std::string Sha256Hex(std::string_view bytes);
 
 // sha256(kind + "\n" + canonical(spec)): the spec_hash of a job.
 std::string SpecHash(std::string_view kind, const nlohmann::json& normalized_spec);
+// The same from the spec's canonical text (when it is at hand already).
+std::string SpecHashOfCanonical(std::string_view kind, std::string_view canonical_spec);
 
 }  // namespace cablessail::jobs

@@ -1,5 +1,6 @@
 #include "jobs/service.hpp"
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -138,12 +139,14 @@ void JobService::SignalWork() {
   wake_.notify_all();
 }
 
-std::vector<NewSweepChild> JobService::ToNewChildren(const PreparedSweep& prepared) {
+std::vector<NewSweepChild> JobService::ToNewChildren(PreparedSweep& prepared) {
   std::vector<NewSweepChild> children;
   children.reserve(prepared.children.size());
-  for (const auto& c : prepared.children) {
-    children.push_back({c.index, c.values.dump(), c.spec, c.spec_hash, std::nullopt, std::nullopt});
+  for (auto& c : prepared.children) {
+    children.push_back({c.index, c.values.dump(), std::move(c.spec), std::move(c.spec_hash),
+                        std::nullopt, std::nullopt});
   }
+  prepared.children.clear();
   if (prepared.definition.reuse) LinkReusable(prepared.definition, children);
   return children;
 }
@@ -162,7 +165,7 @@ std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
     const json& body, const std::optional<std::string>& idempotency_key) {
   auto parsed = ParseSweepRequest(body, kinds_, SweepLimits{options_.max_sweep_points});
   if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
-  const auto& prepared = std::get<PreparedSweep>(parsed);
+  auto& prepared = std::get<PreparedSweep>(parsed);
   NewSweep sweep;
   sweep.kind = prepared.definition.kind;
   sweep.definition = prepared.definition.ToJson().dump();
@@ -175,7 +178,12 @@ std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
   sweep.idempotency_key = idempotency_key;
   sweep.request_hash = prepared.request_hash;
   sweep.children = ToNewChildren(prepared);
+  const size_t points = sweep.children.size();
   auto outcome = store_.InsertSweep(sweep);
+  sweep.children = {};
+  // A large sweep's specs were built and freed in one burst; hand those pages back to the system
+  // rather than keep the high-water mark (glibc keeps freed heap otherwise).
+  if (points > 1000) malloc_trim(0);
   if (outcome.status == SweepInsertOutcome::Status::kKeyConflict) {
     return MakeProblem(Code::kUnprocessable,
                        "Idempotency-Key was already used with a different request body",
@@ -222,7 +230,7 @@ std::variant<SweepRecord, Problem> JobService::ExtendSweep(const std::string& id
   const auto current = SweepDefinition::FromJson(json::parse(record->definition));
   auto parsed = jobs::ExtendSweep(current, body, kinds_, SweepLimits{options_.max_sweep_points});
   if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
-  const auto& prepared = std::get<PreparedSweep>(parsed);
+  auto& prepared = std::get<PreparedSweep>(parsed);
   NewSweep more;
   more.definition = prepared.definition.ToJson().dump();
   more.engine_version = EngineVersion();

@@ -97,7 +97,7 @@ class JobService {
   void WorkerLoop();
   // Sweep children reuse identical succeeded work: links it and collects its columns.
   void LinkReusable(const SweepDefinition& d, std::vector<NewSweepChild>& children);
-  std::vector<NewSweepChild> ToNewChildren(const PreparedSweep& prepared);
+  std::vector<NewSweepChild> ToNewChildren(PreparedSweep& prepared);  // moves the specs out
   void SignalWork();
   // The collected columns of a sweep child's result (nullopt for plain jobs).
   std::optional<std::string> Collect(const JobRecord& job, const json& result);

@@ -6,10 +6,12 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <thread>
 
 #include "engine/fit/sampling.hpp"
 #include "jobs/canonical.hpp"
 #include "jobs/request.hpp"
+#include "jobs/thread_team.hpp"
 
 namespace cablessail::jobs {
 namespace {
@@ -316,13 +318,17 @@ std::variant<std::vector<SweepChild>, Problem> MakeChildren(const SweepDefinitio
                                                             const JobKind& kind,
                                                             const std::vector<json>& points,
                                                             int first_index) {
-  std::vector<SweepChild> children;
-  children.reserve(points.size());
-  PointErrors bad;
-  for (size_t i = 0; i < points.size(); ++i) {
-    const int index = first_index + static_cast<int>(i);
+  // Each point is validated on its own (in parallel; every slot is written by one thread, so the
+  // outcome does not depend on the threads), then the errors are gathered in point order.
+  const int n = static_cast<int>(points.size());
+  std::vector<std::optional<SweepChild>> made(n);
+  std::vector<FieldErrors> point_errors(n);
+  const int threads =
+      n < 256 ? 1 : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
+  ThreadTeam team(threads);
+  team.For(n, [&](int i) {
     json spec = d.base;
-    FieldErrors errors;
+    FieldErrors& errors = point_errors[i];
     for (size_t a = 0; a < d.axes.size(); ++a) {
       try {
         spec[json::json_pointer(d.axes[a].path)] = points[i][a];
@@ -332,21 +338,28 @@ std::variant<std::vector<SweepChild>, Problem> MakeChildren(const SweepDefinitio
     }
     std::optional<json> normalized;
     if (errors.empty()) normalized = kind.Normalize(CanonicalValue(spec), errors);
-    if (!errors.empty() || !normalized) {
-      ++bad.failed_points;
-      const auto value_index = ValueIndices(d, points[i]);
-      for (const auto& e : errors) {
-        bad.Add(RequestPathFor(d, e.path, value_index), "spec field " + e.path + " " + e.message,
-                index);
-      }
-      continue;
-    }
+    if (!errors.empty() || !normalized) return;
     SweepChild child;
-    child.index = index;
+    child.index = first_index + i;
     child.values = CanonicalValue(points[i]);
     child.spec = CanonicalJson(*normalized);
-    child.spec_hash = SpecHash(kind.name(), *normalized);
-    children.push_back(std::move(child));
+    child.spec_hash = SpecHashOfCanonical(kind.name(), child.spec);
+    made[i] = std::move(child);
+  });
+  std::vector<SweepChild> children;
+  children.reserve(points.size());
+  PointErrors bad;
+  for (int i = 0; i < n; ++i) {
+    if (made[i]) {
+      children.push_back(std::move(*made[i]));
+      continue;
+    }
+    ++bad.failed_points;
+    const auto value_index = ValueIndices(d, points[i]);
+    for (const auto& e : point_errors[i]) {
+      bad.Add(RequestPathFor(d, e.path, value_index), "spec field " + e.path + " " + e.message,
+              first_index + i);
+    }
   }
   if (bad.failed_points == 0) return children;
   FieldErrors errors;

@@ -1,6 +1,6 @@
 // Parameter sweeps over any job kind: the request {kind, base, axes, mode, collect, ...}, its
 // expansion into points, one normalised child spec per point, and the collected table.
-// Pure: no SQL, no HTTP, no threads. The store keeps the definition and the children; the service
+// No SQL, no HTTP (point validation runs on a ThreadTeam). The store keeps the definition and the children; the service
 // glues them; api/ and the CLI only translate.
 //
 // Modes: grid = Cartesian product of the axes (first axis slowest), zip = the i-th value of every
