@@ -15,7 +15,15 @@
 // ccsub (Rao, Peyron, Lilge, Burgner-Kahrs, Front. Robot. AI 2021, "constant curvature subsegment"
 // model used in thesis ch. 2): element j-1 is subsegment j with constant body curvature
 // x = u_j = (u1, u2, u3) (1/m); g_j = g_{j-1} exp(l [u_j; e3]^); equilibrium at its proximal disk
-// j-1, K = diag(E Ixx, E Iyy, G J) (N m^2).
+// j-1, K = diag(E Ixx, E Iyy, G J) (N m^2), for the tendon terms (Rao et al.'s model). The moment
+// of a tip force and of gravity varies along the subsegment (linearly, quadratically), so taking
+// it at the proximal disk is first-order wrong in l (+3.5 % tip deflection with 20 disks, +30-45 %
+// on 3-4-disk prototypes under gravity); for those loads the subsegment takes the mean moment over
+// its arc, (1/l) int_0^l M(s) ds, whose curvature gives the right end rotation:
+//   (1/l) int (p_tip - q(s)) x F ds = (p_tip - qbar) x F,  qbar = (1/l) int q(s) ds,
+//   distal weight: Gauss points of each distal subsegment (3-point Gauss-Legendre along its arc),
+//   own weight w per length: (1/l) int_0^l int_s^l (q(s') - q(s)) ds' ds x w
+//                           = [(1/l) int_0^l q(s) (2 s - l) ds] x w.
 // prb: each subsegment is m rigid links (lengths h/2, h, ..., h, h/2 with h = l / m) joined by m
 // spherical joints with rotation vector x = theta (rad), R = exp([theta]), spring K = diag(E Ixx,
 // E Iyy, G J) / h (N m / rad), equilibrium at each joint. Two tendon routings:
@@ -72,6 +80,10 @@ Mat3 RotExp(const Vec3& theta) {
   return Mat3::Identity() + a * H + b * (H * H);
 }
 
+// 3-point Gauss-Legendre on [0, 1] (nodes, weights summing to 1).
+constexpr double kGaussNode[3] = {0.1127016653792583, 0.5, 0.8872983346207417};
+constexpr double kGaussWeight[3] = {5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
+
 struct LoadPoint {
   Vec3 position;
   Vec3 force;
@@ -96,6 +108,11 @@ class ChainProblem {
     const Vec3 k = BendTwistStiffness(boom);
     stiffness_ = prb_ ? Vec3(k / h_) : k;
     has_mass_ = weight_per_length_.squaredNorm() > 0.0;
+    mean_moment_ = !prb_ && HasExternalLoads(boom, load);
+    if (mean_moment_) {
+      qbar_.resize(n_);
+      own_weight_arm_.resize(n_);
+    }
     shape_ = HasExternalLoads(boom, load)
                  ? JacobianShape::kFull
                  : (guided_ ? JacobianShape::kBlockTridiagonal : JacobianShape::kBlockDiagonal);
@@ -117,7 +134,7 @@ class ChainProblem {
     chords_.resize(n_ * T);
     disk_.resize(n_ + 1);
     elem_.resize(n_ * m_);
-    masses_.reserve(has_mass_ ? n_ * (m_ + 1) : 0);
+    masses_.reserve(has_mass_ ? n_ * (m_ + 3) : 0);
   }
 
   int elements() const { return n_ * m_; }
@@ -138,9 +155,7 @@ class ChainProblem {
       for (int j = 1; j <= n_; ++j) {
         const Vec3 u = x.segment<3>(3 * (j - 1));
         elem_[j - 1] = disk_[j - 1];
-        if (has_mass_)
-          masses_.push_back(
-              {disk_[j - 1].Then(ScrewExp(u, 0.5 * seg_)).p, weight_per_length_ * seg_, j});
+        if (mean_moment_) MeanMomentGeometry(j, u);
         disk_[j] = disk_[j - 1].Then(ScrewExp(u, seg_));
       }
       return;
@@ -195,7 +210,10 @@ class ChainProblem {
         sum_moment += masses_[mi].position.cross(w);
       }
       const Vec3& q = elem_[e].p;
-      Vec3 m = sum_moment - q.cross(sum_force);
+      // External terms about the proximal point (prb joint) or as the mean over the arc (ccsub).
+      Vec3 m = mean_moment_ ? Vec3(sum_moment - qbar_[e].cross(sum_force) +
+                                   own_weight_arm_[e].cross(lambda * weight_per_length_))
+                            : Vec3(sum_moment - q.cross(sum_force));
       if (guided_) {
         const int g = JointGuide(e);
         for (int k = 0; k < T; ++k) m += (guides_[g * T + k] - q).cross(cut_force_[e * T + k]);
@@ -211,6 +229,21 @@ class ChainProblem {
   }
 
  private:
+  // ccsub with external loads: the arc mean qbar of subsegment j, the arm (1/l) int q (2 s - l) ds
+  // of its own weight, and its weight as Gauss point masses distal to the elements before it.
+  void MeanMomentGeometry(int j, const Vec3& u) {
+    Vec3 qbar = Vec3::Zero(), arm = Vec3::Zero();
+    for (int g = 0; g < 3; ++g) {
+      const double sg = kGaussNode[g] * seg_;
+      const Vec3 p = disk_[j - 1].Then(ScrewExp(u, sg)).p;
+      qbar += kGaussWeight[g] * p;
+      arm += kGaussWeight[g] * (2.0 * sg - seg_) * p;
+      if (has_mass_) masses_.push_back({p, weight_per_length_ * (seg_ * kGaussWeight[g]), j - 1});
+    }
+    qbar_[j - 1] = qbar;
+    own_weight_arm_[j - 1] = has_mass_ ? arm : Vec3::Zero();
+  }
+
   // Guide (hole) index of joint e in the order root, joints and disk of subsegment 1, ...
   int JointGuide(int e) const { return 1 + (e / m_) * (m_ + 1) + e % m_; }
 
@@ -257,6 +290,8 @@ class ChainProblem {
   Vec3 force_, moment_, weight_per_length_;
   Vec3 stiffness_;
   bool has_mass_ = false;
+  bool mean_moment_ = false;                // ccsub with tip force, tip moment or gravity
+  std::vector<Vec3> qbar_, own_weight_arm_;  // per subsegment (mean_moment_)
   JacobianShape shape_ = JacobianShape::kBlockDiagonal;
   std::vector<Vec3> hole_local_, holes_, chords_;
   std::vector<Vec3> joint_hole_local_, guides_, cut_force_;  // guided prb

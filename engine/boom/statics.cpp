@@ -1,6 +1,7 @@
 #include "engine/boom/statics.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -74,8 +75,10 @@ FieldErrors StaticsOptions::Validate() const {
     errors.push_back({"/prb_routing", "unknown routing"});
   if (cosserat_steps < 4 || cosserat_steps > 100000)
     errors.push_back({"/cosserat_steps", "must be in [4, 100000]"});
-  if (backbone_samples_per_segment < 1 || backbone_samples_per_segment > 1000)
-    errors.push_back({"/backbone_samples_per_segment", "must be in [1, 1000]"});
+  if (backbone_samples_per_segment < 1 ||
+      backbone_samples_per_segment > kMaxBackboneSamplesPerSegment)
+    errors.push_back({"/backbone_samples_per_segment",
+                      "must be in [1, " + std::to_string(kMaxBackboneSamplesPerSegment) + "]"});
   return errors;
 }
 
@@ -96,6 +99,21 @@ FieldErrors ValidateStatics(const BoomSpec& boom, const StaticsLoad& load, Stati
   if (gravity && boom.section.area_m2 <= 0.0)
     errors.push_back({"/boom/section/area_m2",
                       "must be > 0 when gravity is given (the preset's area is unknown)"});
+  // Helical tendons run through disk holes, straight between disks: the run between two disks
+  // turns w l (w = 2 pi turns / L, l = L / disks) and its torsion is sin(w l) / (w l) of a
+  // continuous helix's, which reverses past half a turn between disks (the run then passes the
+  // boom axis). Every model is held to the windings the disks resolve.
+  for (std::size_t i = 0; i < load.tendons.size(); ++i) {
+    const auto& t = load.tendons[i];
+    if (t.routing != TendonRouting::kHelical || boom.disk_count < 1) continue;
+    if (!(std::abs(t.helical_turns) < 0.5 * boom.disk_count))
+      errors.push_back({"/load/tendons/" + std::to_string(i) + "/helical_turns",
+                        "must be below half a turn between two disks (< " +
+                            std::to_string(0.5 * boom.disk_count) + " turns for " +
+                            std::to_string(boom.disk_count) +
+                            " disks): beyond, the straight tendon run between two disk holes "
+                            "passes the boom axis and its torsion reverses"});
+  }
   if (model == StaticsModel::kCc &&
       (gravity || load.tip_force_n.squaredNorm() > 0.0 || load.tip_moment_nm.squaredNorm() > 0.0))
     errors.push_back(
@@ -117,19 +135,56 @@ StaticsResult SolveStatics(const BoomSpec& boom, const StaticsLoad& load, Static
     return result;
   }
   if (warm_start && warm_start->model != model) warm_start = nullptr;
+  StaticsResult result;
   switch (model) {
     case StaticsModel::kCc:
-      return detail::SolveCc(boom, load, options);
+      result = detail::SolveCc(boom, load, options);
+      break;
     case StaticsModel::kCcsub:
-      return detail::SolveChain(boom, load, /*prb=*/false, options, warm_start);
+      result = detail::SolveChain(boom, load, /*prb=*/false, options, warm_start);
+      break;
     case StaticsModel::kPrb:
-      return detail::SolveChain(boom, load, /*prb=*/true, options, warm_start);
+      result = detail::SolveChain(boom, load, /*prb=*/true, options, warm_start);
+      break;
     case StaticsModel::kCosserat:
-      return detail::SolveCosserat(boom, load, options, warm_start);
+      result = detail::SolveCosserat(boom, load, options, warm_start);
+      break;
   }
-  StaticsResult result;
-  result.verdict.message = "unknown model";
+  if (result.verdict.converged) result.verdict.message += HelicalRoutingNote(boom, load, model, options);
   return result;
+}
+
+double ChordTorsionFactor(double helical_turns, int disk_count) {
+  const double wl = 2.0 * std::numbers::pi * helical_turns / disk_count;
+  return std::abs(wl) < 1e-12 ? 1.0 : std::sin(wl) / wl;
+}
+
+std::string HelicalRoutingNote(const BoomSpec& boom, const StaticsLoad& load, StaticsModel model,
+                               const StaticsOptions& options) {
+  double worst = 1.0, turns = 0.0;
+  for (const auto& t : load.tendons) {
+    if (t.routing != TendonRouting::kHelical || t.helical_turns == 0.0) continue;
+    const double f = ChordTorsionFactor(t.helical_turns, boom.disk_count);
+    if (f <= worst) {
+      worst = f;
+      turns = t.helical_turns;
+    }
+  }
+  if (turns == 0.0) return "";
+  char buf[400];
+  const bool continuous = model == StaticsModel::kCc || model == StaticsModel::kCosserat;
+  const bool joints = model == StaticsModel::kPrb && options.prb_routing == PrbRouting::kGuidedAtJoints;
+  std::snprintf(buf, sizeof buf,
+                "; helical routing: %.4g turns between disks, the straight runs between disk "
+                "holes give %.4f of a continuous helix's torsion%s%s",
+                turns / boom.disk_count, worst,
+                continuous ? " (this model routes the tendon continuously: its torsion is the "
+                             "continuous one; ccsub and disks-only prb route through the disks)"
+                : joints ? " (prb guided at joints routes the tendon through every joint, so its "
+                           "torsion lies between the disks' and the continuous one)"
+                         : "",
+                worst < 0.9 ? "; warning: the winding is barely resolved by the disks" : "");
+  return buf;
 }
 
 namespace detail {

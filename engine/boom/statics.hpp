@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -69,6 +70,10 @@ enum class PrbRouting { kGuidedAtJoints, kDisksOnly };
 std::string_view PrbRoutingName(PrbRouting routing);  // "guided_at_joints", "disks_only"
 std::optional<PrbRouting> ParsePrbRouting(std::string_view name);
 
+// The finest backbone sampling a solve returns (samples per subsegment); callers that derive the
+// sampling from a resolution of their own clamp to it and interpolate (engine/sail/mission.cpp).
+inline constexpr int kMaxBackboneSamplesPerSegment = 1000;
+
 struct StaticsOptions {
   // Converged when max |equilibrium moment residual| <= residual_tolerance * moment scale, where
   // the scale is the largest moment the loads can produce (sum tension * cable radius + |F| L +
@@ -107,6 +112,14 @@ struct StaticsResult {
 // model needs (gravity needs a known section area; cc takes tendon loads only).
 FieldErrors ValidateStatics(const BoomSpec& boom, const StaticsLoad& load, StaticsModel model,
                             const StaticsOptions& options);
+
+// Helical tendon through disk holes, straight between disks: the torsion of a run between two
+// disks over that of a continuous helix, sin(w l) / (w l), w l = 2 pi turns / disk_count.
+double ChordTorsionFactor(double helical_turns, int disk_count);
+// "" without helical tendons; else a note on how the disks resolve the winding and how the model
+// routes it (appended to a converged verdict by SolveStatics).
+std::string HelicalRoutingNote(const BoomSpec& boom, const StaticsLoad& load, StaticsModel model,
+                               const StaticsOptions& options);
 
 // Solves the statics. Invalid input or a failed solve come back as a Verdict with converged = false
 // (never NaN). `warm_start` (a previous result of the same model and boom) seeds the solver.

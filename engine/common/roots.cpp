@@ -89,4 +89,39 @@ RootResult FindRootBrent(const std::function<double(double)>& f, double a, doubl
   return out;
 }
 
+RootResult FindRootIllinois(const std::function<double(double)>& f, double a, double b, double fa,
+                            double fb, int max_iterations,
+                            const std::function<bool(double, double, double, double)>& done) {
+  RootResult out;
+  out.x = b;
+  out.fx = fb;
+  int side = 0;  // which end was kept last: -1 a moved, +1 b moved
+  for (int it = 0; it < max_iterations; ++it) {
+    double x = (fa == fb) ? 0.5 * (a + b) : b - fb * (b - a) / (fb - fa);
+    if (!(x > a && x < b)) x = 0.5 * (a + b);
+    const double fx = f(x);
+    ++out.evaluations;
+    out.x = x;
+    out.fx = fx;
+    if ((fx < 0.0) == (fa < 0.0)) {
+      a = x;
+      fa = fx;
+      if (side == -1) fb *= 0.5;
+      side = -1;
+    } else {
+      b = x;
+      fb = fx;
+      if (side == 1) fa *= 0.5;
+      side = 1;
+    }
+    if (done(x, fx, a, b)) {
+      out.converged = true;
+      out.message = "converged";
+      return out;
+    }
+  }
+  out.message = "did not converge within " + std::to_string(max_iterations) + " evaluations";
+  return out;
+}
+
 }  // namespace cablessail::engine

@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "engine/boom/sweep.hpp"
 #include "engine/fit/polyfit.hpp"
 
 namespace cablessail::engine::fk {
@@ -27,21 +28,19 @@ std::vector<FkSample> SolveSorted(const FkPolySpec& spec, std::vector<double> te
   out.reserve(tensions.size());
   boom::StaticsLoad load;
   load.tendons.push_back(spec.tendon);
-  std::optional<boom::StaticsResult> previous;
-  for (double t : tensions) {
-    load.tendons[0].tension_n = t;
-    auto r = boom::SolveStatics(spec.boom, load, spec.model, spec.options,
-                                previous ? &*previous : nullptr);
-    if (!r.verdict.converged) {
-      std::ostringstream m;
-      m << boom::ModelName(spec.model) << " did not converge at " << t
-        << " N: " << r.verdict.message;
-      throw SolveFailure{m.str()};
-    }
-    out.push_back({t, r.tendon_displacement_m[0], r.tip.AsPoseVector()});
-    previous = std::move(r);
-    tick();
-  }
+  boom::SweepTension(spec.boom, load, 0, tensions, spec.model, spec.options,
+                     [&](std::size_t i, const boom::StaticsResult& r) {
+                       if (!r.verdict.converged) {
+                         std::ostringstream m;
+                         m << boom::ModelName(spec.model) << " did not converge at " << tensions[i]
+                           << " N: " << r.verdict.message;
+                         throw SolveFailure{m.str()};
+                       }
+                       out.push_back({tensions[i], r.tendon_displacement_m[0],
+                                      r.tip.AsPoseVector()});
+                       tick();
+                       return true;
+                     });
   return out;
 }
 

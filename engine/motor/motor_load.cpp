@@ -68,6 +68,9 @@ LoadFit FitLoadFromBoomSweep(const BoomSweep& sweep, double winch_radius_m, int 
     return out;
   }
   out.load.torque_poly_nm = out.torque.coefficients;
+  out.load.fitted_range =
+      MotorLoad::Range{*std::min_element(p.begin(), p.end()), *std::max_element(p.begin(), p.end()),
+                       "the boom statics sweep it was fitted on"};
   out.load.cable_stretch_ratio = cable_stretch_ratio;
   if (!sweep.tip_deflection_m.empty()) {
     Verdict vx;

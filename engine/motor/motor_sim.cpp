@@ -9,6 +9,8 @@
 #include <limits>
 #include <utility>
 
+#include "engine/common/roots.hpp"
+
 namespace cablessail::engine::motor {
 
 std::optional<MotorMode> ParseMotorMode(std::string_view name) {
@@ -66,9 +68,54 @@ FieldErrors MotorLoad::Validate() const {
   return e;
 }
 
+double MotorLoad::TorqueNm(double x) const {
+  const double tl = torque_fn_nm ? torque_fn_nm(x) : Horner(torque_poly_nm, x);
+  if (!std::isfinite(tl)) return tl;  // passes through: the run reports a non-finite load
+  return cable && (x <= 0.0 || tl < 0.0) ? 0.0 : tl;  // a slack cable pulls nothing
+}
+
+namespace {
+
+// Warns when the run's cable positions leave the load's fitted range (extrapolated polynomial)
+// or fall to zero stretch (slack cable: no tension).
+void AppendLoadRangeWarnings(const MotorLoad& load, const std::vector<MotorSample>& series,
+                             std::vector<std::string>& warnings) {
+  if (series.empty()) return;
+  double lo = series.front().position_rad, hi = lo;
+  for (const auto& p : series) {
+    lo = std::min(lo, p.position_rad);
+    hi = std::max(hi, p.position_rad);
+  }
+  lo *= load.cable_stretch_ratio;
+  hi *= load.cable_stretch_ratio;
+  char buf[400];
+  if (load.cable && lo < 0.0) {
+    std::snprintf(buf, sizeof buf,
+                  "the cable position falls to %.6g rad, below zero stretch: the cable is slack "
+                  "there (no tension; a cable cannot push)",
+                  lo);
+    warnings.emplace_back(buf);
+  }
+  if (!load.fitted_range) return;
+  const auto& r = *load.fitted_range;
+  const double tol = 1e-3 * std::max(1e-12, r.max_rad - r.min_rad);
+  if (hi > r.max_rad + tol || std::max(lo, 0.0) < r.min_rad - tol) {
+    std::snprintf(buf, sizeof buf,
+                  "the run reaches cable positions %.6g to %.6g rad, outside the load's fitted "
+                  "range %.6g to %.6g rad (%s): the load there is extrapolated",
+                  lo, hi, r.min_rad, r.max_rad, r.source.c_str());
+    warnings.emplace_back(buf);
+  }
+}
+
+}  // namespace
+
 MotorLoad ThesisTracBoomLoad() {
   MotorLoad l;
   l.torque_poly_nm = {-1.4047e-4, 0.2985, -0.0414, 0.0037};
+  // The fit's data: the statics sweep 0-85 N, whose 85 N end is the thesis' set point 2.4711 rad
+  // (§5.5; the cubic gives 85.2 N there).
+  l.fitted_range = MotorLoad::Range{0.0, 2.4711, "Eq 5.42, fitted on 0-85 N (0-2.4711 rad)"};
   return l;
 }
 
@@ -119,8 +166,11 @@ FieldErrors MotorRunSpec::Validate() const {
   Positive(e, "/output_dt_s", output_dt_s);
   if (Finite(duration_s) && Finite(output_dt_s) && duration_s > 0 && output_dt_s > 0) {
     if (output_dt_s > duration_s) e.push_back({"/output_dt_s", "must be <= duration_s"});
-    if (duration_s / output_dt_s > 1e6) {
-      e.push_back({"/output_dt_s", "must give at most 1e6 samples (duration_s / output_dt_s)"});
+    if (duration_s / output_dt_s > kMaxOutputSamples) {
+      e.push_back({"/output_dt_s", "gives more than " +
+                                       std::to_string(static_cast<long>(kMaxOutputSamples)) +
+                                       " output samples (duration_s / output_dt_s); use a "
+                                       "larger step"});
     }
   }
   if (!Finite(settling_band_fraction) || !(settling_band_fraction > 0.0) ||
@@ -196,11 +246,7 @@ class Model {
   double static_friction() const { return bs_; }
   long evaluations() const { return evals_; }
 
-  double LoadTorque(double theta) const {
-    const double x = eta_ * theta;
-    return spec_.load.torque_fn_nm ? spec_.load.torque_fn_nm(x)
-                                   : Horner(spec_.load.torque_poly_nm, x);
-  }
+  double LoadTorque(double theta) const { return spec_.load.TorqueNm(eta_ * theta); }
   double ElectricTorque(double id, double iq) const {
     return 1.5 * p_ * (lambda_ * iq + (ld_ - lq_) * id * iq);
   }
@@ -626,32 +672,21 @@ MotorRunResult RunMotor(const MotorRunSpec& spec, const ProgressCallback& progre
   const long max_events = 1'000'000;
   bool failed = false;
 
-  // False position (Illinois) on the step size for g crossing zero inside (0, h_full].
+  // False position (Illinois, engine/common/roots.hpp) on the step size for g crossing zero inside
+  // (0, h_full].
   auto locate = [&](const State& y0, const State& k1_0, double h_full, double g0, double g1,
                     auto g_of) {
-    double a = 0.0, ga = g0, b = h_full, gb = g1;
-    double hm = b;
     State ym = y1, km;
-    int side = 0;
-    for (int it = 0; it < 80; ++it) {
-      hm = (gb != ga) ? b - gb * (b - a) / (gb - ga) : 0.5 * (a + b);
-      if (!(hm > a && hm < b)) hm = 0.5 * (a + b);
-      stepper.Step(y0, k1_0, hm, ph, ym, km);
-      const double gm = g_of(ym);
-      if (std::abs(gm) <= 1e-13 || (b - a) <= 1e-15 * std::max(1.0, t)) break;
-      if (gm > 0.0) {
-        a = hm;
-        ga = gm;
-        if (side == -1) gb *= 0.5;
-        side = -1;
-      } else {
-        b = hm;
-        gb = gm;
-        if (side == 1) ga *= 0.5;
-        side = 1;
-      }
-    }
-    return std::make_pair(hm, ym);
+    const auto root = FindRootIllinois(
+        [&](double hm) {
+          stepper.Step(y0, k1_0, hm, ph, ym, km);
+          return g_of(ym);
+        },
+        0.0, h_full, g0, g1, 80,
+        [&](double, double gm, double a, double b) {
+          return std::abs(gm) <= 1e-13 || (b - a) <= 1e-15 * std::max(1.0, t);
+        });
+    return std::make_pair(root.evaluations > 0 ? root.x : h_full, ym);
   };
 
   double last_reported = -1.0;
@@ -927,6 +962,7 @@ MotorRunResult RunMotor(const MotorRunSpec& spec, const ProgressCallback& progre
                              Format("%.6g V", vlim));
     }
   }
+  AppendLoadRangeWarnings(spec.load, res.series, res.warnings);
   if (sum.stick_events + sum.breakaway_events >= max_events) {
     res.warnings.push_back(
         "friction event budget exhausted; friction handled without events after that");

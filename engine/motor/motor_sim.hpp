@@ -41,6 +41,10 @@ std::optional<MotorMode> ParseMotorMode(
 std::string_view MotorModeName(MotorMode mode);
 
 // Load torque on the motor shaft as a function of cable position x = η·θ [rad].
+// A cable load (`cable`, the default: Eq 5.42, boom fits) cannot push: at x <= 0 (no stretch) it
+// is slack and Tl = 0, and Tl = max(0, poly(x)) above (the fitted polynomials are not exactly 0
+// at 0), so the tension Tl / winch radius is >= 0. `cable = false` takes the torque as given
+// (a generic shaft load of either sign, e.g. a constant torque).
 struct MotorLoad {
   std::vector<double> torque_poly_nm;  // ascending: Tl = c0 + c1·x + c2·x² + … [N·m]
   // Optional callable Tl(x) [N·m]; used instead of the polynomial when set.
@@ -48,9 +52,20 @@ struct MotorLoad {
   double cable_stretch_ratio = 1.0;  // η (Table 5.9); 1 = inextensible cable
   // Optional end-effector deflection as a polynomial in the load torque (Eq 5.54), ascending [m].
   std::vector<double> tip_deflection_poly_m;
+  // The cable positions x [rad] the load was fitted on, when known; a run that leaves them is
+  // warned about (the polynomial is extrapolated there).
+  struct Range {
+    double min_rad = 0.0, max_rad = 0.0;
+    std::string source;  // what was fitted, e.g. "Eq 5.42, 0-85 N"
+  };
+  std::optional<Range> fitted_range;
+  bool cable = true;
+  double TorqueNm(double cable_position_rad) const;  // with slack for a cable, as above
   FieldErrors Validate() const;
 };
-// Eq 5.42 (Solar Cruiser TRAC boom, 0–85 N): Tl = 0.0037p³ − 0.0414p² + 0.2985p − 1.4047e-4.
+// Eq 5.42 (Solar Cruiser TRAC boom, 0–85 N): Tl = 0.0037p³ − 0.0414p² + 0.2985p − 1.4047e-4,
+// fitted range x in [0, 2.4711] rad (0-85 N on the thesis winch; 2.4711 rad is the thesis' set
+// point for 85 N).
 MotorLoad ThesisTracBoomLoad();
 
 // Prototype hardware ratings (thesis §4.3). Checked at every accepted step: current is |i_dq|
@@ -80,6 +95,10 @@ struct IntegratorOptions {
   long max_steps = 20'000'000;
   FieldErrors Validate() const;
 };
+
+// The most output samples a run returns (duration_s / output_dt_s): one limit, for the engine and
+// the motor_run kind.
+inline constexpr double kMaxOutputSamples = 200000;
 
 struct MotorRunSpec {
   MotorParams motor = OdriveD6374();

@@ -1,5 +1,7 @@
 #include "engine/nn/fk_dataset.hpp"
 
+#include "engine/boom/sweep.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -51,7 +53,8 @@ FkDataset GenerateFkDataset(const FkDatasetOptions& options, const ParallelFor& 
   std::vector<int> iterations(n, 0);
   // Failures per chain as (sample, message): the report names the first in draw order.
   std::vector<std::vector<std::pair<int, std::string>>> failures(chains);
-  std::vector<std::optional<boom::StaticsResult>> last(chains);
+  std::vector<boom::WarmStartedStatics> solvers(
+      chains, boom::WarmStartedStatics(options.boom, options.model, options.statics));
   std::vector<int> next(chains), end(chains);
   for (int c = 0; c < chains; ++c) {
     next[c] = static_cast<int>(static_cast<long>(c) * n / chains);
@@ -68,8 +71,7 @@ FkDataset GenerateFkDataset(const FkDatasetOptions& options, const ParallelFor& 
         const int i = order[next[c]];
         load.tendons[0].tension_n = draws[2 * i];
         load.tendons[1].tension_n = draws[2 * i + 1];
-        auto r = boom::SolveStatics(options.boom, load, options.model, options.statics,
-                                    last[c] ? &*last[c] : nullptr);
+        const auto r = solvers[c].Solve(load);
         iterations[i] = r.verdict.iterations;
         if (!r.verdict.converged || r.tendon_displacement_m.size() != 2) {
           std::ostringstream m;
@@ -82,7 +84,6 @@ FkDataset GenerateFkDataset(const FkDatasetOptions& options, const ParallelFor& 
         inputs.col(i) << draws[2 * i], draws[2 * i + 1], r.tendon_displacement_m[0],
             r.tendon_displacement_m[1];
         outputs.col(i) = r.tip.AsPoseVector();
-        last[c] = std::move(r);
       }
     });
     if (progress &&

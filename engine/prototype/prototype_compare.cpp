@@ -6,6 +6,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "engine/boom/sweep.hpp"
+#include "engine/common/roots.hpp"
 #include "engine/fit/polyfit.hpp"
 #include "engine/fit/sampling.hpp"
 
@@ -39,29 +41,33 @@ class Model {
     auto t = ChebyshevNodes(0.0, t_max, spec_.sweep_points);
     t.push_back(0.0);
     std::sort(t.begin(), t.end());
-    const boom::StaticsResult* warm = nullptr;
-    for (double tension : t) {
-      auto r = Solve(tension, warm);
-      if (!r.verdict.converged) {
-        std::ostringstream m;
-        m << boom::ModelName(spec_.model) << " did not converge at " << tension
-          << " N in the sweep: " << r.verdict.message;
-        message = m.str();
-        return false;
-      }
-      sweep.tension.push_back(tension);
-      sweep.delta.push_back(r.tendon_displacement_m[0]);
-      sweep.tip.push_back(r.tip_deflection_m);
-      sweep.x1.push_back(r.tip.position_m.x());
-      sweep.results.push_back(std::move(r));
-      warm = &sweep.results.back();
-      tick();
-    }
+    bool ok = true;
+    boom::SweepTension(spec_.boom, load_, 0, t, spec_.model, spec_.options,
+                       [&](std::size_t i, const boom::StaticsResult& r) {
+                         ++solves_;
+                         if (!r.verdict.converged) {
+                           std::ostringstream m;
+                           m << boom::ModelName(spec_.model) << " did not converge at " << t[i]
+                             << " N in the sweep: " << r.verdict.message;
+                           message = m.str();
+                           ok = false;
+                           return false;
+                         }
+                         sweep.tension.push_back(t[i]);
+                         sweep.delta.push_back(r.tendon_displacement_m[0]);
+                         sweep.tip.push_back(r.tip_deflection_m);
+                         sweep.x1.push_back(r.tip.position_m.x());
+                         sweep.results.push_back(r);
+                         tick();
+                         return true;
+                       });
+    if (!ok) return false;
     return true;
   }
 
   // Lowest tension in the sweep range with q(T) = target, q evaluated on the model; `q_sweep`
-  // holds q at the sweep points. Illinois regula falsi between the bracketing sweep points.
+  // holds q at the sweep points. Illinois false position (engine/common/roots.hpp) between the
+  // bracketing sweep points.
   ModelPoint SolveFor(const Sweep& sweep, const std::vector<double>& q_sweep, double target,
                       const std::function<double(const boom::StaticsResult&, double)>& q,
                       const char* what) {
@@ -75,39 +81,38 @@ class Model {
       p.message = m.str();
       return p;
     }
-    double a = sweep.tension[i], b = sweep.tension[i + 1];
-    double fa = q_sweep[i] - target, fb = q_sweep[i + 1] - target;
+    const double a = sweep.tension[i], b = sweep.tension[i + 1];
+    const double fa = q_sweep[i] - target, fb = q_sweep[i + 1] - target;
     const boom::StaticsResult* warm = &sweep.results[i];
     boom::StaticsResult best = sweep.results[std::abs(fa) < std::abs(fb) ? i : i + 1];
     double best_t = std::abs(fa) < std::abs(fb) ? a : b,
            best_f = std::min(std::abs(fa), std::abs(fb));
     const double scale = std::max(std::abs(target), 1e-9);
-    int side = 0;
-    for (int it = 0; it < 60 && best_f > 1e-12 * scale && b - a > 1e-13 * (1.0 + b); ++it) {
-      double t = (fa == fb) ? 0.5 * (a + b) : b - fb * (b - a) / (fb - fa);
-      if (!(t > a && t < b)) t = 0.5 * (a + b);
-      auto r = Solve(t, warm);
-      if (!r.verdict.converged) {
-        p.message = std::string("statics did not converge while solving for ") + what;
-        return p;
-      }
-      const double f = q(r, t) - target;
-      if (std::abs(f) < best_f) {
-        best_f = std::abs(f);
-        best_t = t;
-        best = r;
-      }
-      if ((f < 0) == (fa < 0)) {
-        a = t;
-        fa = f;
-        if (side == -1) fb *= 0.5;
-        side = -1;
-      } else {
-        b = t;
-        fb = f;
-        if (side == 1) fa *= 0.5;
-        side = 1;
-      }
+    bool failed = false;
+    if (best_f > 1e-12 * scale && b - a > 1e-13 * (1.0 + b)) {
+      FindRootIllinois(
+          [&](double t) {
+            auto r = Solve(t, warm);
+            if (!r.verdict.converged) {
+              failed = true;
+              return 0.0;  // stops the search (done below)
+            }
+            const double f = q(r, t) - target;
+            if (std::abs(f) < best_f) {
+              best_f = std::abs(f);
+              best_t = t;
+              best = std::move(r);
+            }
+            return f;
+          },
+          a, b, fa, fb, 60,
+          [&](double, double, double lo, double hi) {
+            return failed || !(best_f > 1e-12 * scale && hi - lo > 1e-13 * (1.0 + hi));
+          });
+    }
+    if (failed) {
+      p.message = std::string("statics did not converge while solving for ") + what;
+      return p;
     }
     p.solved = true;
     p.tension_n = best_t;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include "engine/common/roots.hpp"
 
@@ -16,33 +17,81 @@ namespace cablessail::engine::mission {
 using Eigen::Vector3d;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::optional<RequirementSet> NamedRequirements(std::string_view set, std::string_view spacecraft) {
-  const bool sc = spacecraft == "solar_cruiser", spi = spacecraft == "solar_polar_imager";
-  if (!sc && !spi) return std::nullopt;
+namespace {
+
+RequirementCase Row(double sia_deg, double roll_nm, double pitch_yaw_nm) {
+  return {sia_deg, roll_nm, pitch_yaw_nm, ""};
+}
+
+std::optional<RequirementSet> ThesisTable(std::string_view set, bool sc) {
   RequirementSet r;
   r.name = std::string(set);
   if (set == "sbir_2022") {
     r.source =
         "Thesis Table 2.1, NASA requirements for attitude control (thesis ref. [21], SBIR 2022)";
-    r.cases = sc ? std::vector<RequirementCase>{{0, 4.7e-6, 5.5e-4}, {35, 4.9e-5, 2.4e-3}}
-                 : std::vector<RequirementCase>{{0, 7.7e-5, 4.6e-3}, {17, 6.4e-4, 4.7e-2}};
+    r.cases = sc ? std::vector<RequirementCase>{Row(0, 4.7e-6, 5.5e-4), Row(35, 4.9e-5, 2.4e-3)}
+                 : std::vector<RequirementCase>{Row(0, 7.7e-5, 4.6e-3), Row(17, 6.4e-4, 4.7e-2)};
   } else if (set == "ecf_2022") {
     r.source =
         "Thesis Table 2.2, alternative NASA requirements (thesis ref. [22], ECF 2022): Solar "
         "Cruiser 0 deg in-plane 5.5e-5 N m (Table 2.1: 5.5e-4), Solar Polar Imager second case at "
         "35 deg SIA (Table 2.1: 17 deg)";
-    r.cases = sc ? std::vector<RequirementCase>{{0, 4.7e-6, 5.5e-5}, {35, 4.9e-5, 2.4e-3}}
-                 : std::vector<RequirementCase>{{0, 7.7e-5, 4.6e-3}, {35, 6.4e-4, 4.7e-2}};
+    r.cases = sc ? std::vector<RequirementCase>{Row(0, 4.7e-6, 5.5e-5), Row(35, 4.9e-5, 2.4e-3)}
+                 : std::vector<RequirementCase>{Row(0, 7.7e-5, 4.6e-3), Row(35, 6.4e-4, 4.7e-2)};
   } else if (set == "combined") {
     r.source =
-        "Thesis Table 2.3, combined requirements: the more demanding of Tables 2.1 and 2.2 for "
-        "each entry";
-    r.cases = sc ? std::vector<RequirementCase>{{0, 4.7e-6, 5.5e-4}, {35, 4.9e-5, 2.4e-3}}
-                 : std::vector<RequirementCase>{{0, 7.7e-5, 4.6e-3}, {35, 6.4e-4, 4.7e-2}};
+        "Thesis Table 2.3, combined requirements as printed: the more demanding of Tables 2.1 and "
+        "2.2 entry by entry (not an envelope of their cases: see the set 'envelope')";
+    r.cases = sc ? std::vector<RequirementCase>{Row(0, 4.7e-6, 5.5e-4), Row(35, 4.9e-5, 2.4e-3)}
+                 : std::vector<RequirementCase>{Row(0, 7.7e-5, 4.6e-3), Row(35, 6.4e-4, 4.7e-2)};
   } else {
     return std::nullopt;
   }
+  for (auto& c : r.cases) c.from = r.name;
   return r;
+}
+
+// Every case of Tables 2.1 and 2.2; at a shared SIA the larger of each entry, from the set(s)
+// whose row is that maximum (both sets if neither row is).
+RequirementSet Envelope(bool sc) {
+  RequirementSet r;
+  r.name = "envelope";
+  r.source =
+      "Every case of Tables 2.1 (sbir_2022) and 2.2 (ecf_2022); at a shared SIA the larger of "
+      "each entry. Each case names the set(s) it comes from (beyond the thesis, whose Table 2.3 "
+      "combines entry by entry)";
+  const RequirementSet sets[2] = {*ThesisTable("sbir_2022", sc), *ThesisTable("ecf_2022", sc)};
+  for (const auto& set : sets)
+    for (const auto& c : set.cases) {
+      auto it = std::find_if(r.cases.begin(), r.cases.end(),
+                             [&](const RequirementCase& e) { return e.sia_deg == c.sia_deg; });
+      if (it == r.cases.end()) {
+        r.cases.push_back(c);
+        continue;
+      }
+      const bool same = c.roll_torque_nm == it->roll_torque_nm &&
+                        c.pitch_yaw_torque_nm == it->pitch_yaw_torque_nm;
+      const bool dominates = c.roll_torque_nm >= it->roll_torque_nm &&
+                             c.pitch_yaw_torque_nm >= it->pitch_yaw_torque_nm;
+      const bool dominated = c.roll_torque_nm <= it->roll_torque_nm &&
+                             c.pitch_yaw_torque_nm <= it->pitch_yaw_torque_nm;
+      if (same || !(dominates || dominated)) it->from += ", " + c.from;
+      else if (dominates) it->from = c.from;
+      it->roll_torque_nm = std::max(it->roll_torque_nm, c.roll_torque_nm);
+      it->pitch_yaw_torque_nm = std::max(it->pitch_yaw_torque_nm, c.pitch_yaw_torque_nm);
+    }
+  std::sort(r.cases.begin(), r.cases.end(),
+            [](const auto& a, const auto& b) { return a.sia_deg < b.sia_deg; });
+  return r;
+}
+
+}  // namespace
+
+std::optional<RequirementSet> NamedRequirements(std::string_view set, std::string_view spacecraft) {
+  const bool sc = spacecraft == "solar_cruiser", spi = spacecraft == "solar_polar_imager";
+  if (!sc && !spi) return std::nullopt;
+  if (set == "envelope") return Envelope(sc);
+  return ThesisTable(set, sc);
 }
 
 const std::vector<SpacecraftPreset>& SpacecraftPresets() {
@@ -94,6 +143,39 @@ std::string_view RollMethodName(RollMethod m) {
   return "none";
 }
 
+namespace {
+
+boom::TendonSpec BendingTendon() {
+  return {boom::TendonRouting::kDirect, 0.0, 0.0, boom::Handedness::kRight, 0.0};
+}
+boom::TendonSpec RollTendon(double turns) {
+  return {boom::TendonRouting::kHelical, 0.0, turns, boom::Handedness::kRight, 0.0};
+}
+
+// The statics the check will run, validated here so that none of them can fail as "invalid
+// input" later and be reported as a physics verdict (paths mapped onto the mission spec).
+void AppendStaticsErrors(const MissionCheckSpec& spec, FieldErrors& errors) {
+  auto check = [&](const boom::TendonSpec& tendon, const char* tendon_path) {
+    boom::StaticsLoad load;
+    load.tendons.push_back(tendon);
+    load.tendons[0].tension_n = spec.max_tension_n;
+    for (const auto& e : boom::ValidateStatics(spec.boom, load, spec.boom_model,
+                                               StaticsOptionsFor(spec.boom, spec.elements))) {
+      if (e.path.rfind("/boom", 0) == 0)
+        errors.push_back({"/spacecraft" + e.path, e.message});
+      else if (e.path.rfind("/load/tendons/0", 0) == 0)
+        errors.push_back({tendon_path, e.message});
+      else
+        errors.push_back({"/boom_model", e.path + " " + e.message});
+    }
+  };
+  check(BendingTendon(), "/max_tension_n");
+  if (spec.roll_method == RollMethod::kTendon)
+    check(RollTendon(spec.roll_helical_turns), "/roll_helical_turns");
+}
+
+}  // namespace
+
 FieldErrors MissionCheckSpec::Validate() const {
   FieldErrors errors;
   AppendErrors(errors, "/spacecraft/boom", boom.Validate());
@@ -129,22 +211,37 @@ FieldErrors MissionCheckSpec::Validate() const {
     errors.push_back({"/curve_points", "must be in [2, 10001]"});
   if (!(tension_tolerance_n > 0.0)) errors.push_back({"/tension_tolerance_n", "must be > 0"});
   if (!(twist_tolerance_deg > 0.0)) errors.push_back({"/twist_tolerance_deg", "must be > 0"});
+  if (roll_method == RollMethod::kTendon && boom.disk_count > 0 &&
+      !(roll_helical_turns > 0.0 && roll_helical_turns < 0.5 * boom.disk_count))
+    errors.push_back({"/roll_helical_turns",
+                      "must be > 0 and below half a turn between two disks (< " +
+                          std::to_string(0.5 * boom.disk_count) +
+                          " turns): beyond, the tendon's straight run between disk holes passes "
+                          "the boom axis and the torsion reverses"});
+  if (errors.empty()) AppendStaticsErrors(*this, errors);
   return errors;
 }
 
 std::vector<Vector3d> StationsFromBackbone(const std::vector<Vector3d>& backbone, int n) {
+  // Stations at equal arc length s_i = i S / n along the sampled backbone, S its polyline length,
+  // whatever the spacing of the samples (ccsub samples each subsegment evenly; prb returns its
+  // joints, which are not evenly spaced). The backbone is inextensible, so S is the boom length up
+  // to the chord error of the sampling.
   std::vector<Vector3d> out(n + 1);
-  const int m = static_cast<int>(backbone.size()) - 1;  // equal arc-length intervals
+  const int m = static_cast<int>(backbone.size()) - 1;
+  std::vector<double> arc(m + 1, 0.0);
+  for (int k = 1; k <= m; ++k) arc[k] = arc[k - 1] + (backbone[k] - backbone[k - 1]).norm();
+  const double total = arc[m];
+  int k = 0;
   for (int i = 0; i <= n; ++i) {
-    if (static_cast<long>(i) * m % n == 0) {
-      out[i] = backbone[static_cast<long>(i) * m / n];
-      continue;
-    }
-    const double f = static_cast<double>(i) * m / n;
-    const int k = std::min(static_cast<int>(f), m - 1);
-    const double t = f - k;
+    const double s = total * i / n;
+    while (k < m - 1 && arc[k + 1] < s) ++k;
+    const double span = arc[k + 1] - arc[k];
+    const double t = span > 0.0 ? std::clamp((s - arc[k]) / span, 0.0, 1.0) : 0.0;
     out[i] = (1.0 - t) * backbone[k] + t * backbone[k + 1];
   }
+  out[0] = backbone.front();
+  out[n] = backbone.back();
   return out;
 }
 
@@ -164,7 +261,10 @@ std::vector<sail::SailElement> BentSail(double L, const std::vector<Vector3d>& s
 boom::StaticsOptions StaticsOptionsFor(const boom::BoomSpec& boom, int elements) {
   boom::StaticsOptions o;
   const int disks = std::max(1, boom.disk_count);
-  o.backbone_samples_per_segment = std::max(1, (elements + disks - 1) / disks);
+  // One sample per strip where the statics allows it; beyond that the stations interpolate
+  // linearly between samples l / 1000 apart (a chord error of (u l / 1000)^2 / 8, negligible).
+  o.backbone_samples_per_segment =
+      std::clamp((elements + disks - 1) / disks, 1, boom::kMaxBackboneSamplesPerSegment);
   return o;
 }
 
@@ -214,6 +314,11 @@ class ShapeCache {
     shape->statics = boom::SolveStatics(boom_, load, model_, options_,
                                         nearest != nullptr ? &nearest->statics : nullptr);
     ++solves_;
+    // MissionCheckSpec::Validate ran every rule these solves check: invalid input here is a bug,
+    // never an "unreachable" verdict.
+    if (shape->statics.verdict.message.rfind("invalid input", 0) == 0)
+      throw std::logic_error("mission check: statics rejected its derived input: " +
+                             shape->statics.verdict.message);
     if (shape->statics.verdict.converged && need_stations_) {
       shape->stations = StationsFromBackbone(shape->statics.backbone_m, elements_);
       for (int j : {0, 2}) {
@@ -258,22 +363,22 @@ struct Inversion {
   Sample at_x;
   Verdict verdict;
   double max_torque = 0.0, x_at_max = 0.0;
+  std::optional<double> largest_solvable;  // set when the statics fails below the limit
   std::vector<std::vector<double>> rows;
 };
 
-// Curve on [0, x_max], then Brent in the first bracket of torque(x) = target.
-Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int points, double target,
-                 double x_tol) {
-  Inversion out;
-  std::vector<double> xs, fs;
-  Sample first_ok;
+// The curve on [0, x_max] up to the first actuation the statics cannot solve. Fills xs, fs
+// (torque - target) and out.rows; returns the first failed actuation (nullopt: none failed).
+std::optional<double> SampleCurve(const std::function<Sample(double)>& eval, double x_max,
+                                  int points, double target, Inversion& out,
+                                  std::vector<double>& xs, std::vector<double>& fs) {
   for (int k = 0; k < points; ++k) {
     const double x = x_max * k / (points - 1);
     Sample s = eval(x);
     out.rows.push_back(s.row);
     if (!s.ok) {
-      if (out.verdict.message.empty()) out.verdict.message = s.message;
-      break;  // the curve ends where the statics stops converging
+      out.verdict.message = s.message;
+      return x;
     }
     if (s.torque_nm > out.max_torque || k == 0) {
       out.max_torque = s.torque_nm;
@@ -281,12 +386,62 @@ Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int po
     }
     xs.push_back(x);
     fs.push_back(s.torque_nm - target);
-    if (k == 0) first_ok = s;
+    if (k == 0) out.at_x = s;
   }
-  if (target <= 0.0 && !xs.empty()) {
+  return std::nullopt;
+}
+
+// Bisects between the last solvable curve point and the first failed one for the largest
+// actuation the statics solves (to x_tol) and adds it to the curve: a root below it is then
+// bracketed however coarse the grid (e.g. max_tension_n far past the full-circle limit).
+void FindLargestSolvable(const std::function<Sample(double)>& eval, double x_fail, double target,
+                         double x_tol, Inversion& out, std::vector<double>& xs,
+                         std::vector<double>& fs) {
+  double lo = xs.back(), hi = x_fail;
+  std::optional<Sample> best;
+  while (hi - lo > x_tol) {
+    const double mid = 0.5 * (lo + hi);
+    Sample s = eval(mid);
+    if (s.ok) {
+      lo = mid;
+      best = std::move(s);
+    } else {
+      hi = mid;
+    }
+  }
+  out.largest_solvable = lo;
+  if (!best) return;
+  if (best->torque_nm > out.max_torque) {
+    out.max_torque = best->torque_nm;
+    out.x_at_max = lo;
+  }
+  xs.push_back(lo);
+  fs.push_back(best->torque_nm - target);
+  out.rows.insert(out.rows.end() - 1, best->row);  // before the failed point
+}
+
+std::string LargestSolvableNote(const Inversion& inv) {
+  std::ostringstream m;
+  m << "largest solvable actuation " << *inv.largest_solvable << " (statics fails above it: "
+    << inv.verdict.message << ")";
+  return m.str();
+}
+
+// Curve on [0, x_max], then Brent in the first bracket of torque(x) = target.
+Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int points, double target,
+                 double x_tol) {
+  Inversion out;
+  std::vector<double> xs, fs;
+  const auto x_fail = SampleCurve(eval, x_max, points, target, out, xs, fs);
+  if (xs.empty()) {
+    out.verdict.converged = false;
+    out.verdict.message = "unreachable: the statics fails at zero actuation: " + out.verdict.message;
+    return out;
+  }
+  if (x_fail) FindLargestSolvable(eval, *x_fail, target, x_tol, out, xs, fs);
+  if (target <= 0.0) {
     out.reachable = true;
     out.x = 0.0;
-    out.at_x = first_ok;
     out.verdict = {true, 0, 0.0, "no torque required"};
     return out;
   }
@@ -297,10 +452,11 @@ Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int po
     std::ostringstream m;
     m << "unreachable: largest torque " << out.max_torque << " N m at " << out.x_at_max
       << " is below the required " << target << " N m";
-    if (!out.verdict.message.empty()) m << " (curve ended: " << out.verdict.message << ")";
+    if (out.largest_solvable) m << "; " << LargestSolvableNote(out);
     out.verdict.message = m.str();
     return out;
   }
+  const std::string note = out.largest_solvable ? "; " + LargestSolvableNote(out) : "";
   Sample last;
   try {
     const auto root = FindRootBrent(
@@ -313,13 +469,13 @@ Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int po
     out.verdict.converged = root.converged;
     out.verdict.iterations = root.evaluations;
     out.verdict.residual = std::abs(root.fx);
-    out.verdict.message = root.message;
+    out.verdict.message = root.message + note;
     out.reachable = root.converged;
     out.x = root.x;
     out.at_x = eval(root.x);  // cached shape: no new solve for pitch/yaw
   } catch (const EvalFailure& f) {
     out.verdict.converged = false;
-    out.verdict.message = "statics failed during root finding: " + f.message;
+    out.verdict.message = "statics failed during root finding: " + f.message + note;
   }
   return out;
 }
@@ -342,20 +498,24 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
     double sia_deg, clock_deg;
     std::vector<int> booms;
     double requirement;
+    std::string from;
   };
   std::vector<PyCase> py_cases;
   std::vector<RequirementCase> rows = spec.requirements.cases;
+  auto From = [&](const RequirementCase& c) {
+    return c.from.empty() ? spec.requirements.name : c.from;
+  };
   std::sort(rows.begin(), rows.end(),
             [](const auto& a, const auto& b) { return a.sia_deg < b.sia_deg; });
   for (const auto& r : rows) {
     if (r.sia_deg == 0.0) {
-      py_cases.push_back({SiaName(0), 0.0, 0.0, {0}, r.pitch_yaw_torque_nm});
+      py_cases.push_back({SiaName(0), 0.0, 0.0, {0}, r.pitch_yaw_torque_nm, From(r)});
     } else {
       if (spec.control == Control::kAttitude)
         py_cases.push_back(
-            {SiaName(r.sia_deg) + "_clock90", r.sia_deg, 90.0, {0}, r.pitch_yaw_torque_nm});
+            {SiaName(r.sia_deg) + "_clock90", r.sia_deg, 90.0, {0}, r.pitch_yaw_torque_nm, From(r)});
       py_cases.push_back(
-          {SiaName(r.sia_deg) + "_clock0", r.sia_deg, 0.0, {0, 2}, r.pitch_yaw_torque_nm});
+          {SiaName(r.sia_deg) + "_clock0", r.sia_deg, 0.0, {0, 2}, r.pitch_yaw_torque_nm, From(r)});
     }
   }
   const bool roll = spec.roll_method != RollMethod::kNone;
@@ -368,9 +528,7 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
   };
 
   // Pitch/yaw: one direct tendon at 0 deg bends boom 0 (and 2) toward +z.
-  ShapeCache bending(spec.boom, spec.boom_model,
-                     {boom::TendonRouting::kDirect, 0.0, 0.0, boom::Handedness::kRight, 0.0},
-                     spec.elements, true);
+  ShapeCache bending(spec.boom, spec.boom_model, BendingTendon(), spec.elements, true);
   const Vector3d axis = sail::BoomNormal(0);
   const auto flat = BentSail(
       L, StationsFromBackbone({Vector3d::Zero(), L * Vector3d::UnitZ()}, spec.elements), {});
@@ -381,6 +539,7 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
     r.clock_deg = c.clock_deg;
     r.booms_bent = static_cast<int>(c.booms.size());
     r.requirement_nm = c.requirement;
+    r.requirement_source = c.from;
     r.required_torque_nm = spec.margin * c.requirement;
     const Vector3d sun = sail::SunDirection(c.sia_deg * kDeg, c.clock_deg * kDeg, 0);
     const double fn0 = sail::ComputeLoads(flat, spec.srp, sun).normal_force_n;
@@ -414,6 +573,7 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
     r.verdict = inv.verdict;
     r.max_torque_found_nm = inv.max_torque;
     r.tension_at_max_torque_n = inv.x_at_max;
+    r.largest_solvable_actuation = inv.largest_solvable;
     r.curve.columns = {"tension_n",           "torque_nm",      "cable_displacement_m",
                        "boom_displacement_m", "normal_force_n", "normal_force_loss_pct"};
     r.curve.rows = std::move(inv.rows);
@@ -430,13 +590,12 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
   // Roll.
   std::unique_ptr<ShapeCache> twisting;
   if (spec.roll_method == RollMethod::kTendon) {
-    // Twist from a helical tendon through the Cosserat rod (engine/boom); the sail then follows a
+    // Twist from a helical tendon through the boom model (ccsub by default: the tendon through the
+    // disk holes, straight between disks, as the hardware routes it); the sail then follows a
     // linear twist with that tip twist (as the trapezoid method).
-    twisting = std::make_unique<ShapeCache>(
-        spec.boom, boom::StaticsModel::kCosserat,
-        boom::TendonSpec{boom::TendonRouting::kHelical, 0.0, spec.roll_helical_turns,
-                         boom::Handedness::kRight, 0.0},
-        spec.elements, false);
+    twisting = std::make_unique<ShapeCache>(spec.boom, spec.boom_model,
+                                            RollTendon(spec.roll_helical_turns), spec.elements,
+                                            false);
   }
   if (roll) {
     for (const auto& row : rows) {
@@ -446,6 +605,7 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
       r.clock_deg = 0.0;
       r.method = spec.roll_method;
       r.requirement_nm = row.roll_torque_nm;
+      r.requirement_source = From(row);
       r.required_torque_nm = spec.margin * row.roll_torque_nm;
       const Vector3d sun = sail::SunDirection(row.sia_deg * kDeg, 0.0, 0);
       auto loads_at = [&](double twist_rad) {
@@ -489,6 +649,7 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
       r.verdict = inv.verdict;
       r.max_torque_found_nm = inv.max_torque;
       r.actuation_at_max_torque = inv.x_at_max;
+      r.largest_solvable_actuation = inv.largest_solvable;
       r.curve.columns = tendon
                             ? std::vector<std::string>{"tension_n", "twist_deg", "torque_nm",
                                                        "normal_force_n", "normal_force_loss_pct"}
@@ -537,7 +698,7 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
     << " (" << spec.requirements.name << ", " << spec.margin << "x): " << (pass ? "pass" : "fail");
   if (result.binding_pitch_yaw >= 0) {
     const auto& b = result.pitch_yaw[result.binding_pitch_yaw];
-    s << "; pitch/yaw binds at " << b.name;
+    s << "; pitch/yaw binds at " << b.name << " (" << b.requirement_source << ")";
     if (b.reachable) {
       s << ": " << *b.required_tension_n << " N, cable " << *b.cable_displacement_m * 1000
         << " mm, boom " << *b.boom_displacement_m << " m, thrust loss " << *b.normal_force_loss_pct
@@ -549,7 +710,8 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
   }
   if (result.binding_roll >= 0) {
     const auto& b = result.roll[result.binding_roll];
-    s << "; roll (" << RollMethodName(b.method) << ") binds at " << b.name;
+    s << "; roll (" << RollMethodName(b.method) << ") binds at " << b.name << " ("
+      << b.requirement_source << ")";
     if (b.reachable) {
       s << ": " << *b.required_twist_deg << " deg";
       if (b.required_tension_n) s << " at " << *b.required_tension_n << " N";

@@ -17,7 +17,10 @@
 //     sail then as in trapezoid), torque = |tau . z|, required = margin x roll requirement.
 // Inversion: the curve (curve_points equally spaced actuations from 0 to the limit) brackets the
 // first crossing of the required torque; Brent's method then finds the actuation to the stated
-// tolerance. No crossing: "unreachable", with the largest torque on the curve.
+// tolerance. Where the statics stops solving below the limit (e.g. past a full circle), the
+// largest solvable actuation is bisected and joins the curve, so a root below it is bracketed
+// however coarse the grid; the verdict reports it. No crossing: "unreachable", with the largest
+// torque on the curve.
 #pragma once
 
 #include <optional>
@@ -36,6 +39,7 @@ struct RequirementCase {
   double sia_deg = 0.0;
   double roll_torque_nm = 0.0;       // out-of-plane
   double pitch_yaw_torque_nm = 0.0;  // in-plane
+  std::string from;                  // the set(s) the case comes from ("sbir_2022, ecf_2022")
 };
 
 struct RequirementSet {
@@ -44,8 +48,12 @@ struct RequirementSet {
   std::vector<RequirementCase> cases;
 };
 
-// Named sets: "sbir_2022" (Table 2.1), "ecf_2022" (Table 2.2), "combined" (Table 2.3) for
-// spacecraft "solar_cruiser" and "solar_polar_imager"; nullopt for other names.
+// Named sets for spacecraft "solar_cruiser" and "solar_polar_imager" (nullopt for other names):
+//   "sbir_2022" (Table 2.1), "ecf_2022" (Table 2.2);
+//   "combined" (Table 2.3 as the thesis printed it: the more demanding of each entry of the two
+//     tables, row by row, so SPI's 17 deg SBIR case is replaced by ECF's 35 deg one);
+//   "envelope" (beyond the thesis): every case of every set, at a shared SIA the larger of each
+//     entry (the same geometry, so the larger requirement binds); each case names its set(s).
 std::optional<RequirementSet> NamedRequirements(std::string_view set, std::string_view spacecraft);
 
 struct SpacecraftPreset {
@@ -110,6 +118,10 @@ struct PitchYawResult {
       normal_force_n, normal_force_loss_pct;
   double undeformed_normal_force_n = 0.0;
   double max_torque_found_nm = 0.0, tension_at_max_torque_n = 0.0;
+  // The largest tension (N) the statics solves, when it fails below max_tension_n (bisected
+  // between the curve points); the verdict says so. Unset: every tension up to the limit solves.
+  std::optional<double> largest_solvable_actuation;
+  std::string requirement_source;  // the requirement set(s) the case comes from
   Verdict verdict;
   Curve curve;  // tension_n, torque_nm, cable_displacement_m, boom_displacement_m, normal_force_n,
                 // normal_force_loss_pct
@@ -125,6 +137,8 @@ struct RollResult {
       normal_force_loss_pct;
   double undeformed_normal_force_n = 0.0;
   double max_torque_found_nm = 0.0, actuation_at_max_torque = 0.0;  // deg, or N for tendon
+  std::optional<double> largest_solvable_actuation;  // as in PitchYawResult (deg, or N)
+  std::string requirement_source;
   Verdict verdict;
   Curve curve;  // twist_deg (or tension_n, twist_deg), torque_nm, normal_force_n, loss_pct
 };

@@ -87,6 +87,33 @@ void ForEachBentElement(double L, const std::vector<const BentBoom*>& bent, Visi
   }
 }
 
+// A long twisted strip between the attachment lines is a bilinear patch x(u, v) with u across
+// the strip (a0 -> a1, b0 -> b1) and v along it (a -> b); its normal turns along v, so one mean
+// normal at the centroid drops the correlation of tilt and lever arm (a bias that does not shrink
+// with more strips). Each strip is therefore integrated by a Gauss-Legendre rule along v (exact
+// for the vector area, whose integrand is linear in v) and the midpoint in u (exact for the area,
+// second order in the strip width for the load): kStripGaussPoints elements per strip.
+constexpr int kStripGaussPoints = 4;
+constexpr double kGaussNode[kStripGaussPoints] = {0.0694318442029737, 0.3300094782075719,
+                                                  0.6699905217924281, 0.9305681557970263};
+constexpr double kGaussWeight[kStripGaussPoints] = {0.1739274225931373, 0.3260725774068627,
+                                                    0.3260725774068627, 0.1739274225931373};
+
+template <class Visit>
+void VisitStrip(const Vector3d& a0, const Vector3d& a1, const Vector3d& b1, const Vector3d& b0,
+                Visit&& visit) {
+  const Vector3d am = 0.5 * (a0 + a1), bm = 0.5 * (b0 + b1);
+  const Vector3d dv = bm - am;  // dx/dv at u = 1/2
+  for (int g = 0; g < kStripGaussPoints; ++g) {
+    const double v = kGaussNode[g];
+    SailElement e;
+    e.centroid_m = (1.0 - v) * am + v * bm;
+    e.area_m2 = kGaussWeight[g] * ((1.0 - v) * (a1 - a0) + v * (b1 - b0)).cross(dv);
+    e.Finish();
+    visit(e);
+  }
+}
+
 template <class Visit>
 void ForEachTrapezoidRollElement(double L, double l, double phi_tip, int n, Visit&& visit) {
   const Vector3d z = Vector3d::UnitZ();
@@ -104,7 +131,7 @@ void ForEachTrapezoidRollElement(double L, double l, double phi_tip, int n, Visi
     for (int i = 0; i < n; ++i) {
       const double s1 = l + (L - l) * (i + 1) / n;
       const Vector3d a1 = a_at(s1), b1 = b_at(s1);
-      visit(Quad(a0, a1, b1, b0));
+      VisitStrip(a0, a1, b1, b0, visit);
       a0 = a1;
       b0 = b1;
     }
@@ -163,7 +190,7 @@ std::vector<SailElement> TrapezoidRollElements(double L, double l, double phi_ti
 void TrapezoidRollElementsInto(double L, double l, double phi_tip, int n,
                                std::vector<SailElement>& out) {
   out.clear();
-  out.reserve(4 * n);
+  out.reserve(4 * n * kStripGaussPoints);
   ForEachTrapezoidRollElement(L, l, phi_tip, n, [&](const SailElement& e) { out.push_back(e); });
 }
 

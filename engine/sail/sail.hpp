@@ -8,7 +8,8 @@
 // Quadrant q is the right triangle (hub, tip q, tip q+1).
 //
 // Pitch/yaw (lateral bending): a quadrant next to a bent boom is cut into `elements` trapezoids
-// perpendicular to that boom: between stations s_i = i L / N (arc length) the trapezoid's parallel
+// perpendicular to that boom: between stations s_i = i L / N (arc length, interpolated from the
+// backbone samples whatever their spacing, engine/sail/mission.cpp) the trapezoid's parallel
 // sides start at the boom points P_i, P_{i+1} and run along w (the sail length toward the
 // non-deflected neighbour boom, L - s_i), its height is |P_{i+1} - P_i| (thesis Sec. 2.5.1). The
 // booms bend in their (e_j, z) plane (a direct tendon), so w stays in-plane. Quadrants with no bent
@@ -20,7 +21,11 @@
 //   simplified: attached at the hub and at the spreader tips only (s = L, phi = tip twist): four
 //               flat triangles (Table 2.9);
 //   trapezoid:  attached along the whole boom, phi(s) = phi_tip s / L, strips between the two
-//               attachment lines at equal s, s from l to L (Table 2.10).
+//               attachment lines at equal s, s from l to L (Table 2.10). Each long strip is a
+//               twisted (bilinear) patch whose normal turns along it: it is integrated by a
+//               4-point Gauss rule along its length (4 elements per strip), so the loads converge
+//               to those of the ruled surface as strips are added (one mean normal per strip
+//               left a bias of -0.33 % (SC) / -0.56 % (SPI) in the roll torque at any count).
 // Loads: force and torque about the hub summed over the elements, each at its own incidence.
 #pragma once
 

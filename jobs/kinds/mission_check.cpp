@@ -97,7 +97,8 @@ mission::MissionCheckSpec SpecFromJson(const json& spec) {
   s.requirements.name = req.value("name", "custom");
   s.requirements.source = req.value("source", "");
   for (const auto& c : req["cases"])
-    s.requirements.cases.push_back({c["sia_deg"], c["roll_torque_nm"], c["pitch_yaw_torque_nm"]});
+    s.requirements.cases.push_back({c["sia_deg"], c["roll_torque_nm"], c["pitch_yaw_torque_nm"],
+                                    c.value("from", s.requirements.name)});
   s.margin = spec["margin"];
   s.boom_model = ModelFromJson(spec["boom_model"]);
   s.elements = spec["elements"];
@@ -183,6 +184,12 @@ class MissionCheckKind final : public JobKind {
                               rule + "': drop it or set boom_length to 'given'"});
     }
     if (!errors.empty()) return;
+    // A boom without length_m takes it from the area (Eq 2.3) before it is normalised, so that
+    // "sail_area_m2 without length_m" is complete, as the length_m check above asks.
+    if (rule != "given" && craft["boom"].is_object() && !craft["boom"].contains("length_m") &&
+        craft["sail_area_m2"].is_number() && craft["sail_area_m2"].get<double>() > 0)
+      craft["boom"]["length_m"] =
+          mission::BoomLengthFromArea(craft["sail_area_m2"], rule == "rounded");
     FieldErrors boom_errors;
     NormalizeBoomJson(craft["boom"], "/spacecraft/boom", boom_errors);
     errors.insert(errors.end(), boom_errors.begin(), boom_errors.end());
@@ -224,15 +231,16 @@ class MissionCheckKind final : public JobKind {
       const auto set = mission::NamedRequirements(name, preset->name);
       if (!set) {
         errors.push_back({"/requirements", "unknown requirement set '" + name +
-                                               "': must be combined, sbir_2022, ecf_2022 or "
-                                               "an object {cases: [...]}"});
+                                               "': must be combined, envelope, sbir_2022, "
+                                               "ecf_2022 or an object {cases: [...]}"});
         return;
       }
       json cases = json::array();
       for (const auto& c : set->cases)
         cases.push_back({{"sia_deg", c.sia_deg},
                          {"roll_torque_nm", c.roll_torque_nm},
-                         {"pitch_yaw_torque_nm", c.pitch_yaw_torque_nm}});
+                         {"pitch_yaw_torque_nm", c.pitch_yaw_torque_nm},
+                         {"from", c.from}});
       req = {{"name", set->name}, {"source", set->source}, {"cases", cases}};
     } else {
       if (!req.contains("name")) req["name"] = "custom";
@@ -261,6 +269,8 @@ class MissionCheckKind final : public JobKind {
                     {"normal_force_loss_pct", Opt(c.normal_force_loss_pct)},
                     {"max_torque_found_nm", Num(c.max_torque_found_nm)},
                     {"tension_at_max_torque_n", Num(c.tension_at_max_torque_n)},
+                    {"largest_solvable_tension_n", Opt(c.largest_solvable_actuation)},
+                    {"requirement_from", c.requirement_source},
                     {"margin_at_limit", MarginAtLimit(c.max_torque_found_nm, c.requirement_nm)},
                     {"verdict", VerdictToJson(c.verdict)},
                     {"curve", CurveToJson(c.curve)}});
@@ -280,6 +290,8 @@ class MissionCheckKind final : public JobKind {
                    {"normal_force_loss_pct", Opt(c.normal_force_loss_pct)},
                    {"max_torque_found_nm", Num(c.max_torque_found_nm)},
                    {"actuation_at_max_torque", Num(c.actuation_at_max_torque)},
+                   {"largest_solvable_actuation", Opt(c.largest_solvable_actuation)},
+                   {"requirement_from", c.requirement_source},
                    {"margin_at_limit", MarginAtLimit(c.max_torque_found_nm, c.requirement_nm)},
                    {"verdict", VerdictToJson(c.verdict)},
                    {"curve", CurveToJson(c.curve)}};

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "engine/boom/sweep.hpp"
 #include "engine/motor/controller_design.hpp"
 #include "engine/motor/motor_load.hpp"
 #include "engine/motor/motor_sim.hpp"
@@ -129,7 +130,6 @@ double StretchRatio(const json& spec, FieldErrors& errors) {
 struct BuiltRun {
   motor::MotorRunSpec spec;
   std::optional<motor::LoadFit> load_fit;
-  double fitted_max_cable_position_rad = 0.0;  // boom load: the sweep's largest motor angle
 };
 
 // Builds the engine spec. With a boom load this runs the statics sweep (at normalisation only the
@@ -152,30 +152,29 @@ BuiltRun BuildRun(const json& spec, bool run_boom_sweep, FieldErrors& errors) {
   if (load.contains("torque_poly_nm")) {
     s.load.torque_poly_nm = load["torque_poly_nm"].get<std::vector<double>>();
     s.load.tip_deflection_poly_m.clear();
+    // The fitted range is known for Eq 5.42 (the default); a polynomial of the user's has none.
+    if (s.load.torque_poly_nm != motor::ThesisTracBoomLoad().torque_poly_nm)
+      s.load.fitted_range.reset();
   } else if (run_boom_sweep) {
     const auto boom_spec = BoomFromJson(load["boom"]);
     boom::StaticsLoad statics_load;
     statics_load.tendons.push_back({});
     motor::BoomSweep sweep;
-    std::optional<boom::StaticsResult> previous;
     auto tensions = RangePoints(load["tension_n"]);
     std::sort(tensions.begin(), tensions.end());
-    for (double t : tensions) {
-      statics_load.tendons[0].tension_n = t;
-      auto r = boom::SolveStatics(boom_spec, statics_load, ModelFromJson(load["model"]), {},
-                                  previous ? &*previous : nullptr);
-      if (!r.verdict.converged) {
-        throw JobFailure{"did_not_converge", "the boom load sweep did not converge at " +
-                                                 std::to_string(t) + " N: " + r.verdict.message};
-      }
-      sweep.cable_change_m.push_back(r.tendon_displacement_m[0]);
-      sweep.tension_n.push_back(t);
-      sweep.tip_deflection_m.push_back(r.tip_deflection_m);
-      previous = std::move(r);
-    }
-    built.fitted_max_cable_position_rad =
-        *std::max_element(sweep.cable_change_m.begin(), sweep.cable_change_m.end()) /
-        s.winch.radius_m;
+    boom::SweepTension(boom_spec, statics_load, 0, tensions, ModelFromJson(load["model"]), {},
+                       [&](std::size_t i, const boom::StaticsResult& r) {
+                         if (!r.verdict.converged) {
+                           throw JobFailure{"did_not_converge",
+                                            "the boom load sweep did not converge at " +
+                                                std::to_string(tensions[i]) +
+                                                " N: " + r.verdict.message};
+                         }
+                         sweep.cable_change_m.push_back(r.tendon_displacement_m[0]);
+                         sweep.tension_n.push_back(tensions[i]);
+                         sweep.tip_deflection_m.push_back(r.tip_deflection_m);
+                         return true;
+                       });
     built.load_fit = motor::FitLoadFromBoomSweep(sweep, s.winch.radius_m, load["order"], eta);
     if (!built.load_fit->verdict.converged) {
       throw JobFailure{"did_not_converge",
@@ -255,10 +254,6 @@ class MotorRunKind final : public JobKind {
       errors.push_back({std::string("/setpoint/") + needed, "is required in " + mode + " mode"});
     if (spec["ideal_motor"].get<bool>() && mode != "voltage")
       errors.push_back({"/ideal_motor", "applies only to voltage mode"});
-    if (spec["duration_s"].get<double>() / spec["output_dt_s"].get<double>() > 200000) {
-      errors.push_back(
-          {"/output_dt_s", "gives more than 200000 output samples; use a larger step"});
-    }
     if (!errors.empty()) return;
     auto built = BuildRun(spec, false, errors);
     if (!errors.empty()) return;
@@ -327,19 +322,6 @@ class MotorRunKind final : public JobKind {
                   {"tip_deflection_poly_m", built.load_fit->tip.coefficients},
                   {"tip_rmse_m", built.load_fit->tip.rmse}};
     }
-    auto warnings = result.warnings;
-    if (built.load_fit) {
-      double max_cable = 0.0;
-      for (const auto& p : result.series)
-        max_cable = std::max(max_cable, p.position_rad * built.spec.load.cable_stretch_ratio);
-      if (max_cable > built.fitted_max_cable_position_rad * 1.001) {
-        std::ostringstream w;
-        w << "the run reaches a cable position of " << max_cable
-          << " rad, beyond the fitted boom sweep (up to " << built.fitted_max_cable_position_rad
-          << " rad): the load there is extrapolated; widen load.tension_n";
-        warnings.push_back(w.str());
-      }
-    }
     const auto& c = built.spec.controller;
     return {{"series", {{"columns", columns}, {"rows", rows}}},
             {"final",
@@ -397,7 +379,7 @@ class MotorRunKind final : public JobKind {
              {{"steps", sum.steps},
               {"rejected_steps", sum.rejected_steps},
               {"rhs_evaluations", sum.rhs_evaluations}}},
-            {"warnings", warnings},
+            {"warnings", result.warnings},
             {"verdict", VerdictToJson(result.verdict)},
             {"summary", result.summary_text}};
   }

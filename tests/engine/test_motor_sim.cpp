@@ -174,6 +174,7 @@ m::MotorRunSpec CoastSpec(double load_nm, double omega0, double inertia) {
   s.mode = m::MotorMode::kTorque;
   s.setpoint.current_a = 0.0;
   s.load.torque_poly_nm = {load_nm};
+  s.load.cable = false;  // a constant shaft torque of either sign, not a cable
   s.initial_velocity_rad_s = omega0;
   s.duration_s = 2.0;
   s.output_dt_s = 0.01;
