@@ -290,7 +290,7 @@ class ChainProblem {
   Vec3 force_, moment_, weight_per_length_;
   Vec3 stiffness_;
   bool has_mass_ = false;
-  bool mean_moment_ = false;                // ccsub with tip force, tip moment or gravity
+  bool mean_moment_ = false;                 // ccsub with tip force, tip moment or gravity
   std::vector<Vec3> qbar_, own_weight_arm_;  // per subsegment (mean_moment_)
   JacobianShape shape_ = JacobianShape::kBlockDiagonal;
   std::vector<Vec3> hole_local_, holes_, chords_;

@@ -150,7 +150,8 @@ StaticsResult SolveStatics(const BoomSpec& boom, const StaticsLoad& load, Static
       result = detail::SolveCosserat(boom, load, options, warm_start);
       break;
   }
-  if (result.verdict.converged) result.verdict.message += HelicalRoutingNote(boom, load, model, options);
+  if (result.verdict.converged)
+    result.verdict.message += HelicalRoutingNote(boom, load, model, options);
   return result;
 }
 
@@ -173,16 +174,17 @@ std::string HelicalRoutingNote(const BoomSpec& boom, const StaticsLoad& load, St
   if (turns == 0.0) return "";
   char buf[400];
   const bool continuous = model == StaticsModel::kCc || model == StaticsModel::kCosserat;
-  const bool joints = model == StaticsModel::kPrb && options.prb_routing == PrbRouting::kGuidedAtJoints;
+  const bool joints =
+      model == StaticsModel::kPrb && options.prb_routing == PrbRouting::kGuidedAtJoints;
   std::snprintf(buf, sizeof buf,
                 "; helical routing: %.4g turns between disks, the straight runs between disk "
                 "holes give %.4f of a continuous helix's torsion%s%s",
                 turns / boom.disk_count, worst,
                 continuous ? " (this model routes the tendon continuously: its torsion is the "
                              "continuous one; ccsub and disks-only prb route through the disks)"
-                : joints ? " (prb guided at joints routes the tendon through every joint, so its "
-                           "torsion lies between the disks' and the continuous one)"
-                         : "",
+                : joints   ? " (prb guided at joints routes the tendon through every joint, so its "
+                             "torsion lies between the disks' and the continuous one)"
+                           : "",
                 worst < 0.9 ? "; warning: the winding is barely resolved by the disks" : "");
   return buf;
 }

@@ -29,8 +29,8 @@ RootResult FindRootBrent(const std::function<double(double)>& f, double a, doubl
 // open bracket), updates the bracket and calls done(x, f(x), a, b) with the new bracket; stops
 // when done returns true or after max_iterations. Returns the last point evaluated (x = b and
 // evaluations = 0 if none), converged = done said so. fa, fb must have opposite signs.
-RootResult FindRootIllinois(const std::function<double(double)>& f, double a, double b, double fa,
-                            double fb, int max_iterations,
-                            const std::function<bool(double x, double fx, double a, double b)>& done);
+RootResult FindRootIllinois(
+    const std::function<double(double)>& f, double a, double b, double fa, double fb,
+    int max_iterations, const std::function<bool(double x, double fx, double a, double b)>& done);
 
 }  // namespace cablessail::engine

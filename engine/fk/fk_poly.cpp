@@ -28,19 +28,19 @@ std::vector<FkSample> SolveSorted(const FkPolySpec& spec, std::vector<double> te
   out.reserve(tensions.size());
   boom::StaticsLoad load;
   load.tendons.push_back(spec.tendon);
-  boom::SweepTension(spec.boom, load, 0, tensions, spec.model, spec.options,
-                     [&](std::size_t i, const boom::StaticsResult& r) {
-                       if (!r.verdict.converged) {
-                         std::ostringstream m;
-                         m << boom::ModelName(spec.model) << " did not converge at " << tensions[i]
-                           << " N: " << r.verdict.message;
-                         throw SolveFailure{m.str()};
-                       }
-                       out.push_back({tensions[i], r.tendon_displacement_m[0],
-                                      r.tip.AsPoseVector()});
-                       tick();
-                       return true;
-                     });
+  boom::SweepTension(
+      spec.boom, load, 0, tensions, spec.model, spec.options,
+      [&](std::size_t i, const boom::StaticsResult& r) {
+        if (!r.verdict.converged) {
+          std::ostringstream m;
+          m << boom::ModelName(spec.model) << " did not converge at " << tensions[i]
+            << " N: " << r.verdict.message;
+          throw SolveFailure{m.str()};
+        }
+        out.push_back({tensions[i], r.tendon_displacement_m[0], r.tip.AsPoseVector()});
+        tick();
+        return true;
+      });
   return out;
 }
 

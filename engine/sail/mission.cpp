@@ -75,8 +75,10 @@ RequirementSet Envelope(bool sc) {
                              c.pitch_yaw_torque_nm >= it->pitch_yaw_torque_nm;
       const bool dominated = c.roll_torque_nm <= it->roll_torque_nm &&
                              c.pitch_yaw_torque_nm <= it->pitch_yaw_torque_nm;
-      if (same || !(dominates || dominated)) it->from += ", " + c.from;
-      else if (dominates) it->from = c.from;
+      if (same || !(dominates || dominated))
+        it->from += ", " + c.from;
+      else if (dominates)
+        it->from = c.from;
       it->roll_torque_nm = std::max(it->roll_torque_nm, c.roll_torque_nm);
       it->pitch_yaw_torque_nm = std::max(it->pitch_yaw_torque_nm, c.pitch_yaw_torque_nm);
     }
@@ -422,8 +424,8 @@ void FindLargestSolvable(const std::function<Sample(double)>& eval, double x_fai
 
 std::string LargestSolvableNote(const Inversion& inv) {
   std::ostringstream m;
-  m << "largest solvable actuation " << *inv.largest_solvable << " (statics fails above it: "
-    << inv.verdict.message << ")";
+  m << "largest solvable actuation " << *inv.largest_solvable
+    << " (statics fails above it: " << inv.verdict.message << ")";
   return m.str();
 }
 
@@ -435,7 +437,8 @@ Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int po
   const auto x_fail = SampleCurve(eval, x_max, points, target, out, xs, fs);
   if (xs.empty()) {
     out.verdict.converged = false;
-    out.verdict.message = "unreachable: the statics fails at zero actuation: " + out.verdict.message;
+    out.verdict.message =
+        "unreachable: the statics fails at zero actuation: " + out.verdict.message;
     return out;
   }
   if (x_fail) FindLargestSolvable(eval, *x_fail, target, x_tol, out, xs, fs);
@@ -482,198 +485,181 @@ Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int po
 
 double LossPct(double fn, double fn0) { return fn0 != 0.0 ? 100.0 * (1.0 - fn / fn0) : 0.0; }
 
-}  // namespace
+struct PyCase {
+  std::string name;
+  double sia_deg, clock_deg;
+  std::vector<int> booms;
+  double requirement;
+  std::string from;
+};
 
-MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressCallback& progress) {
-  MissionCheckResult result;
-  const double L = spec.boom.length_m;
-  result.boom_length_m = L;
-  result.sail_area_used_m2 = 2.0 * L * L;
-  if (const auto errors = spec.Validate(); !errors.empty()) {
-    result.summary = "invalid spec: " + errors.front().path + " " + errors.front().message;
-    return result;
-  }
-  struct PyCase {
-    std::string name;
-    double sia_deg, clock_deg;
-    std::vector<int> booms;
-    double requirement;
-    std::string from;
-  };
-  std::vector<PyCase> py_cases;
-  std::vector<RequirementCase> rows = spec.requirements.cases;
-  auto From = [&](const RequirementCase& c) {
-    return c.from.empty() ? spec.requirements.name : c.from;
-  };
-  std::sort(rows.begin(), rows.end(),
-            [](const auto& a, const auto& b) { return a.sia_deg < b.sia_deg; });
+std::string From(const MissionCheckSpec& spec, const RequirementCase& c) {
+  return c.from.empty() ? spec.requirements.name : c.from;
+}
+
+// The pitch/yaw cases of the requirement rows (sorted by SIA), as in mission.hpp.
+std::vector<PyCase> PitchYawCases(const MissionCheckSpec& spec,
+                                  const std::vector<RequirementCase>& rows) {
+  std::vector<PyCase> cases;
   for (const auto& r : rows) {
     if (r.sia_deg == 0.0) {
-      py_cases.push_back({SiaName(0), 0.0, 0.0, {0}, r.pitch_yaw_torque_nm, From(r)});
-    } else {
-      if (spec.control == Control::kAttitude)
-        py_cases.push_back(
-            {SiaName(r.sia_deg) + "_clock90", r.sia_deg, 90.0, {0}, r.pitch_yaw_torque_nm, From(r)});
-      py_cases.push_back(
-          {SiaName(r.sia_deg) + "_clock0", r.sia_deg, 0.0, {0, 2}, r.pitch_yaw_torque_nm, From(r)});
+      cases.push_back({SiaName(0), 0.0, 0.0, {0}, r.pitch_yaw_torque_nm, From(spec, r)});
+      continue;
     }
+    if (spec.control == Control::kAttitude)
+      cases.push_back({SiaName(r.sia_deg) + "_clock90",
+                       r.sia_deg,
+                       90.0,
+                       {0},
+                       r.pitch_yaw_torque_nm,
+                       From(spec, r)});
+    cases.push_back({SiaName(r.sia_deg) + "_clock0",
+                     r.sia_deg,
+                     0.0,
+                     {0, 2},
+                     r.pitch_yaw_torque_nm,
+                     From(spec, r)});
   }
-  const bool roll = spec.roll_method != RollMethod::kNone;
-  const int per_case = spec.curve_points + 12;
-  const double total = static_cast<double>(per_case) * (py_cases.size() + (roll ? rows.size() : 0));
-  double done = 0.0;
-  auto tick = [&] {
-    done += 1.0;
-    if (progress && !progress(std::min(0.99, done / total))) throw Cancelled{};
-  };
+  return cases;
+}
 
-  // Pitch/yaw: one direct tendon at 0 deg bends boom 0 (and 2) toward +z.
-  ShapeCache bending(spec.boom, spec.boom_model, BendingTendon(), spec.elements, true);
+// One pitch/yaw case: the torque about the in-plane axis normal to boom 0 vs tension, inverted.
+PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PyCase& c, ShapeCache& bending,
+                               const std::vector<sail::SailElement>& flat,
+                               const std::function<void()>& tick) {
+  const double L = spec.boom.length_m;
+  PitchYawResult r;
+  r.name = c.name;
+  r.sia_deg = c.sia_deg;
+  r.clock_deg = c.clock_deg;
+  r.booms_bent = static_cast<int>(c.booms.size());
+  r.requirement_nm = c.requirement;
+  r.requirement_source = c.from;
+  r.required_torque_nm = spec.margin * c.requirement;
+  const Vector3d sun = sail::SunDirection(c.sia_deg * kDeg, c.clock_deg * kDeg, 0);
   const Vector3d axis = sail::BoomNormal(0);
-  const auto flat = BentSail(
-      L, StationsFromBackbone({Vector3d::Zero(), L * Vector3d::UnitZ()}, spec.elements), {});
-  for (const auto& c : py_cases) {
-    PitchYawResult r;
-    r.name = c.name;
-    r.sia_deg = c.sia_deg;
-    r.clock_deg = c.clock_deg;
-    r.booms_bent = static_cast<int>(c.booms.size());
-    r.requirement_nm = c.requirement;
-    r.requirement_source = c.from;
-    r.required_torque_nm = spec.margin * c.requirement;
-    const Vector3d sun = sail::SunDirection(c.sia_deg * kDeg, c.clock_deg * kDeg, 0);
-    const double fn0 = sail::ComputeLoads(flat, spec.srp, sun).normal_force_n;
-    r.undeformed_normal_force_n = fn0;
-    auto eval = [&](double tension) {
-      Sample s;
-      auto& shape = bending.At(tension);
-      tick();
+  const double fn0 = sail::ComputeLoads(flat, spec.srp, sun).normal_force_n;
+  r.undeformed_normal_force_n = fn0;
+  auto eval = [&](double tension) {
+    Sample s;
+    auto& shape = bending.At(tension);
+    tick();
+    if (!shape.statics.verdict.converged) {
+      s.ok = false;
+      s.message = shape.statics.verdict.message;
+      const double nan = std::nan("");
+      s.row = {tension, nan, nan, nan, nan, nan};
+      return s;
+    }
+    std::vector<const sail::BentBoom*> bent = {&shape.sail_booms[0]};
+    if (c.booms.size() == 2) bent.push_back(&shape.sail_booms[1]);
+    const auto loads = sail::BentSailLoads(L, bent, spec.srp, sun);
+    s.torque_nm = std::abs(loads.torque_nm.dot(axis));
+    s.row = {tension,
+             s.torque_nm,
+             shape.statics.tendon_displacement_m[0],
+             shape.statics.tip_deflection_m,
+             loads.normal_force_n,
+             LossPct(loads.normal_force_n, fn0)};
+    return s;
+  };
+  auto inv = Invert(eval, spec.max_tension_n, spec.curve_points, r.required_torque_nm,
+                    spec.tension_tolerance_n);
+  r.reachable = inv.reachable;
+  r.verdict = inv.verdict;
+  r.max_torque_found_nm = inv.max_torque;
+  r.tension_at_max_torque_n = inv.x_at_max;
+  r.largest_solvable_actuation = inv.largest_solvable;
+  r.curve.columns = {"tension_n",           "torque_nm",      "cable_displacement_m",
+                     "boom_displacement_m", "normal_force_n", "normal_force_loss_pct"};
+  r.curve.rows = std::move(inv.rows);
+  if (inv.reachable) {
+    r.required_tension_n = inv.x;
+    r.cable_displacement_m = inv.at_x.row[2];
+    r.boom_displacement_m = inv.at_x.row[3];
+    r.normal_force_n = inv.at_x.row[4];
+    r.normal_force_loss_pct = inv.at_x.row[5];
+  }
+  return r;
+}
+
+// One roll case: the torque about z vs twist (or vs tendon tension through `twisting`), inverted.
+RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
+                       ShapeCache* twisting, const std::function<void()>& tick) {
+  const double L = spec.boom.length_m;
+  RollResult r;
+  r.name = SiaName(row.sia_deg);
+  r.sia_deg = row.sia_deg;
+  r.clock_deg = 0.0;
+  r.method = spec.roll_method;
+  r.requirement_nm = row.roll_torque_nm;
+  r.requirement_source = From(spec, row);
+  r.required_torque_nm = spec.margin * row.roll_torque_nm;
+  const Vector3d sun = sail::SunDirection(row.sia_deg * kDeg, 0.0, 0);
+  auto loads_at = [&](double twist_rad) {
+    return spec.roll_method == RollMethod::kSimplified
+               ? sail::ComputeLoads(
+                     sail::SimplifiedRollElements(L, spec.spreader_length_m, twist_rad), spec.srp,
+                     sun)
+               : sail::TrapezoidRollLoads(L, spec.spreader_length_m, twist_rad, spec.elements,
+                                          spec.srp, sun);
+  };
+  const double fn0 = loads_at(0.0).normal_force_n;
+  r.undeformed_normal_force_n = fn0;
+  const bool tendon = spec.roll_method == RollMethod::kTendon;
+  auto eval = [&](double x) {
+    Sample s;
+    double twist = x * kDeg;
+    if (tendon) {
+      const auto& shape = twisting->At(x);
       if (!shape.statics.verdict.converged) {
+        tick();
+        const double nan = std::nan("");
         s.ok = false;
         s.message = shape.statics.verdict.message;
-        const double nan = std::nan("");
-        s.row = {tension, nan, nan, nan, nan, nan};
+        s.row = {x, nan, nan, nan, nan};
         return s;
       }
-      std::vector<const sail::BentBoom*> bent = {&shape.sail_booms[0]};
-      if (c.booms.size() == 2) bent.push_back(&shape.sail_booms[1]);
-      const auto loads = sail::BentSailLoads(L, bent, spec.srp, sun);
-      s.torque_nm = std::abs(loads.torque_nm.dot(axis));
-      s.row = {tension,
-               s.torque_nm,
-               shape.statics.tendon_displacement_m[0],
-               shape.statics.tip_deflection_m,
-               loads.normal_force_n,
-               LossPct(loads.normal_force_n, fn0)};
-      return s;
-    };
-    auto inv = Invert(eval, spec.max_tension_n, spec.curve_points, r.required_torque_nm,
-                      spec.tension_tolerance_n);
-    r.reachable = inv.reachable;
-    r.verdict = inv.verdict;
-    r.max_torque_found_nm = inv.max_torque;
-    r.tension_at_max_torque_n = inv.x_at_max;
-    r.largest_solvable_actuation = inv.largest_solvable;
-    r.curve.columns = {"tension_n",           "torque_nm",      "cable_displacement_m",
-                       "boom_displacement_m", "normal_force_n", "normal_force_loss_pct"};
-    r.curve.rows = std::move(inv.rows);
-    if (inv.reachable) {
+      twist = std::abs(shape.statics.tip_twist_rad);
+    }
+    tick();
+    const auto loads = loads_at(twist);
+    s.torque_nm = std::abs(loads.torque_nm.z());
+    s.row = {x, s.torque_nm, loads.normal_force_n, LossPct(loads.normal_force_n, fn0)};
+    if (tendon) s.row.insert(s.row.begin() + 1, twist / kDeg);
+    return s;
+  };
+  auto inv = tendon ? Invert(eval, spec.max_tension_n, spec.curve_points, r.required_torque_nm,
+                             spec.tension_tolerance_n)
+                    : Invert(eval, spec.max_twist_deg, spec.curve_points, r.required_torque_nm,
+                             spec.twist_tolerance_deg);
+  r.reachable = inv.reachable;
+  r.verdict = inv.verdict;
+  r.max_torque_found_nm = inv.max_torque;
+  r.actuation_at_max_torque = inv.x_at_max;
+  r.largest_solvable_actuation = inv.largest_solvable;
+  r.curve.columns = tendon ? std::vector<std::string>{"tension_n", "twist_deg", "torque_nm",
+                                                      "normal_force_n", "normal_force_loss_pct"}
+                           : std::vector<std::string>{"twist_deg", "torque_nm", "normal_force_n",
+                                                      "normal_force_loss_pct"};
+  r.curve.rows = std::move(inv.rows);
+  if (inv.reachable) {
+    const auto& a = inv.at_x.row;
+    const size_t off = tendon ? 1 : 0;
+    if (tendon) {
       r.required_tension_n = inv.x;
-      r.cable_displacement_m = inv.at_x.row[2];
-      r.boom_displacement_m = inv.at_x.row[3];
-      r.normal_force_n = inv.at_x.row[4];
-      r.normal_force_loss_pct = inv.at_x.row[5];
+      r.required_twist_deg = a[1];
+    } else {
+      r.required_twist_deg = inv.x;
     }
-    result.pitch_yaw.push_back(std::move(r));
+    r.normal_force_n = a[2 + off];
+    r.normal_force_loss_pct = a[3 + off];
   }
+  return r;
+}
 
-  // Roll.
-  std::unique_ptr<ShapeCache> twisting;
-  if (spec.roll_method == RollMethod::kTendon) {
-    // Twist from a helical tendon through the boom model (ccsub by default: the tendon through the
-    // disk holes, straight between disks, as the hardware routes it); the sail then follows a
-    // linear twist with that tip twist (as the trapezoid method).
-    twisting = std::make_unique<ShapeCache>(spec.boom, spec.boom_model,
-                                            RollTendon(spec.roll_helical_turns), spec.elements,
-                                            false);
-  }
-  if (roll) {
-    for (const auto& row : rows) {
-      RollResult r;
-      r.name = SiaName(row.sia_deg);
-      r.sia_deg = row.sia_deg;
-      r.clock_deg = 0.0;
-      r.method = spec.roll_method;
-      r.requirement_nm = row.roll_torque_nm;
-      r.requirement_source = From(row);
-      r.required_torque_nm = spec.margin * row.roll_torque_nm;
-      const Vector3d sun = sail::SunDirection(row.sia_deg * kDeg, 0.0, 0);
-      auto loads_at = [&](double twist_rad) {
-        return spec.roll_method == RollMethod::kSimplified
-                   ? sail::ComputeLoads(
-                         sail::SimplifiedRollElements(L, spec.spreader_length_m, twist_rad),
-                         spec.srp, sun)
-                   : sail::TrapezoidRollLoads(L, spec.spreader_length_m, twist_rad, spec.elements,
-                                              spec.srp, sun);
-      };
-      const double fn0 = loads_at(0.0).normal_force_n;
-      r.undeformed_normal_force_n = fn0;
-      const bool tendon = spec.roll_method == RollMethod::kTendon;
-      auto eval = [&](double x) {
-        Sample s;
-        double twist = x * kDeg;
-        if (tendon) {
-          const auto& shape = twisting->At(x);
-          if (!shape.statics.verdict.converged) {
-            tick();
-            const double nan = std::nan("");
-            s.ok = false;
-            s.message = shape.statics.verdict.message;
-            s.row = {x, nan, nan, nan, nan};
-            return s;
-          }
-          twist = std::abs(shape.statics.tip_twist_rad);
-        }
-        tick();
-        const auto loads = loads_at(twist);
-        s.torque_nm = std::abs(loads.torque_nm.z());
-        s.row = {x, s.torque_nm, loads.normal_force_n, LossPct(loads.normal_force_n, fn0)};
-        if (tendon) s.row.insert(s.row.begin() + 1, twist / kDeg);
-        return s;
-      };
-      auto inv = tendon ? Invert(eval, spec.max_tension_n, spec.curve_points, r.required_torque_nm,
-                                 spec.tension_tolerance_n)
-                        : Invert(eval, spec.max_twist_deg, spec.curve_points, r.required_torque_nm,
-                                 spec.twist_tolerance_deg);
-      r.reachable = inv.reachable;
-      r.verdict = inv.verdict;
-      r.max_torque_found_nm = inv.max_torque;
-      r.actuation_at_max_torque = inv.x_at_max;
-      r.largest_solvable_actuation = inv.largest_solvable;
-      r.curve.columns = tendon
-                            ? std::vector<std::string>{"tension_n", "twist_deg", "torque_nm",
-                                                       "normal_force_n", "normal_force_loss_pct"}
-                            : std::vector<std::string>{"twist_deg", "torque_nm", "normal_force_n",
-                                                       "normal_force_loss_pct"};
-      r.curve.rows = std::move(inv.rows);
-      if (inv.reachable) {
-        const auto& a = inv.at_x.row;
-        const size_t off = tendon ? 1 : 0;
-        if (tendon) {
-          r.required_tension_n = inv.x;
-          r.required_twist_deg = a[1];
-        } else {
-          r.required_twist_deg = inv.x;
-        }
-        r.normal_force_n = a[2 + off];
-        r.normal_force_loss_pct = a[3 + off];
-      }
-      result.roll.push_back(std::move(r));
-    }
-  }
-  result.statics_solves = bending.solves() + (twisting ? twisting->solves() : 0);
-
-  // Binding cases: an unreachable case binds; else the largest required actuation.
+// Binding cases (an unreachable case binds; else the largest required actuation) and pass/fail.
+void Bind(MissionCheckResult& result) {
   auto binding = [](const auto& cases, auto actuation) {
     int best = -1;
     for (size_t i = 0; i < cases.size(); ++i) {
@@ -691,11 +677,14 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
   for (const auto& r : result.pitch_yaw) pass = pass && r.reachable;
   for (const auto& r : result.roll) pass = pass && r.reachable;
   result.pass = pass;
+}
 
+std::string Summary(const MissionCheckSpec& spec, const MissionCheckResult& result) {
   std::ostringstream s;
   s.precision(4);
   s << spec.spacecraft << " " << (spec.control == Control::kAttitude ? "attitude" : "stabilization")
-    << " (" << spec.requirements.name << ", " << spec.margin << "x): " << (pass ? "pass" : "fail");
+    << " (" << spec.requirements.name << ", " << spec.margin
+    << "x): " << (result.pass ? "pass" : "fail");
   if (result.binding_pitch_yaw >= 0) {
     const auto& b = result.pitch_yaw[result.binding_pitch_yaw];
     s << "; pitch/yaw binds at " << b.name << " (" << b.requirement_source << ")";
@@ -720,8 +709,53 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
         << " N m)";
     }
   }
-  s << "; sail area used " << result.sail_area_used_m2 << " m^2 (L = " << L << " m)";
-  result.summary = s.str();
+  s << "; sail area used " << result.sail_area_used_m2 << " m^2 (L = " << spec.boom.length_m
+    << " m)";
+  return s.str();
+}
+
+}  // namespace
+
+MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressCallback& progress) {
+  MissionCheckResult result;
+  const double L = spec.boom.length_m;
+  result.boom_length_m = L;
+  result.sail_area_used_m2 = 2.0 * L * L;
+  if (const auto errors = spec.Validate(); !errors.empty()) {
+    result.summary = "invalid spec: " + errors.front().path + " " + errors.front().message;
+    return result;
+  }
+  std::vector<RequirementCase> rows = spec.requirements.cases;
+  std::sort(rows.begin(), rows.end(),
+            [](const auto& a, const auto& b) { return a.sia_deg < b.sia_deg; });
+  const auto py_cases = PitchYawCases(spec, rows);
+  const bool roll = spec.roll_method != RollMethod::kNone;
+  const int per_case = spec.curve_points + 12;
+  const double total = static_cast<double>(per_case) * (py_cases.size() + (roll ? rows.size() : 0));
+  double done = 0.0;
+  const std::function<void()> tick = [&] {
+    done += 1.0;
+    if (progress && !progress(std::min(0.99, done / total))) throw Cancelled{};
+  };
+  // Pitch/yaw: one direct tendon at 0 deg bends boom 0 (and 2) toward +z.
+  ShapeCache bending(spec.boom, spec.boom_model, BendingTendon(), spec.elements, true);
+  const auto flat = BentSail(
+      L, StationsFromBackbone({Vector3d::Zero(), L * Vector3d::UnitZ()}, spec.elements), {});
+  for (const auto& c : py_cases)
+    result.pitch_yaw.push_back(RunPitchYawCase(spec, c, bending, flat, tick));
+  // Roll. The tendon method twists the boom with a helical tendon through the boom model (ccsub
+  // by default: through the disk holes, straight between disks, as the hardware routes it); the
+  // sail then follows a linear twist with that tip twist (as the trapezoid method).
+  std::unique_ptr<ShapeCache> twisting;
+  if (spec.roll_method == RollMethod::kTendon)
+    twisting = std::make_unique<ShapeCache>(
+        spec.boom, spec.boom_model, RollTendon(spec.roll_helical_turns), spec.elements, false);
+  if (roll)
+    for (const auto& row : rows)
+      result.roll.push_back(RunRollCase(spec, row, twisting.get(), tick));
+  result.statics_solves = bending.solves() + (twisting ? twisting->solves() : 0);
+  Bind(result);
+  result.summary = Summary(spec, result);
   return result;
 }
 

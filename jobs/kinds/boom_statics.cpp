@@ -164,32 +164,31 @@ class TensionSweepKind final : public JobKind {
         json rows = json::array();
         int converged = 0;
         json first_failure = nullptr;
-        boom::SweepTension(
-            boom_spec, load, 0, tensions, model, {},
-            [&](std::size_t i, const boom::StaticsResult& result) {
-              const double tension = tensions[i];
-              if (result.verdict.converged) {
-                ++converged;
-                const auto pose = result.tip.AsPoseVector();
-                rows.push_back({tension, result.tendon_displacement_m[0], result.tip_deflection_m,
-                                pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6],
-                                true});
-              } else {
-                // No NaN leaves the server: an unconverged point is a row of nulls with its
-                // verdict.
-                if (first_failure.is_null()) {
-                  std::ostringstream m;
-                  m << "at " << tension << " N: " << result.verdict.message;
-                  first_failure = m.str();
-                }
-                json row = json::array({tension});
-                for (int k = 0; k < 9; ++k) row.push_back(nullptr);
-                row.push_back(false);
-                rows.push_back(row);
-              }
-              if (!context.progress(++done / total)) throw engine::Cancelled{};
-              return true;
-            });
+        boom::SweepTension(boom_spec, load, 0, tensions, model, {},
+                           [&](std::size_t i, const boom::StaticsResult& result) {
+                             const double tension = tensions[i];
+                             if (result.verdict.converged) {
+                               ++converged;
+                               const auto pose = result.tip.AsPoseVector();
+                               rows.push_back({tension, result.tendon_displacement_m[0],
+                                               result.tip_deflection_m, pose[0], pose[1], pose[2],
+                                               pose[3], pose[4], pose[5], pose[6], true});
+                             } else {
+                               // No NaN leaves the server: an unconverged point is a row of nulls
+                               // with its verdict.
+                               if (first_failure.is_null()) {
+                                 std::ostringstream m;
+                                 m << "at " << tension << " N: " << result.verdict.message;
+                                 first_failure = m.str();
+                               }
+                               json row = json::array({tension});
+                               for (int k = 0; k < 9; ++k) row.push_back(nullptr);
+                               row.push_back(false);
+                               rows.push_back(row);
+                             }
+                             if (!context.progress(++done / total)) throw engine::Cancelled{};
+                             return true;
+                           });
         all_converged += converged;
         sweeps.push_back({{"model", model_name},
                           {"cable_radius_m", radius},

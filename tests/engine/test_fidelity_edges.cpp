@@ -105,9 +105,8 @@ TEST(FidelityStations, StraightPrbBoomGivesZeroTorque) {
   const auto sail = BentSail(spec.boom.length_m, stations, {0});
   for (double sia : {0.0, 35.0}) {
     const auto loads = sail::ComputeLoads(sail, spec.srp, sail::SunDirection(sia * kDeg, 0.0));
-    const auto flat =
-        sail::ComputeLoads(BentSail(spec.boom.length_m, {}, {}), spec.srp,
-                           sail::SunDirection(sia * kDeg, 0.0));
+    const auto flat = sail::ComputeLoads(BentSail(spec.boom.length_m, {}, {}), spec.srp,
+                                         sail::SunDirection(sia * kDeg, 0.0));
     EXPECT_NEAR(loads.torque_nm.dot(sail::BoomNormal(0)), 0.0, 1e-12 * flat.force_n.norm() * 29)
         << "SIA " << sia;
     EXPECT_NEAR(loads.area_m2, flat.area_m2, 1e-9 * flat.area_m2);
@@ -186,9 +185,8 @@ TEST(FidelityRootSearch, BracketsFromTheBottomAndReportsTheLargestSolvable) {
     const auto& b = BindingPy(wide);
     EXPECT_EQ(a.name, b.name);
     std::printf("SPI %s: %.6f N (max 100 N) vs %.6f N (max 10000 N), largest solvable %.4f N\n",
-                control == Control::kAttitude ? "attitude" : "stabilisation",
-                *a.required_tension_n, *b.required_tension_n,
-                b.largest_solvable_actuation.value_or(-1));
+                control == Control::kAttitude ? "attitude" : "stabilisation", *a.required_tension_n,
+                *b.required_tension_n, b.largest_solvable_actuation.value_or(-1));
     EXPECT_NEAR(*b.required_tension_n, *a.required_tension_n, 1e-5);
     ASSERT_TRUE(b.largest_solvable_actuation.has_value());
     EXPECT_GT(*b.largest_solvable_actuation, *b.required_tension_n);
@@ -315,8 +313,8 @@ TEST(FidelityHelical, TwistFollowsTheChordLawWithItsSign) {
       StaticsLoad load;
       for (double a : {0.0, 180.0})
         load.tendons.push_back({TendonRouting::kHelical, a, turns, hand, tension});
-      const double wl = (hand == Handedness::kRight ? 1 : -1) * 2 * std::numbers::pi * turns /
-                        b.disk_count;
+      const double wl =
+          (hand == Handedness::kRight ? 1 : -1) * 2 * std::numbers::pi * turns / b.disk_count;
       const double chord = std::hypot(l, 2 * rc * std::sin(wl / 2));
       const double expected = -2 * tension * rc * rc * std::sin(wl) * L / (GJ * chord);
       // ccsub and disks-only prb route through the disks (guided prb through every joint too).
@@ -353,9 +351,10 @@ TEST(FidelityHelical, ContinuousRoutingIsTheLimitOfManyDisks) {
     // The chord law: the disk-routed torsion is sin(w l) / (w l) of the continuous one (to
     // O(rc^2 w^2), here 1e-3 of the difference).
     const double chord = 1.0 - ChordTorsionFactor(4.0, disks);
-    std::printf("4 turns, %d disks: ccsub twist %.6e rad vs continuous %.6e (%.4f %%, chord law "
-                "%.4f %%)\n",
-                disks, twist, continuous, 100 * rel, 100 * chord);
+    std::printf(
+        "4 turns, %d disks: ccsub twist %.6e rad vs continuous %.6e (%.4f %%, chord law "
+        "%.4f %%)\n",
+        disks, twist, continuous, 100 * rel, 100 * chord);
     EXPECT_NEAR(rel, chord, 0.02 * chord) << disks;
     EXPECT_LT(rel, 0.3 * previous) << disks;
     previous = rel;

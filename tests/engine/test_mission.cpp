@@ -222,8 +222,9 @@ TEST(Mission, TendonRollGivesATensionAndTheTrapezoidTwist) {
   const auto& b = trapezoid.roll.at(trapezoid.binding_roll);
   ASSERT_TRUE(a.reachable) << a.verdict.message;
   ASSERT_TRUE(a.required_tension_n.has_value());
-  std::printf("tendon roll (5 turns, cosserat): %.3f N for %.4f deg (trapezoid %.4f deg)\n",
-              *a.required_tension_n, *a.required_twist_deg, *b.required_twist_deg);
+  std::printf(
+      "tendon roll (5 turns, ccsub, disk-routed): %.3f N for %.4f deg (trapezoid %.4f deg)\n",
+      *a.required_tension_n, *a.required_twist_deg, *b.required_twist_deg);
   EXPECT_GT(*a.required_tension_n, 0.0);
   EXPECT_LT(*a.required_tension_n, spec.max_tension_n);
   // Same sail model at the twist the tendon gives: the same required twist.

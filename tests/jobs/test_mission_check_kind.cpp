@@ -166,3 +166,43 @@ TEST(MissionCheckKind, StopsWhenProgressSaysSo) {
 
 }  // namespace
 }  // namespace cablessail::jobs
+
+namespace cablessail::jobs {
+namespace {
+
+// Issue 9, item 9: a custom spacecraft given by sail_area_m2 and an explicit boom without
+// length_m was refused as "length_m is required" (the length comes from Eq 2.3).
+TEST(MissionCheckKind, ExplicitBoomTakesItsLengthFromTheArea) {
+  engine::FieldErrors errors;
+  auto n = Kind().Normalize(json::parse(R"({"spacecraft": {"name": "explicit", "sail_area_m2": 1650,
+      "boom": {"disk_count": 20, "cable_radius_m": 0.02, "section": {"preset": "nasa_trac"},
+               "material": {"preset": "im7_977_2"}}, "spreader_length_m": 0.15},
+      "requirements": {"cases": [{"sia_deg": 0, "roll_torque_nm": 0, "pitch_yaw_torque_nm": 1e-4}]},
+      "roll_method": "none", "curve_points": 4})"),
+                            errors);
+  ASSERT_TRUE(n) << errors[0].path << " " << errors[0].message;
+  EXPECT_EQ((*n)["spacecraft"]["boom"]["length_m"], 29.0);
+}
+
+// The envelope requirement set over the kind: every case names its set; the binding one is
+// SBIR's 17 deg case for SPI stabilisation.
+TEST(MissionCheckKind, EnvelopeNamesTheBindingSet) {
+  engine::FieldErrors errors;
+  auto n = Kind().Normalize(json::parse(R"({"spacecraft": "solar_polar_imager",
+      "control": "stabilization", "requirements": "envelope", "roll_method": "none"})"),
+                            errors);
+  ASSERT_TRUE(n) << errors[0].path << " " << errors[0].message;
+  EXPECT_EQ((*n)["requirements"]["cases"][1]["from"], "sbir_2022");
+  const auto outcome = Kind().Run(*n, RunContext{});
+  ASSERT_TRUE(outcome.result) << outcome.error.detail;
+  const json& r = *outcome.result;
+  EXPECT_EQ(r["binding"]["pitch_yaw"], "sia17_clock0");
+  EXPECT_NEAR(r["required_tension_n"].get<double>(), 23.1, 0.1);
+  EXPECT_NE(r["summary"].get<std::string>().find("sbir_2022"), std::string::npos);
+  engine::FieldErrors result_errors;
+  Kind().result_schema().Validate(r, result_errors);
+  EXPECT_TRUE(result_errors.empty());
+}
+
+}  // namespace
+}  // namespace cablessail::jobs
