@@ -177,6 +177,30 @@ void BM_ChildrenRawOnTwoThreads(benchmark::State& state) {
 }
 BENCHMARK(BM_ChildrenRawOnTwoThreads)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
+// One mission_check (attitude + trapezoid roll) against a 100-point margin sweep of the same
+// spacecraft on one thread, whose points share curves through the memo (target: ≤ 5× one).
+void BM_OneMissionCheck(benchmark::State& state) {
+  auto parsed = ParseSweepRequest(MissionMargins(1), BuiltinKinds(), {});
+  const auto& prepared = std::get<PreparedSweep>(parsed);
+  const JobKind* kind = BuiltinKinds().Find("mission_check");
+  const json spec = json::parse(prepared.children[0].spec);
+  for (auto _ : state) {
+    auto out = kind->Run(spec, RunContext{});
+    benchmark::DoNotOptimize(out.result);
+  }
+}
+BENCHMARK(BM_OneMissionCheck)->Unit(benchmark::kMillisecond);
+
+void BM_MarginSweep100OneThread(benchmark::State& state) {
+  auto parsed = ParseSweepRequest(MissionMargins(100), BuiltinKinds(), {});
+  const auto& prepared = std::get<PreparedSweep>(parsed);
+  for (auto _ : state) {
+    auto rows = RunSweepLocally(prepared, BuiltinKinds(), 1);
+    benchmark::DoNotOptimize(rows.data());
+  }
+}
+BENCHMARK(BM_MarginSweep100OneThread)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 }  // namespace cablessail::jobs
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/common/status.hpp"
+#include "engine/sail/mission.hpp"
 #include "jobs/problem.hpp"
 #include "jobs/schema.hpp"
 
@@ -21,8 +22,11 @@ namespace cablessail::jobs {
 
 // What a running job may ask of its runner. `progress` returns false when the job must stop
 // (cancelled, timed out or the server is shutting down); kinds then throw engine::Cancelled.
+// `mission_memo`: shared mission_check curves (owned by the service or the in-process sweep
+// runner, like threads), so points that differ only in margin or requirement set do not redo them.
 struct RunContext {
   engine::ProgressCallback progress = [](double) { return true; };
+  engine::mission::MissionMemo* mission_memo = nullptr;
 };
 
 // Thrown by a kind for a failure that is the job's, not the server's (e.g. did_not_converge).

@@ -349,6 +349,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
     fail(p);
   } else {
     RunContext context;
+    context.mission_memo = &mission_memo_;
     context.progress = [&](double fraction) {
       running->progress = std::clamp(fraction, 0.0, 1.0);
       if (std::chrono::steady_clock::now() > deadline) timed_out = true;

@@ -125,6 +125,7 @@ class JobService {
   int claims_in_flight_ = 0;        // workers between "claim" and "registered as running"
   std::vector<std::thread> workers_;
   std::thread heartbeat_;
+  engine::mission::MissionMemo mission_memo_;  // shared by the workers (bounded, thread-safe)
   std::mutex collect_mutex_;
   std::map<std::string, std::vector<std::pair<std::string, std::string>>> collect_by_sweep_;
 };

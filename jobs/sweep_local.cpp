@@ -14,13 +14,16 @@ std::vector<SweepRow> RunSweepLocally(const PreparedSweep& prepared, const KindR
   if (kind == nullptr) return rows;
   std::atomic<int> done{0};
   std::mutex progress_mutex;
+  engine::mission::MissionMemo memo;
   ThreadTeam team(threads);
   team.For(n, [&](int i) {
     const SweepChild& child = prepared.children[i];
     SweepRow& row = rows[i];
     row.index = child.index;
     row.point = child.values.dump();
-    const RunOutcome outcome = kind->Run(json::parse(child.spec), RunContext{});
+    RunContext context;
+    context.mission_memo = &memo;
+    const RunOutcome outcome = kind->Run(json::parse(child.spec), context);
     if (outcome.result) {
       row.state = "succeeded";
       row.collected = CollectValues(*outcome.result, prepared.definition.collect).dump();

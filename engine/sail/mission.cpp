@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -278,15 +280,23 @@ std::string SiaName(double sia_deg) {
   return buf;
 }
 
+}  // namespace
+
+// A bent boom at one tension: the statics result, the sail stations along it and the two booms
+// it stands for in the sail frame. Immutable once made (a memo may share it between runs).
+struct BentShape {
+  double tension_n = 0.0;
+  boom::StaticsResult statics;
+  std::vector<Vector3d> stations;          // boom frame
+  std::vector<sail::BentBoom> sail_booms;  // booms 0 and 2 in the sail frame
+};
+
+namespace {
+
 // Statics results by tension, each solve warm-started from the cached tension nearest to it.
 class ShapeCache {
  public:
-  struct Shape {
-    double tension_n = 0.0;
-    boom::StaticsResult statics;
-    std::vector<Vector3d> stations;          // boom frame
-    std::vector<sail::BentBoom> sail_booms;  // booms 0 and 2 in the sail frame
-  };
+  using Shape = BentShape;
 
   ShapeCache(const boom::BoomSpec& boom, boom::StaticsModel model, boom::TendonSpec tendon,
              int elements, bool need_stations)
@@ -299,8 +309,16 @@ class ShapeCache {
     if (!need_stations_) options_.backbone_samples_per_segment = 1;
   }
 
-  Shape& At(double tension) {
-    Shape* nearest = nullptr;
+  // Starts from shapes another run made in the same order (a memo's prefix): every later solve
+  // then sees the same warm starts as if this run had made them itself.
+  void Seed(const std::vector<std::shared_ptr<const Shape>>& prefix, int solves) {
+    shapes_ = prefix;
+    solves_ = solves;
+  }
+  const std::vector<std::shared_ptr<const Shape>>& shapes() const { return shapes_; }
+
+  const Shape& At(double tension) {
+    const Shape* nearest = nullptr;
     for (const auto& s : shapes_) {
       if (s->tension_n == tension) return *s;  // the same grid or root point again
       if (s->statics.verdict.converged &&
@@ -311,7 +329,7 @@ class ShapeCache {
     boom::StaticsLoad load;
     load.tendons.push_back(tendon_);
     load.tendons[0].tension_n = tension;
-    auto shape = std::make_unique<Shape>();
+    auto shape = std::make_shared<Shape>();
     shape->tension_n = tension;
     shape->statics = boom::SolveStatics(boom_, load, model_, options_,
                                         nearest != nullptr ? &nearest->statics : nullptr);
@@ -344,7 +362,7 @@ class ShapeCache {
   int elements_;
   bool need_stations_;
   boom::StaticsOptions options_;
-  std::deque<std::unique_ptr<Shape>> shapes_;
+  std::vector<std::shared_ptr<const Shape>> shapes_;
   int solves_ = 0;
 };
 
@@ -359,6 +377,22 @@ struct EvalFailure {
   std::string message;
 };
 
+}  // namespace
+
+// What a case's curve is before any target is applied: the samples on the grid (and the largest
+// solvable actuation when the statics fails below the limit). Depends on the boom, the sail, the
+// sun and the grid, not on the margin or the requirement: a memo can share it between runs.
+struct CurveSamples {
+  std::vector<std::vector<double>> rows;  // as reported, failed point included
+  std::vector<double> xs, torques;        // the solvable points, in order
+  Sample first;                           // at zero actuation
+  std::optional<double> largest_solvable;
+  std::string fail_message;  // the statics' message at the first failed point
+  double max_torque = 0.0, x_at_max = 0.0;
+};
+
+namespace {
+
 struct Inversion {
   bool reachable = false;
   double x = 0.0;
@@ -369,37 +403,12 @@ struct Inversion {
   std::vector<std::vector<double>> rows;
 };
 
-// The curve on [0, x_max] up to the first actuation the statics cannot solve. Fills xs, fs
-// (torque - target) and out.rows; returns the first failed actuation (nullopt: none failed).
-std::optional<double> SampleCurve(const std::function<Sample(double)>& eval, double x_max,
-                                  int points, double target, Inversion& out,
-                                  std::vector<double>& xs, std::vector<double>& fs) {
-  for (int k = 0; k < points; ++k) {
-    const double x = x_max * k / (points - 1);
-    Sample s = eval(x);
-    out.rows.push_back(s.row);
-    if (!s.ok) {
-      out.verdict.message = s.message;
-      return x;
-    }
-    if (s.torque_nm > out.max_torque || k == 0) {
-      out.max_torque = s.torque_nm;
-      out.x_at_max = x;
-    }
-    xs.push_back(x);
-    fs.push_back(s.torque_nm - target);
-    if (k == 0) out.at_x = s;
-  }
-  return std::nullopt;
-}
-
 // Bisects between the last solvable curve point and the first failed one for the largest
 // actuation the statics solves (to x_tol) and adds it to the curve: a root below it is then
 // bracketed however coarse the grid (e.g. max_tension_n far past the full-circle limit).
-void FindLargestSolvable(const std::function<Sample(double)>& eval, double x_fail, double target,
-                         double x_tol, Inversion& out, std::vector<double>& xs,
-                         std::vector<double>& fs) {
-  double lo = xs.back(), hi = x_fail;
+void FindLargestSolvable(const std::function<Sample(double)>& eval, double x_fail, double x_tol,
+                         CurveSamples& c) {
+  double lo = c.xs.back(), hi = x_fail;
   std::optional<Sample> best;
   while (hi - lo > x_tol) {
     const double mid = 0.5 * (lo + hi);
@@ -411,37 +420,63 @@ void FindLargestSolvable(const std::function<Sample(double)>& eval, double x_fai
       hi = mid;
     }
   }
-  out.largest_solvable = lo;
+  c.largest_solvable = lo;
   if (!best) return;
-  if (best->torque_nm > out.max_torque) {
-    out.max_torque = best->torque_nm;
-    out.x_at_max = lo;
+  if (best->torque_nm > c.max_torque) {
+    c.max_torque = best->torque_nm;
+    c.x_at_max = lo;
   }
-  xs.push_back(lo);
-  fs.push_back(best->torque_nm - target);
-  out.rows.insert(out.rows.end() - 1, best->row);  // before the failed point
+  c.xs.push_back(lo);
+  c.torques.push_back(best->torque_nm);
+  c.rows.insert(c.rows.end() - 1, best->row);  // before the failed point
 }
 
-std::string LargestSolvableNote(const Inversion& inv) {
+// The curve on [0, x_max] up to the first actuation the statics cannot solve, then the largest
+// solvable actuation below that one.
+CurveSamples SampleCurve(const std::function<Sample(double)>& eval, double x_max, int points,
+                         double x_tol) {
+  CurveSamples c;
+  for (int k = 0; k < points; ++k) {
+    const double x = x_max * k / (points - 1);
+    Sample s = eval(x);
+    c.rows.push_back(s.row);
+    if (!s.ok) {
+      c.fail_message = s.message;
+      if (!c.xs.empty()) FindLargestSolvable(eval, x, x_tol, c);
+      return c;
+    }
+    if (s.torque_nm > c.max_torque || k == 0) {
+      c.max_torque = s.torque_nm;
+      c.x_at_max = x;
+    }
+    c.xs.push_back(x);
+    c.torques.push_back(s.torque_nm);
+    if (k == 0) c.first = s;
+  }
+  return c;
+}
+
+std::string LargestSolvableNote(const Inversion& inv, const CurveSamples& c) {
   std::ostringstream m;
   m << "largest solvable actuation " << *inv.largest_solvable
-    << " (statics fails above it: " << inv.verdict.message << ")";
+    << " (statics fails above it: " << c.fail_message << ")";
   return m.str();
 }
 
-// Curve on [0, x_max], then Brent in the first bracket of torque(x) = target.
-Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int points, double target,
+// Brent in the first bracket of torque(x) = target on the sampled curve.
+Inversion Invert(const CurveSamples& c, const std::function<Sample(double)>& eval, double target,
                  double x_tol) {
   Inversion out;
-  std::vector<double> xs, fs;
-  const auto x_fail = SampleCurve(eval, x_max, points, target, out, xs, fs);
-  if (xs.empty()) {
+  out.rows = c.rows;
+  out.max_torque = c.max_torque;
+  out.x_at_max = c.x_at_max;
+  out.largest_solvable = c.largest_solvable;
+  out.at_x = c.first;
+  if (c.xs.empty()) {
     out.verdict.converged = false;
-    out.verdict.message =
-        "unreachable: the statics fails at zero actuation: " + out.verdict.message;
+    out.verdict.message = "unreachable: the statics fails at zero actuation: " + c.fail_message;
     return out;
   }
-  if (x_fail) FindLargestSolvable(eval, *x_fail, target, x_tol, out, xs, fs);
   if (target <= 0.0) {
     out.reachable = true;
     out.x = 0.0;
@@ -449,17 +484,16 @@ Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int po
     return out;
   }
   size_t k = 1;
-  while (k < fs.size() && fs[k] < 0.0) ++k;
-  if (k >= fs.size()) {
+  while (k < c.torques.size() && c.torques[k] - target < 0.0) ++k;
+  const std::string note = out.largest_solvable ? "; " + LargestSolvableNote(out, c) : "";
+  if (k >= c.torques.size()) {
     out.verdict.converged = false;  // no actuation up to the limit gives the torque
     std::ostringstream m;
     m << "unreachable: largest torque " << out.max_torque << " N m at " << out.x_at_max
-      << " is below the required " << target << " N m";
-    if (out.largest_solvable) m << "; " << LargestSolvableNote(out);
+      << " is below the required " << target << " N m" << note;
     out.verdict.message = m.str();
     return out;
   }
-  const std::string note = out.largest_solvable ? "; " + LargestSolvableNote(out) : "";
   Sample last;
   try {
     const auto root = FindRootBrent(
@@ -468,7 +502,7 @@ Inversion Invert(const std::function<Sample(double)>& eval, double x_max, int po
           if (!last.ok) throw EvalFailure{last.message};
           return last.torque_nm - target;
         },
-        xs[k - 1], xs[k], fs[k - 1], fs[k], x_tol);
+        c.xs[k - 1], c.xs[k], c.torques[k - 1] - target, c.torques[k] - target, x_tol);
     out.verdict.converged = root.converged;
     out.verdict.iterations = root.evaluations;
     out.verdict.residual = std::abs(root.fx);
@@ -524,9 +558,11 @@ std::vector<PyCase> PitchYawCases(const MissionCheckSpec& spec,
 }
 
 // One pitch/yaw case: the torque about the in-plane axis normal to boom 0 vs tension, inverted.
+// `curve`: the case's memoised curve, or empty to sample it here (and leave it there for the memo).
 PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PyCase& c, ShapeCache& bending,
                                const std::vector<sail::SailElement>& flat,
-                               const std::function<void()>& tick) {
+                               const std::function<void()>& tick,
+                               std::shared_ptr<const CurveSamples>& curve) {
   const double L = spec.boom.length_m;
   PitchYawResult r;
   r.name = c.name;
@@ -542,7 +578,7 @@ PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PyCase& c, Sh
   r.undeformed_normal_force_n = fn0;
   auto eval = [&](double tension) {
     Sample s;
-    auto& shape = bending.At(tension);
+    const auto& shape = bending.At(tension);
     tick();
     if (!shape.statics.verdict.converged) {
       s.ok = false;
@@ -563,8 +599,11 @@ PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PyCase& c, Sh
              LossPct(loads.normal_force_n, fn0)};
     return s;
   };
-  auto inv = Invert(eval, spec.max_tension_n, spec.curve_points, r.required_torque_nm,
-                    spec.tension_tolerance_n);
+  if (!curve) {
+    curve = std::make_shared<const CurveSamples>(
+        SampleCurve(eval, spec.max_tension_n, spec.curve_points, spec.tension_tolerance_n));
+  }
+  auto inv = Invert(*curve, eval, r.required_torque_nm, spec.tension_tolerance_n);
   r.reachable = inv.reachable;
   r.verdict = inv.verdict;
   r.max_torque_found_nm = inv.max_torque;
@@ -585,7 +624,8 @@ PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PyCase& c, Sh
 
 // One roll case: the torque about z vs twist (or vs tendon tension through `twisting`), inverted.
 RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
-                       ShapeCache* twisting, const std::function<void()>& tick) {
+                       ShapeCache* twisting, const std::function<void()>& tick,
+                       std::shared_ptr<const CurveSamples>& curve) {
   const double L = spec.boom.length_m;
   RollResult r;
   r.name = SiaName(row.sia_deg);
@@ -629,10 +669,13 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
     if (tendon) s.row.insert(s.row.begin() + 1, twist / kDeg);
     return s;
   };
-  auto inv = tendon ? Invert(eval, spec.max_tension_n, spec.curve_points, r.required_torque_nm,
-                             spec.tension_tolerance_n)
-                    : Invert(eval, spec.max_twist_deg, spec.curve_points, r.required_torque_nm,
-                             spec.twist_tolerance_deg);
+  const double x_max = tendon ? spec.max_tension_n : spec.max_twist_deg;
+  const double x_tol = tendon ? spec.tension_tolerance_n : spec.twist_tolerance_deg;
+  if (!curve) {
+    curve =
+        std::make_shared<const CurveSamples>(SampleCurve(eval, x_max, spec.curve_points, x_tol));
+  }
+  auto inv = Invert(*curve, eval, r.required_torque_nm, x_tol);
   r.reachable = inv.reachable;
   r.verdict = inv.verdict;
   r.max_torque_found_nm = inv.max_torque;
@@ -716,7 +759,81 @@ std::string Summary(const MissionCheckSpec& spec, const MissionCheckResult& resu
 
 }  // namespace
 
-MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressCallback& progress) {
+// A memo entry: the bending shapes as they stood after the first pitch/yaw curve (before any root
+// was sought, so before anything the margin changes) and each case's curve by its geometry.
+struct MissionCurves {
+  std::vector<std::shared_ptr<const BentShape>> bending_prefix;
+  int prefix_solves = 0;
+  bool has_prefix = false;
+  std::map<std::string, std::shared_ptr<const CurveSamples>> pitch_yaw, roll;
+  std::size_t bytes = 0;
+};
+
+namespace {
+
+std::string CaseKey(double sia_deg, double clock_deg, std::size_t booms) {
+  std::ostringstream k;
+  k << std::hexfloat << sia_deg << '/' << clock_deg << '/' << booms;
+  return k.str();
+}
+
+std::size_t CurveBytes(const CurveSamples& c) {
+  std::size_t n = sizeof c + 16 * (c.xs.size() + c.torques.size());
+  for (const auto& r : c.rows) n += 8 * r.size() + 32;
+  return n;
+}
+
+std::size_t ShapeBytes(const BentShape& s) {
+  std::size_t n = sizeof s + 24 * (s.statics.backbone_m.size() + s.stations.size());
+  for (const auto& b : s.sail_booms) n += 24 * b.stations_m.size();
+  return n;
+}
+
+}  // namespace
+
+MissionMemo::MissionMemo(std::size_t max_bytes) : max_bytes_(max_bytes) {}
+MissionMemo::~MissionMemo() = default;
+
+std::shared_ptr<const MissionCurves> MissionMemo::Find(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  const auto it = entries_.find(key);
+  if (it == entries_.end()) {
+    ++misses_;
+    return nullptr;
+  }
+  ++hits_;
+  it->second.last_use = ++clock_;
+  return it->second.curves;
+}
+
+void MissionMemo::Put(const std::string& key, std::shared_ptr<const MissionCurves> curves) {
+  std::lock_guard lock(mutex_);
+  auto& e = entries_[key];
+  bytes_ -= e.curves ? e.curves->bytes : 0;
+  e.curves = std::move(curves);
+  e.last_use = ++clock_;
+  bytes_ += e.curves->bytes;
+  // Least recently used first, never the entry just stored.
+  while (bytes_ > max_bytes_ && entries_.size() > 1) {
+    auto oldest = entries_.end();
+    for (auto it = entries_.begin(); it != entries_.end(); ++it) {
+      if (it->first != key &&
+          (oldest == entries_.end() || it->second.last_use < oldest->second.last_use))
+        oldest = it;
+    }
+    if (oldest == entries_.end()) break;
+    bytes_ -= oldest->second.curves->bytes;
+    entries_.erase(oldest);
+  }
+}
+
+MissionMemo::Stats MissionMemo::stats() const {
+  std::lock_guard lock(mutex_);
+  return {hits_, misses_, entries_.size(), bytes_};
+}
+
+MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressCallback& progress,
+                                   MissionMemo* memo, const std::string& memo_key) {
   MissionCheckResult result;
   const double L = spec.boom.length_m;
   result.boom_length_m = L;
@@ -737,25 +854,59 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
     done += 1.0;
     if (progress && !progress(std::min(0.99, done / total))) throw Cancelled{};
   };
+  const bool memoised = memo != nullptr && !memo_key.empty();
+  const auto known = memoised ? memo->Find(memo_key) : nullptr;
+  auto curves = std::make_shared<MissionCurves>(known ? *known : MissionCurves{});
   // Pitch/yaw: one direct tendon at 0 deg bends boom 0 (and 2) toward +z.
   ShapeCache bending(spec.boom, spec.boom_model, BendingTendon(), spec.elements, true);
+  if (curves->has_prefix) bending.Seed(curves->bending_prefix, curves->prefix_solves);
   const auto flat = BentSail(
       L, StationsFromBackbone({Vector3d::Zero(), L * Vector3d::UnitZ()}, spec.elements), {});
-  for (const auto& c : py_cases)
-    result.pitch_yaw.push_back(RunPitchYawCase(spec, c, bending, flat, tick));
+  if (!curves->has_prefix) {
+    // The shapes every root search warm-starts from: the tension grid (and the largest solvable
+    // tension) in the order a curve visits them, made before any margin-dependent solve, with
+    // or without a memo, so a memoised run gives the same numbers to the last bit.
+    SampleCurve(
+        [&](double t) {
+          Sample s;
+          s.ok = bending.At(t).statics.verdict.converged;
+          return s;
+        },
+        spec.max_tension_n, spec.curve_points, spec.tension_tolerance_n);
+    curves->bending_prefix = bending.shapes();
+    curves->prefix_solves = bending.solves();
+    curves->has_prefix = true;
+  }
+  for (const auto& c : py_cases) {
+    auto& curve = curves->pitch_yaw[CaseKey(c.sia_deg, c.clock_deg, c.booms.size())];
+    result.pitch_yaw.push_back(RunPitchYawCase(spec, c, bending, flat, tick, curve));
+  }
   // Roll. The tendon method twists the boom with a helical tendon through the boom model (ccsub
   // by default: through the disk holes, straight between disks, as the hardware routes it); the
-  // sail then follows a linear twist with that tip twist (as the trapezoid method).
+  // sail then follows a linear twist with that tip twist (as the trapezoid method). Its curves
+  // depend on the twisting shapes' history, so they are not memoised.
   std::unique_ptr<ShapeCache> twisting;
   if (spec.roll_method == RollMethod::kTendon)
     twisting = std::make_unique<ShapeCache>(
         spec.boom, spec.boom_model, RollTendon(spec.roll_helical_turns), spec.elements, false);
-  if (roll)
-    for (const auto& row : rows)
-      result.roll.push_back(RunRollCase(spec, row, twisting.get(), tick));
+  if (roll) {
+    for (const auto& row : rows) {
+      std::shared_ptr<const CurveSamples> local;
+      auto& curve = twisting ? local : curves->roll[CaseKey(row.sia_deg, 0.0, 4)];
+      result.roll.push_back(RunRollCase(spec, row, twisting.get(), tick, curve));
+    }
+  }
   result.statics_solves = bending.solves() + (twisting ? twisting->solves() : 0);
   Bind(result);
   result.summary = Summary(spec, result);
+  if (memoised && (!known || curves->pitch_yaw.size() != known->pitch_yaw.size() ||
+                   curves->roll.size() != known->roll.size())) {
+    curves->bytes = sizeof(MissionCurves);
+    for (const auto& s : curves->bending_prefix) curves->bytes += ShapeBytes(*s);
+    for (const auto* m : {&curves->pitch_yaw, &curves->roll})
+      for (const auto& [k, c] : *m) curves->bytes += k.size() + (c ? CurveBytes(*c) : 0);
+    memo->Put(memo_key, std::move(curves));
+  }
   return result;
 }
 

@@ -23,6 +23,10 @@
 // torque on the curve.
 #pragma once
 
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -155,11 +159,47 @@ struct MissionCheckResult {
   std::string summary;
 };
 
+struct MissionCurves;
+
+// Curves shared between mission checks that differ only in what is applied to them (margin,
+// requirement torques): per case geometry the sampled torque curve, and the bent-boom shapes the
+// root searches warm-start from. Keyed by the caller's hash of every other input (the jobs layer
+// hashes the normalised spec without margin and requirement torques). A hit gives results equal
+// to the last bit to a run without it. Bounded by `max_bytes` (least recently used entries go);
+// thread-safe; owned by whoever runs the checks (the engine keeps no global state).
+class MissionMemo {
+ public:
+  explicit MissionMemo(std::size_t max_bytes = std::size_t{64} << 20);
+  ~MissionMemo();
+  MissionMemo(const MissionMemo&) = delete;
+  MissionMemo& operator=(const MissionMemo&) = delete;
+  std::shared_ptr<const MissionCurves> Find(const std::string& key);
+  void Put(const std::string& key, std::shared_ptr<const MissionCurves> curves);
+  struct Stats {
+    std::uint64_t hits = 0, misses = 0;
+    std::size_t entries = 0, bytes = 0;
+  };
+  Stats stats() const;
+
+ private:
+  struct Entry {
+    std::shared_ptr<const MissionCurves> curves;
+    std::uint64_t last_use = 0;
+  };
+  std::size_t max_bytes_;
+  mutable std::mutex mutex_;
+  std::map<std::string, Entry> entries_;
+  std::size_t bytes_ = 0;
+  std::uint64_t clock_ = 0, hits_ = 0, misses_ = 0;
+};
+
 // Pure: validates (throws nothing; an invalid spec gives a failed verdict in the summary and
 // pass = false with no cases), runs every case, names the binding ones. Progress in [0, 1];
-// throws Cancelled when `progress` returns false.
+// throws Cancelled when `progress` returns false. With `memo` and a non-empty `memo_key`, curves
+// stored under the key are reused and the ones this run makes are stored.
 MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec,
-                                   const ProgressCallback& progress = {});
+                                   const ProgressCallback& progress = {},
+                                   MissionMemo* memo = nullptr, const std::string& memo_key = {});
 
 // Building blocks (exposed for tests and benchmarks).
 // The sail with booms `bent` (indices) bent under tendon tension, from a statics result of boom 0

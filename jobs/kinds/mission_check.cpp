@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "engine/sail/mission.hpp"
+#include "jobs/canonical.hpp"
 #include "jobs/kinds/boom_json.hpp"
 #include "jobs/kinds/kinds.hpp"
 
@@ -256,9 +257,19 @@ class MissionCheckKind final : public JobKind {
     engine::AppendErrors(errors, "", SpecFromJson(spec).Validate());
   }
 
+  // What the curves depend on: everything but the margin and the requirement torques (a case's
+  // SIA and clock angle key its own curve inside the memo entry).
+  static std::string CurveKey(const json& spec) {
+    json key = spec;
+    key.erase("margin");
+    key.erase("requirements");
+    return SpecHash("mission_check/curves", key);
+  }
+
   json DoRun(const json& spec, const RunContext& context) const override {
     const auto s = SpecFromJson(spec);
-    const auto r = mission::RunMissionCheck(s, context.progress);
+    const auto r = mission::RunMissionCheck(s, context.progress, context.mission_memo,
+                                            context.mission_memo ? CurveKey(spec) : "");
     json py = json::array();
     for (const auto& c : r.pitch_yaw) {
       py.push_back({{"case", c.name},
