@@ -195,7 +195,10 @@ TEST_F(SweepApiTest, CancelStopsNewChildrenAndRetryFinishesThem) {
   EXPECT_LT(std::chrono::steady_clock::now() - asked, 1500ms);
   EXPECT_EQ(cancelled["state"], "cancelled") << cancelled.dump(2);
   EXPECT_EQ(cancelled["counts"]["queued"], 0);
-  EXPECT_GE(cancelled["counts"]["cancelled"], 11);
+  // A child may finish between our look and the cancel; none may start after it.
+  EXPECT_EQ(cancelled["counts"]["cancelled"].get<int>() + cancelled["counts"]["succeeded"].get<int>(),
+            12);
+  EXPECT_GE(cancelled["counts"]["cancelled"], 9);
   // Retry re-queues the failed and cancelled children; the sweep then completes.
   r = c.Post(("/v1/sweeps/" + id + "/retry").c_str(), "{}", "application/json");
   ASSERT_EQ(r->status, 202);
