@@ -44,7 +44,7 @@ file(GLOB_RECURSE JOBS_SOURCES CONFIGURE_DEPENDS jobs/*.cpp)
 file(GLOB_RECURSE API_SOURCES CONFIGURE_DEPENDS api/*.cpp)
 # (guard lets engine-only worktrees build before jobs/ and api/ exist)
 if(JOBS_SOURCES AND API_SOURCES)
-file(GLOB SCHEMA_FILES CONFIGURE_DEPENDS schemas/*.json)
+file(GLOB_RECURSE SCHEMA_FILES CONFIGURE_DEPENDS schemas/*.json)
 set(EMBEDDED_SCHEMAS ${CMAKE_BINARY_DIR}/generated/schemas_embedded.cpp)
 add_custom_command(
   OUTPUT ${EMBEDDED_SCHEMAS}
@@ -62,7 +62,7 @@ add_library(cablessail_api STATIC ${API_SOURCES})
 target_link_libraries(cablessail_api PUBLIC cablessail_jobs PkgConfig::HTTPLIB)
 
 # server: thin main wiring it together.
-add_executable(cablessail server/main.cpp server/config.cpp)
+add_executable(cablessail server/main.cpp server/config.cpp server/client.cpp)
 target_link_libraries(cablessail PRIVATE cablessail_api)
 endif()
 
@@ -83,6 +83,19 @@ if(CABLESSAIL_BUILD_TESTS)
   if(TARGET test_api)
     add_dependencies(test_api cablessail)
     target_compile_definitions(test_api PRIVATE CABLESSAIL_BINARY="$<TARGET_FILE:cablessail>")
+  endif()
+  # Tests that talk HTTP to a live server from Python (Debian's python3, standard library only):
+  # the README's curl lines run verbatim, and the Python client.
+  find_package(Python3 COMPONENTS Interpreter)
+  if(TARGET cablessail AND Python3_Interpreter_FOUND)
+    add_test(NAME readme_curl_lines
+             COMMAND ${Python3_EXECUTABLE} -m unittest -v test_readme_curl
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
+    add_test(NAME python_client
+             COMMAND ${Python3_EXECUTABLE} -m unittest -v test_client
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/clients/python/tests)
+    set_tests_properties(readme_curl_lines python_client PROPERTIES TIMEOUT 300
+                         ENVIRONMENT "CABLESSAIL_BINARY=$<TARGET_FILE:cablessail>;PYTHONDONTWRITEBYTECODE=1")
   endif()
 endif()
 

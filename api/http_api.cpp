@@ -2,10 +2,12 @@
 
 #include <httplib.h>
 
+#include <chrono>
 #include <functional>
 #include <set>
 #include <vector>
 
+#include "jobs/canonical.hpp"
 #include "jobs/presets.hpp"
 
 namespace cablessail::api {
@@ -149,6 +151,16 @@ struct HttpApi::Impl {
     const auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {
       Dispatch(req, res);
     };
+    // RFC 9112 §6.3: a request with neither Content-Length nor Transfer-Encoding has an empty
+    // body. httplib 0.11 instead reads such a POST until the connection's read timeout (5 s) and
+    // answers 400, so `curl -X POST .../cancel` hung. The pre-routing hook runs before httplib
+    // reads any body, so bodiless requests are dispatched here with an empty body.
+    server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      if (req.has_header("Content-Length") || req.has_header("Transfer-Encoding"))
+        return httplib::Server::HandlerResponse::Unhandled;
+      Dispatch(req, res);
+      return httplib::Server::HandlerResponse::Handled;
+    });
     for (const char* pattern : {".*"}) {
       server.Get(pattern, dispatch);
       server.Post(pattern, dispatch);
@@ -199,6 +211,10 @@ struct HttpApi::Impl {
   }
 
   void Dispatch(const httplib::Request& req, httplib::Response& res) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto elapsed = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
     std::set<std::string> allowed;
     std::string route_name = "unmatched";
     try {
@@ -206,13 +222,16 @@ struct HttpApi::Impl {
       Params match;
       for (const auto& route : routes) {
         if (req.path.empty() || req.path[0] != '/' || !Match(route, segments, match)) continue;
-        if (route.method != req.method) {
+        // HEAD is GET without the body (httplib drops it when writing the response).
+        const bool same = route.method == req.method || (req.method == "HEAD" && route.method == "GET");
+        if (!same) {
           allowed.insert(route.method);
+          if (route.method == "GET") allowed.insert("HEAD");
           continue;
         }
         route_name = route.name;
         route.handler(req, res, match);
-        service.metrics().ObserveRequest(route_name, req.method, res.status);
+        service.metrics().ObserveRequest(route_name, req.method, res.status, elapsed());
         return;
       }
       if (!allowed.empty()) {
@@ -228,7 +247,7 @@ struct HttpApi::Impl {
     } catch (const std::exception& e) {
       SendProblem(res, MakeProblem(Code::kInternal, std::string("internal error: ") + e.what()));
     }
-    service.metrics().ObserveRequest(route_name, req.method, res.status);
+    service.metrics().ObserveRequest(route_name, req.method, res.status, elapsed());
   }
 
   // Reads a JSON body, answering 415/400 itself; nullopt when it did.
@@ -296,7 +315,7 @@ struct HttpApi::Impl {
       }
       SendJob(res, 200, *job);
     });
-    Add("GET", "/v1/jobs/{id}/result", [this](auto&, auto& res, auto& m) {
+    Add("GET", "/v1/jobs/{id}/result", [this](auto& req, auto& res, auto& m) {
       const auto job = service.Get(m[0]);
       if (!job) return NotFoundJob(res, m[0]);
       if (job->state != "succeeded") {
@@ -310,6 +329,15 @@ struct HttpApi::Impl {
       }
       const auto result = service.Result(job->id);
       if (!result) return SendProblem(res, MakeProblem(Code::kInternal, "result missing"));
+      // A stored result never changes, so its ETag is strong (the hash of its bytes) and caches
+      // may keep it for good.
+      const std::string etag = "\"" + jobs::Sha256Hex(*result) + "\"";
+      res.set_header("ETag", etag);
+      res.set_header("Cache-Control", "public, max-age=31536000, immutable");
+      if (req.get_header_value("If-None-Match") == etag) {
+        res.status = 304;
+        return;
+      }
       res.status = 200;
       res.set_content(*result, kJson);
     });

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <ctime>
 
 #include "jobs/canonical.hpp"
 #include "jobs/request.hpp"
@@ -17,6 +19,25 @@ json ParseOrNull(const std::optional<std::string>& text) {
 }
 
 json OptString(const std::optional<std::string>& s) { return s ? json(*s) : json(nullptr); }
+
+// Seconds left for a running job, extrapolated from its measured rate so far (elapsed time over
+// progress made); null while nothing is measured yet or once the job is not running.
+json EtaSeconds(const JobRecord& job) {
+  if (job.state != "running" || !job.started_at || job.progress <= 0.0 || job.progress > 1.0)
+    return nullptr;
+  std::tm tm{};
+  int ms = 0;
+  if (std::sscanf(job.started_at->c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon,
+                  &tm.tm_mday, &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms) < 6)
+    return nullptr;
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  const double started = static_cast<double>(timegm(&tm)) + ms / 1000.0;
+  const double now =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const double elapsed = std::max(0.0, now - started);
+  return std::round(elapsed * (1.0 - job.progress) / job.progress * 10.0) / 10.0;
+}
 
 }  // namespace
 
@@ -49,6 +70,7 @@ json JobToJson(const JobRecord& job, bool with_spec) {
           {"kind", job.kind},
           {"state", job.state},
           {"progress", job.progress},
+          {"eta_s", EtaSeconds(job)},
           {"spec", with_spec ? json::parse(job.spec) : json(nullptr)},
           {"spec_hash", job.spec_hash},
           {"engine_version", job.engine_version},

@@ -1,10 +1,18 @@
 #!/usr/bin/env bash
-# Installs what cablessail needs to build, test and benchmark, from Debian's archive only.
-# Idempotent: installs only the packages that are missing. Run as root on Debian 12.
+# Installs what cablessail needs, from Debian's archive only. Idempotent: installs only the
+# packages that are missing. Run as root on Debian 12.
+#   install-deps.sh           everything: build, test, benchmark, contract checks (Node.js + npm)
+#   install-deps.sh --serve   only what building and serving need (scripts/serve.sh)
 set -euo pipefail
-packages=(build-essential cmake pkg-config git curl python3
-          libeigen3-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev sqlite3
-          libgtest-dev libgmock-dev libbenchmark-dev wrk)
+packages=(build-essential cmake pkg-config curl
+          libeigen3-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev)
+if [ "${1:-}" != "--serve" ]; then
+  packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk)
+  # The contract checks (tools/contract) run on Node.js with npm; a machine that already has
+  # both (from any source) keeps them, as Debian's npm would conflict with a bundled one.
+  command -v node >/dev/null 2>&1 || packages+=(nodejs)
+  command -v npm >/dev/null 2>&1 || packages+=(npm)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,17 +1,23 @@
 #!/usr/bin/env bash
 # One command from a fresh Debian 12 machine to a running service: installs what is missing,
-# builds, starts `cablessail serve` on 127.0.0.1:8080 with its SQLite file, and shows it answering.
+# builds only the server (tests and benchmarks off, in build-serve/), starts `cablessail serve` on
+# 127.0.0.1:8080 with its SQLite file, and shows it answering.
 # The server keeps running in the background; its log is in cablessail.log, its pid in cablessail.pid.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
-bash scripts/build.sh
+start=$(date +%s)
+bash scripts/install-deps.sh --serve
+launcher=()
+command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S . -B build-serve -DCMAKE_BUILD_TYPE=Release -DCABLESSAIL_BUILD_TESTS=OFF \
+      -DCABLESSAIL_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
+cmake --build build-serve -j"$(nproc)" --target cablessail
 port=${CABLESSAIL_PORT:-8080}
 if [ -f cablessail.pid ] && kill -0 "$(cat cablessail.pid)" 2>/dev/null; then
   echo "serve: stopping the previous server (pid $(cat cablessail.pid))"
   kill "$(cat cablessail.pid)"; sleep 1
 fi
-nohup build/cablessail serve --db "${CABLESSAIL_DB:-cablessail.db}" --port "$port" >cablessail.log 2>&1 &
+nohup build-serve/cablessail serve --db "${CABLESSAIL_DB:-cablessail.db}" --port "$port" >cablessail.log 2>&1 &
 echo $! > cablessail.pid
 for _ in $(seq 50); do
   curl -sf "http://127.0.0.1:$port/healthz" >/dev/null 2>&1 && break
@@ -19,4 +25,5 @@ for _ in $(seq 50); do
 done
 echo "GET /healthz:"; curl -sf "http://127.0.0.1:$port/healthz"; echo
 echo "GET /v1/kinds:"; curl -sf "http://127.0.0.1:$port/v1/kinds"; echo
-echo "cablessail is serving on http://127.0.0.1:$port (pid $(cat cablessail.pid), log cablessail.log)"
+echo "cablessail is serving on http://127.0.0.1:$port (pid $(cat cablessail.pid), log cablessail.log;"\
+     "$(( $(date +%s) - start )) s from start to serving)"

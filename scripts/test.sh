@@ -9,6 +9,11 @@ echo "== Release build and tests"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$jobs"
 (cd build && ctest --output-on-failure -j"$jobs")
+echo "== Contract: Spectral, Redocly, ajv strict, openapi-typescript + tsc --strict (tools/contract)"
+t0=$(date +%s)
+(cd tools/contract && npm ci --no-audit --no-fund >/dev/null)
+node tools/contract/check.mjs build/cablessail
+echo "contract stage: $(( $(date +%s) - t0 )) s"
 echo "== ASan+UBSan build and tests"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCABLESSAIL_SANITIZE=ON \
       -DCABLESSAIL_BUILD_BENCH=OFF >/dev/null

@@ -11,6 +11,7 @@
 
 #include "api/http_api.hpp"
 #include "jobs/request.hpp"
+#include "server/client.hpp"
 #include "server/config.hpp"
 
 namespace {
@@ -20,6 +21,8 @@ using namespace cablessail;
 constexpr const char* kUsage =
     "usage: cablessail serve [options]   serve the HTTP API (see: cablessail serve --help)\n"
     "       cablessail run FILE|-        run one job request in-process; result JSON on stdout\n"
+    "       cablessail submit|get|list|result|cancel|watch ...   client of a server (see: "
+    "cablessail help)\n"
     "       cablessail version\n";
 
 int Serve(const std::vector<std::string>& args) {
@@ -140,10 +143,15 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (command == "serve") return Serve(args);
   if (command == "run") return Run(args);
+  if (cablessail::server::IsClientCommand(command)) return cablessail::server::RunClient(command, args);
   if (command == "version" || command == "--version") {
     std::cout << "cablessail " << cablessail::jobs::EngineVersion() << "\n";
     return 0;
   }
+  if (command == "help" || command == "--help") {
+    std::cout << kUsage << cablessail::server::ClientUsage();
+    return 0;
+  }
   std::cerr << kUsage;
-  return command == "help" || command == "--help" ? 0 : 2;
+  return 2;
 }

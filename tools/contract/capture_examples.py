@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""Makes the examples the OpenAPI document carries, from real runs, never by hand:
+
+- schemas/examples/<kind>.result.json: `build/cablessail run <kind>.request.json`'s output;
+- schemas/examples/<operationId>.json: {"status", "body"} of a real exchange with a live server.
+
+Usage: python3 tools/contract/capture_examples.py [path/to/cablessail]; then rebuild (the examples
+are compiled in). tools/contract/check.mjs validates every example against its schema."""
+
+import glob
+import json
+import os
+import subprocess
+import sys
+import urllib.request
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+EXAMPLES = os.path.join(ROOT, "schemas", "examples")
+sys.path.insert(0, os.path.join(ROOT, "tests", "contract"))
+from live_server import LiveServer  # noqa: E402
+
+
+def write(name, value):
+    with open(os.path.join(EXAMPLES, name + ".json"), "w") as f:
+        json.dump(value, f, indent=1, sort_keys=True)
+        f.write("\n")
+
+
+def call(url, method="GET", body=None):
+    data = json.dumps(body).encode() if body is not None else None
+    req = urllib.request.Request(url, data=data, method=method,
+                                 headers={"Content-Type": "application/json"} if data else {})
+    try:
+        with urllib.request.urlopen(req) as r:
+            return {"status": r.status, "body": json.loads(r.read())}
+    except urllib.error.HTTPError as e:
+        return {"status": e.code, "body": json.loads(e.read())}
+
+
+def main():
+    binary = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "build", "cablessail")
+    os.environ["CABLESSAIL_BINARY"] = binary
+    requests = sorted(glob.glob(os.path.join(EXAMPLES, "*.request.json")))
+    for path in requests:
+        kind = os.path.basename(path).split(".")[0]
+        out = subprocess.run([binary, "run", path], capture_output=True, text=True, check=True)
+        write(kind + ".result", json.loads(out.stdout))
+    boom = json.load(open(os.path.join(EXAMPLES, "boom_statics.request.json")))
+    with LiveServer("--workers", "1") as s:
+        submitted = call(s.url + "/v1/jobs", "POST", boom)
+        write("submitJob", submitted)
+        job_id = submitted["body"]["id"]
+        for _ in range(100):
+            got = call(s.url + "/v1/jobs/" + job_id)
+            if got["body"]["state"] == "succeeded":
+                break
+        write("getJob", got)
+        write("listJobs", call(s.url + "/v1/jobs?kind=boom_statics&limit=20"))
+        write("listKinds", call(s.url + "/v1/kinds"))
+        write("getHealth", call(s.url + "/healthz"))
+    with LiveServer("--workers", "0") as s:  # a queued job, cancelled at once
+        job_id = call(s.url + "/v1/jobs", "POST", boom)["body"]["id"]
+        write("cancelJob", call(s.url + "/v1/jobs/" + job_id + "/cancel", "POST"))
+    print("capture_examples: %d results and 6 exchanges in %s" % (len(requests), EXAMPLES))
+
+
+if __name__ == "__main__":
+    main()
