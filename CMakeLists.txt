@@ -94,7 +94,14 @@ if(CABLESSAIL_BUILD_TESTS)
     add_test(NAME python_client
              COMMAND ${Python3_EXECUTABLE} -m unittest -v test_client
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/clients/python/tests)
-    set_tests_properties(readme_curl_lines python_client PROPERTIES TIMEOUT 300
+    add_test(NAME metrics_promtool
+             COMMAND ${Python3_EXECUTABLE} -m unittest -v test_metrics
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
+    add_test(NAME cli_client
+             COMMAND ${Python3_EXECUTABLE} -m unittest -v test_cli
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
+    set_tests_properties(readme_curl_lines python_client metrics_promtool cli_client
+                         PROPERTIES TIMEOUT 300
                          ENVIRONMENT "CABLESSAIL_BINARY=$<TARGET_FILE:cablessail>;PYTHONDONTWRITEBYTECODE=1")
   endif()
 endif()

@@ -223,7 +223,8 @@ struct HttpApi::Impl {
       for (const auto& route : routes) {
         if (req.path.empty() || req.path[0] != '/' || !Match(route, segments, match)) continue;
         // HEAD is GET without the body (httplib drops it when writing the response).
-        const bool same = route.method == req.method || (req.method == "HEAD" && route.method == "GET");
+        const bool same =
+            route.method == req.method || (req.method == "HEAD" && route.method == "GET");
         if (!same) {
           allowed.insert(route.method);
           if (route.method == "GET") allowed.insert("HEAD");

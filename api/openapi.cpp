@@ -100,15 +100,19 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
       {"properties",
        {{"type", Str("URN naming the problem type, e.g. urn:cablessail:problem:validation-error")},
         {"title", Str("Short summary of the problem type")},
-        {"status", {{"type", "integer"}, {"minimum", 400}, {"maximum", 599},
-                    {"description", "HTTP status code"}}},
+        {"status",
+         {{"type", "integer"},
+          {"minimum", 400},
+          {"maximum", 599},
+          {"description", "HTTP status code"}}},
         {"detail", Str("What went wrong in this occurrence")},
         {"reason",
          {{"enum",
            {"invalid_spec", "error", "timeout", "worker_lost", "did_not_converge", "cancelled"}},
           {"description", "For job errors: why the job failed"}}},
         {"errors",
-         {{"type", "array"}, {"items", Ref("FieldError")},
+         {{"type", "array"},
+          {"items", Ref("FieldError")},
           {"description", "One entry per field that broke a rule (empty if none)"}}}}}};
   s["JobState"] = {{"enum", {"queued", "running", "succeeded", "failed", "cancelled"}},
                    {"description", "queued → running → succeeded | failed | cancelled"}};
@@ -126,33 +130,48 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
       {"type", "object"},
       {"additionalProperties", false},
       {"required",
-       {"id", "kind", "state", "progress", "eta_s", "spec", "spec_hash", "engine_version", "created_at",
-        "started_at", "finished_at", "attempt", "cancel_requested", "error", "name", "tags",
-        "links"}},
+       {"id", "kind", "state", "progress", "eta_s", "spec", "spec_hash", "engine_version",
+        "created_at", "started_at", "finished_at", "attempt", "cancel_requested", "error", "name",
+        "tags", "links"}},
       {"properties",
        {{"id", Str("Job id (opaque)")},
         {"kind", Ref("KindName")},
         {"state", Ref("JobState")},
-        {"progress", {{"type", "number"}, {"minimum", 0}, {"maximum", 1}, {"x-unit", "1"},
-                      {"description", "Fraction of the work done, 0–1 (dimensionless)"}}},
-        {"eta_s", {{"type", {"number", "null"}}, {"minimum", 0}, {"x-unit", "s"},
-                   {"description", "Seconds left while running, from the rate measured so far "
-                                   "(elapsed time / progress); null otherwise"}}},
-        {"spec", {{"anyOf", spec_refs},
-                  {"description", "The normalised spec: defaults filled in, presets expanded; "
-                                  "the schema is the one of `kind`"}}},
-        {"spec_hash", {{"type", "string"}, {"pattern", "^[0-9a-f]{64}$"},
-                       {"description", "sha256 of kind + canonical spec"}}},
+        {"progress",
+         {{"type", "number"},
+          {"minimum", 0},
+          {"maximum", 1},
+          {"x-unit", "1"},
+          {"description", "Fraction of the work done, 0–1 (dimensionless)"}}},
+        {"eta_s",
+         {{"type", {"number", "null"}},
+          {"minimum", 0},
+          {"x-unit", "s"},
+          {"description",
+           "Seconds left while running, from the rate measured so far "
+           "(elapsed time / progress); null otherwise"}}},
+        {"spec",
+         {{"anyOf", spec_refs},
+          {"description",
+           "The normalised spec: defaults filled in, presets expanded; "
+           "the schema is the one of `kind`"}}},
+        {"spec_hash",
+         {{"type", "string"},
+          {"pattern", "^[0-9a-f]{64}$"},
+          {"description", "sha256 of kind + canonical spec"}}},
         {"engine_version", Str("Version of the engine that accepted the job")},
-        {"created_at", {{"type", "string"}, {"format", "date-time"},
-                        {"description", "RFC 3339 UTC"}}},
+        {"created_at",
+         {{"type", "string"}, {"format", "date-time"}, {"description", "RFC 3339 UTC"}}},
         {"started_at", nullable_time},
         {"finished_at", nullable_time},
-        {"attempt", {{"type", "integer"}, {"minimum", 0},
-                     {"description", "Runs started so far (a lost worker's job runs again)"}}},
+        {"attempt",
+         {{"type", "integer"},
+          {"minimum", 0},
+          {"description", "Runs started so far (a lost worker's job runs again)"}}},
         {"cancel_requested", {{"type", "boolean"}, {"description", "A cancel was asked for"}}},
-        {"error", {{"oneOf", {Ref("Problem"), {{"type", "null"}}}},
-                   {"description", "Why the job failed or was cancelled; null otherwise"}}},
+        {"error",
+         {{"oneOf", {Ref("Problem"), {{"type", "null"}}}},
+          {"description", "Why the job failed or was cancelled; null otherwise"}}},
         {"name", {{"type", {"string", "null"}}, {"description", "Free label from the request"}}},
         {"tags", Ref("Tags")},
         {"links",
@@ -169,13 +188,15 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
       {"required", {"items", "next_cursor"}},
       {"properties",
        {{"items", {{"type", "array"}, {"items", Ref("Job")}, {"description", "Newest first"}}},
-        {"next_cursor", {{"type", {"string", "null"}},
-                         {"description", "Pass as ?cursor= for the next page; null on the last"}}}}}};
-  const json kind_common = {
-      {"name", Ref("KindName")},
-      {"summary", Str("What the kind computes")},
-      {"default_timeout_s", {{"type", "number"}, {"x-unit", "s"},
-                             {"description", "Run-time limit of a job of this kind, seconds"}}}};
+        {"next_cursor",
+         {{"type", {"string", "null"}},
+          {"description", "Pass as ?cursor= for the next page; null on the last"}}}}}};
+  const json kind_common = {{"name", Ref("KindName")},
+                            {"summary", Str("What the kind computes")},
+                            {"default_timeout_s",
+                             {{"type", "number"},
+                              {"x-unit", "s"},
+                              {"description", "Run-time limit of a job of this kind, seconds"}}}};
   json summary_props = kind_common;
   summary_props["links"] = {{"type", "object"},
                             {"additionalProperties", false},
@@ -185,20 +206,23 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
                       {"additionalProperties", false},
                       {"required", {"name", "summary", "default_timeout_s", "links"}},
                       {"properties", summary_props}};
-  s["KindList"] = {{"type", "object"},
-                   {"additionalProperties", false},
-                   {"required", {"items"}},
-                   {"properties", {{"items", {{"type", "array"}, {"items", Ref("KindSummary")},
-                                              {"description", "Every kind"}}}}}};
+  s["KindList"] = {
+      {"type", "object"},
+      {"additionalProperties", false},
+      {"required", {"items"}},
+      {"properties",
+       {{"items",
+         {{"type", "array"}, {"items", Ref("KindSummary")}, {"description", "Every kind"}}}}}};
   json detail_props = kind_common;
   detail_props["spec_schema"] = {{"type", "object"},
                                  {"description", "JSON Schema (2020-12) of the kind's spec"}};
   detail_props["result_schema"] = {{"type", "object"},
                                    {"description", "JSON Schema (2020-12) of its result"}};
-  s["Kind"] = {{"type", "object"},
-               {"additionalProperties", false},
-               {"required", {"name", "summary", "default_timeout_s", "spec_schema", "result_schema"}},
-               {"properties", detail_props}};
+  s["Kind"] = {
+      {"type", "object"},
+      {"additionalProperties", false},
+      {"required", {"name", "summary", "default_timeout_s", "spec_schema", "result_schema"}},
+      {"properties", detail_props}};
   s["Presets"] = {
       {"type", "object"},
       {"required", {"categories"}},
@@ -214,8 +238,9 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
               {"properties",
                {{"name", Str("Preset name, as accepted in a spec's `preset` field")},
                 {"source", Str("Where the numbers come from")},
-                {"value", {{"type", "object"},
-                           {"description", "The numbers the name stands for (SI units)"}}}}}}}}}}}}}};
+                {"value",
+                 {{"type", "object"},
+                  {"description", "The numbers the name stands for (SI units)"}}}}}}}}}}}}}};
   s["Health"] = {
       {"type", "object"},
       {"additionalProperties", false},
@@ -224,19 +249,24 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
        {{"status", {{"const", "ok"}, {"description", "ok while the service answers"}}},
         {"engine_version", Str("Engine version")},
         {"schema_version", {{"type", "integer"}, {"description", "SQLite schema version"}}},
-        {"workers", {{"type", "integer"}, {"minimum", 0},
-                     {"description", "Worker threads in this process (0: accept-only)"}}},
+        {"workers",
+         {{"type", "integer"},
+          {"minimum", 0},
+          {"description", "Worker threads in this process (0: accept-only)"}}},
         {"queue_depth", {{"type", "integer"}, {"minimum", 0}, {"description", "Queued jobs"}}}}}};
 }
 
 json Param(const std::string& name, const std::string& in, const json& schema,
            const std::string& description, bool required) {
-  return {{"name", name}, {"in", in}, {"required", required}, {"schema", schema},
+  return {{"name", name},
+          {"in", in},
+          {"required", required},
+          {"schema", schema},
           {"description", description}};
 }
 
-const json kIdParam = Param("id", "path", {{"type", "string"}, {"pattern", "^[A-Za-z0-9_-]{1,64}$"}},
-                            "Job id", true);
+const json kIdParam =
+    Param("id", "path", {{"type", "string"}, {"pattern", "^[A-Za-z0-9_-]{1,64}$"}}, "Job id", true);
 
 json Operation(const std::string& id, const std::string& summary, json responses,
                json parameters = json::array()) {
@@ -255,7 +285,8 @@ json JobPaths(const json& request_examples, const json& result_examples) {
        {"413", ProblemResponse("Body too large")},
        {"415", ProblemResponse("Not JSON")},
        {"422", ProblemResponse("Validation failed; errors[] names each field")}},
-      {Param("Idempotency-Key", "header", {{"type", "string"}, {"minLength", 1}, {"maxLength", 200}},
+      {Param("Idempotency-Key", "header",
+             {{"type", "string"}, {"minLength", 1}, {"maxLength", 200}},
              "Same key + same body → the same job (200); another body → 422", false)});
   paths["/v1/jobs"]["post"]["requestBody"] = {
       {"required", true}, {"content", JsonContent(Ref("JobRequest"), request_examples)}};
@@ -267,28 +298,29 @@ json JobPaths(const json& request_examples, const json& result_examples) {
        Param("kind", "query", Ref("KindName"), "Only jobs of this kind", false),
        Param("tag", "query", {{"type", "string"}}, "Only jobs carrying this tag", false),
        Param("limit", "query",
-             {{"type", "integer"}, {"minimum", 1}, {"maximum", 1000}, {"default", 50}},
-             "Page size", false),
+             {{"type", "integer"}, {"minimum", 1}, {"maximum", 1000}, {"default", 50}}, "Page size",
+             false),
        Param("cursor", "query", {{"type", "string"}}, "next_cursor of the previous page", false)});
   paths["/v1/jobs/{id}"]["get"] = Operation(
       "getJob", "Get a job (ETag; If-None-Match gives 304; Retry-After while live)",
       {{"200", JsonResponse("The job", Ref("Job"))},
        {"304", {{"description", "Not modified since the ETag sent in If-None-Match"}}},
        {"404", ProblemResponse("No such job")}},
-      {kIdParam, Param("If-None-Match", "header", {{"type", "string"}}, "An ETag from before",
-                       false)});
+      {kIdParam,
+       Param("If-None-Match", "header", {{"type", "string"}}, "An ETag from before", false)});
   paths["/v1/jobs/{id}/result"]["get"] = Operation(
       "getJobResult", "Get a succeeded job's result (strong ETag, Cache-Control: immutable)",
       {{"200", JsonResponse("The result", Ref("JobResult"), result_examples)},
        {"304", {{"description", "Not modified since the ETag sent in If-None-Match"}}},
        {"404", ProblemResponse("No such job")},
        {"409", ProblemResponse("The job has not succeeded; the problem names its state")}},
-      {kIdParam, Param("If-None-Match", "header", {{"type", "string"}}, "An ETag from before",
-                       false)});
+      {kIdParam,
+       Param("If-None-Match", "header", {{"type", "string"}}, "An ETag from before", false)});
   paths["/v1/jobs/{id}/cancel"]["post"] = Operation(
       "cancelJob", "Cancel a job (no request body)",
       {{"200", JsonResponse("Was queued: now cancelled", Ref("Job"))},
-       {"202", JsonResponse("Running: cancellation requested, takes effect within 1 s", Ref("Job"))},
+       {"202",
+        JsonResponse("Running: cancellation requested, takes effect within 1 s", Ref("Job"))},
        {"404", ProblemResponse("No such job")},
        {"409", ProblemResponse("Already finished")}},
       {kIdParam});
@@ -309,8 +341,8 @@ void AttachExamples(json& paths) {
       for (auto& [type, content] : media.items()) {
         (void)type;
         if (!content.contains("examples"))
-          content["examples"] = {{"captured", {{"summary", "A real response"},
-                                               {"value", example["body"]}}}};
+          content["examples"] = {
+              {"captured", {{"summary", "A real response"}, {"value", example["body"]}}}};
       }
     }
   }
@@ -318,29 +350,28 @@ void AttachExamples(json& paths) {
 
 void AddServicePaths(json& paths) {
   const json not_found = ProblemResponse("No such route");
-  paths["/v1/kinds"]["get"] = Operation(
-      "listKinds", "List job kinds",
-      {{"200", JsonResponse("Kinds", Ref("KindList"))}, {"404", not_found}});
+  paths["/v1/kinds"]["get"] =
+      Operation("listKinds", "List job kinds",
+                {{"200", JsonResponse("Kinds", Ref("KindList"))}, {"404", not_found}});
   paths["/v1/kinds/{kind}"]["get"] = Operation(
       "getKind", "A kind with its spec and result JSON Schemas",
       {{"200", JsonResponse("The kind", Ref("Kind"))}, {"404", ProblemResponse("No such kind")}},
       {Param("kind", "path", Ref("KindName"), "Kind name", true)});
-  paths["/v1/presets"]["get"] = Operation(
-      "listPresets", "Named presets by category",
-      {{"200", JsonResponse("Presets", Ref("Presets"))}, {"404", not_found}});
-  paths["/healthz"]["get"] = Operation(
-      "getHealth", "Liveness and store health",
-      {{"200", JsonResponse("Healthy", Ref("Health"))},
-       {"404", not_found}});
-  paths["/metrics"]["get"] = Operation(
-      "getMetrics", "Prometheus metrics",
-      {{"200",
-        {{"description", "Prometheus text exposition format 0.0.4"},
-         {"content", {{"text/plain", {{"schema", {{"type", "string"}}}}}}}}},
-       {"404", not_found}});
-  paths["/openapi.json"]["get"] = Operation(
-      "getOpenApi", "This document",
-      {{"200", JsonResponse("OpenAPI 3.1", {{"type", "object"}})}, {"404", not_found}});
+  paths["/v1/presets"]["get"] =
+      Operation("listPresets", "Named presets by category",
+                {{"200", JsonResponse("Presets", Ref("Presets"))}, {"404", not_found}});
+  paths["/healthz"]["get"] =
+      Operation("getHealth", "Liveness and store health",
+                {{"200", JsonResponse("Healthy", Ref("Health"))}, {"404", not_found}});
+  paths["/metrics"]["get"] =
+      Operation("getMetrics", "Prometheus metrics",
+                {{"200",
+                  {{"description", "Prometheus text exposition format 0.0.4"},
+                   {"content", {{"text/plain", {{"schema", {{"type", "string"}}}}}}}}},
+                 {"404", not_found}});
+  paths["/openapi.json"]["get"] =
+      Operation("getOpenApi", "This document",
+                {{"200", JsonResponse("OpenAPI 3.1", {{"type", "object"}})}, {"404", not_found}});
   AttachExamples(paths);
   // Every GET answers HEAD too (same headers, no body); OpenAPI lists it once per path here.
   for (auto& [path, item] : paths.items()) {
@@ -369,18 +400,22 @@ json BuildOpenApi(const jobs::KindRegistry& kinds) {
     const std::string spec_name = kind->name() + "_spec", result_name = kind->name() + "_result";
     Hoist(kind->spec_schema().schema(), spec_name, schemas);
     Hoist(kind->result_schema().schema(), result_name, schemas);
-    const std::string request_name = kind->name() + "_request";
-    schemas[request_name] = {
-        {"type", "object"},
-        {"required", {"kind", "spec"}},
-        {"additionalProperties", false},
-        {"description", "A " + kind->name() + " job: " + kind->summary()},
-        {"properties",
-         {{"kind", {{"const", kind->name()}, {"description", "The job kind"}}},
-          {"spec", Ref(spec_name)},
-          {"name", {{"type", "string"}, {"minLength", 1}, {"maxLength", 200},
-                    {"description", "Free label shown with the job"}}},
-          {"tags", Ref("Tags")}}}};
+    // Named as the kind: a discriminator without mapping maps each `kind` value to the schema
+    // of that name (OpenAPI 3.1 §4.8.25), so generated clients type `kind` right.
+    const std::string request_name = kind->name();
+    schemas[request_name] = {{"type", "object"},
+                             {"required", {"kind", "spec"}},
+                             {"additionalProperties", false},
+                             {"description", "A " + kind->name() + " job: " + kind->summary()},
+                             {"properties",
+                              {{"kind", {{"const", kind->name()}, {"description", "The job kind"}}},
+                               {"spec", Ref(spec_name)},
+                               {"name",
+                                {{"type", "string"},
+                                 {"minLength", 1},
+                                 {"maxLength", 200},
+                                 {"description", "Free label shown with the job"}}},
+                               {"tags", Ref("Tags")}}}};
     requests.push_back(Ref(request_name));
     results.push_back(Ref(result_name));
     if (const auto example = Example(kind->name() + ".request"); !example.is_null())
@@ -389,12 +424,13 @@ json BuildOpenApi(const jobs::KindRegistry& kinds) {
       result_examples[kind->name()] = {{"summary", "A real " + kind->name() + " result"},
                                        {"value", example}};
   }
-  json mapping = json::object();
-  for (const auto& n : names) mapping[n] = "#/components/schemas/" + n + "_request";
-  schemas["JobRequest"] = {{"oneOf", requests},
-                           {"discriminator", {{"propertyName", "kind"}, {"mapping", mapping}}}};
-  schemas["JobResult"] = {{"anyOf", results},
-                          {"description", "The result of the job's kind (see GET /v1/kinds/{kind})"}};
+  // No discriminator mapping: each request schema's `kind` const says it, and validators such
+  // as ajv accept a discriminator only without one.
+  schemas["JobRequest"] = {
+      {"type", "object"}, {"oneOf", requests}, {"discriminator", {{"propertyName", "kind"}}}};
+  schemas["JobResult"] = {
+      {"anyOf", results},
+      {"description", "The result of the job's kind (see GET /v1/kinds/{kind})"}};
   AddServiceSchemas(schemas, names);
   json paths = JobPaths(request_examples, result_examples);
   AddServicePaths(paths);
@@ -409,18 +445,22 @@ json BuildOpenApi(const jobs::KindRegistry& kinds) {
          "Design analyses of the CABLESSail solar sail (Raab 2023) as jobs: POST a spec, poll the "
          "job, read the result. Errors are RFC 9457 problems naming each field."}}},
       {"jsonSchemaDialect", "https://json-schema.org/draft/2020-12/schema"},
-      {"servers", {{{"url", "http://127.0.0.1:8080"}, {"description", "scripts/serve.sh default"}}}},
+      {"servers",
+       {{{"url", "http://127.0.0.1:8080"}, {"description", "scripts/serve.sh default"}}}},
       {"security", {json::object(), {{"bearerAuth", json::array()}}}},
-      {"tags", {{{"name", "jobs"}, {"description", "Submit, poll, read and cancel jobs"}},
-                {{"name", "catalogue"}, {"description", "Kinds, presets, health, metrics"}}}},
+      {"tags",
+       {{{"name", "jobs"}, {"description", "Submit, poll, read and cancel jobs"}},
+        {{"name", "catalogue"}, {"description", "Kinds, presets, health, metrics"}}}},
       {"paths", paths},
       {"components",
        {{"schemas", schemas},
         {"securitySchemes",
          {{"bearerAuth",
-           {{"type", "http"}, {"scheme", "bearer"},
-            {"description", "A team token (Authorization: Bearer TOKEN), where the server "
-                            "requires one"}}}}}}}};
+           {{"type", "http"},
+            {"scheme", "bearer"},
+            {"description",
+             "A team token (Authorization: Bearer TOKEN), where the server "
+             "requires one"}}}}}}}};
 }
 
 }  // namespace cablessail::api

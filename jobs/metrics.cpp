@@ -153,8 +153,9 @@ std::string RenderProcessMetrics() {
          "# TYPE process_start_time_seconds gauge\nprocess_start_time_seconds "
       << static_cast<long long>(start) << "\n"
       << "# HELP cablessail_build_info Build of this process (value is always 1).\n"
-         "# TYPE cablessail_build_info gauge\ncablessail_build_info{version=\"" << EngineVersion()
-      << "\",compiler=\"" << __VERSION__ << "\",cplusplus=\"" << __cplusplus << "\"} 1\n";
+         "# TYPE cablessail_build_info gauge\ncablessail_build_info{version=\""
+      << EngineVersion() << "\",compiler=\"" << __VERSION__ << "\",cplusplus=\"" << __cplusplus
+      << "\"} 1\n";
   return out.str();
 }
 

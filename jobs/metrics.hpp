@@ -21,7 +21,7 @@ class Metrics {
 
   // Job run times span milliseconds (a small fit) to hours (a long training): buckets to 4 h.
   static constexpr std::array<double, 20> kJobBuckets = {
-      0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1,  0.25, 0.5,  1.0,
+      0.001, 0.0025, 0.005, 0.01, 0.025, 0.05,  0.1,   0.25,   0.5,    1.0,
       2.5,   5.0,    10.0,  30.0, 60.0,  300.0, 900.0, 1800.0, 3600.0, 14400.0};
   // Request latencies: 100 µs to 10 s.
   static constexpr std::array<double, 14> kRequestBuckets = {

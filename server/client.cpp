@@ -152,7 +152,8 @@ bool ToTable(const json& value, std::vector<std::string>& columns,
              std::vector<std::vector<json>>& rows) {
   if (value.is_object() && value.contains("columns") && value.contains("rows") &&
       value["columns"].is_array() && value["rows"].is_array()) {
-    for (const auto& c : value["columns"]) columns.push_back(c.is_string() ? c.get<std::string>() : c.dump());
+    for (const auto& c : value["columns"])
+      columns.push_back(c.is_string() ? c.get<std::string>() : c.dump());
     for (const auto& row : value["rows"]) {
       if (!row.is_array()) return false;
       rows.emplace_back(row.begin(), row.end());
@@ -241,7 +242,8 @@ std::optional<json> Watch(Http& http, const std::string& id, bool bar, int& code
     }
     const std::string state = job.value("state", "");
     const double p = job.value("progress", 0.0);
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double t =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (state == "running" && p > 0 && !first) first = {t, p};
     if (bar) {
       const int filled = static_cast<int>(p * 30);
@@ -250,12 +252,14 @@ std::optional<json> Watch(Http& http, const std::string& id, bool bar, int& code
         const double rate = (p - first->second) / (t - first->first);  // measured, per second
         eta = "  ETA " + std::to_string(static_cast<int>((1 - p) / rate + 0.5)) + " s";
       }
-      std::fprintf(stderr, "\r%-9s [%s%s] %3d%%%-14s", state.c_str(), std::string(filled, '#').c_str(),
-                   std::string(30 - filled, ' ').c_str(), static_cast<int>(p * 100), eta.c_str());
+      std::fprintf(stderr, "\r%-9s [%s%s] %3d%%%-14s", state.c_str(),
+                   std::string(filled, '#').c_str(), std::string(30 - filled, ' ').c_str(),
+                   static_cast<int>(p * 100), eta.c_str());
     }
     if (state != "queued" && state != "running") break;
     int wait_ms = 500;
-    if (const auto ra = r.Header("Retry-After"); !ra.empty()) wait_ms = std::atoi(ra.c_str()) * 1000;
+    if (const auto ra = r.Header("Retry-After"); !ra.empty())
+      wait_ms = std::atoi(ra.c_str()) * 1000;
     std::this_thread::sleep_for(std::chrono::milliseconds(std::clamp(wait_ms, 100, 10000)));
   }
   if (bar) std::fprintf(stderr, "\n");

@@ -143,7 +143,8 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (command == "serve") return Serve(args);
   if (command == "run") return Run(args);
-  if (cablessail::server::IsClientCommand(command)) return cablessail::server::RunClient(command, args);
+  if (cablessail::server::IsClientCommand(command))
+    return cablessail::server::RunClient(command, args);
   if (command == "version" || command == "--version") {
     std::cout << "cablessail " << cablessail::jobs::EngineVersion() << "\n";
     return 0;

@@ -23,7 +23,7 @@ from live_server import LiveServer  # noqa: E402
 
 def write(name, value):
     with open(os.path.join(EXAMPLES, name + ".json"), "w") as f:
-        json.dump(value, f, indent=1, sort_keys=True)
+        json.dump(value, f, sort_keys=True, separators=(",", ":"))  # compact: served in /openapi.json
         f.write("\n")
 
 

@@ -29,7 +29,7 @@ const fail = (what) => {
 function startServer() {
   const dir = mkdtempSync(join(tmpdir(), "cablessail-contract-"));
   const proc = spawn(binary, ["serve", "--db", join(dir, "jobs.db"), "--port", "0", "--workers", "2"],
-                     { stdio: ["ignore", "pipe", "ignore"] });
+                     { stdio: ["ignore", "pipe", "inherit"] });
   return new Promise((ok, no) => {
     let text = "";
     proc.stdout.on("data", (chunk) => {
@@ -69,7 +69,9 @@ function redocly(doc) {
 
 // The document's component schemas as one 2020-12 resource, so each compiles with its refs.
 function makeAjv(doc) {
-  const ajv = new Ajv2020({ strict: true, allErrors: true, discriminator: true });
+  // allowUnionTypes: OpenAPI 3.1 writes a nullable value as type: [T, "null"], which strictTypes
+  // otherwise refuses; every other strict check stays on.
+  const ajv = new Ajv2020({ strict: true, allowUnionTypes: true, allErrors: true, discriminator: true });
   addFormats(ajv);
   ajv.addKeyword({ keyword: "x-unit", schemaType: "string" });
   const text = JSON.stringify(doc.components.schemas).replaceAll('"#/components/schemas/', '"urn:cablessail:openapi#/$defs/');
@@ -163,7 +165,9 @@ function described(doc) {
 }
 
 function typedClient(doc) {
-  const gen = run(bin("openapi-typescript"), [join(out, "openapi.json"), "-o", join(out, "schema.d.ts")]);
+  // --default-non-nullable=false: a property with a default may be left out of a request.
+  const gen = run(bin("openapi-typescript"), [join(out, "openapi.json"), "-o", join(out, "schema.d.ts"),
+                                              "--default-non-nullable=false"]);
   if (gen.code !== 0) { fail("openapi-typescript"); console.log(gen.stderr); return false; }
   const tsc = run(bin("tsc"), ["-p", join(here, "tsconfig.json")]);
   const errors = (tsc.stdout.match(/error TS\d+/g) ?? []).length;
@@ -181,6 +185,9 @@ try {
   writeFileSync(docPath, JSON.stringify(doc, null, 1));
   spectral(docPath);
   redocly(docPath);
+  // The linters ran synchronously; let the event loop see the server close idle keep-alive
+  // connections before the next request, or fetch would reuse a closed socket.
+  await new Promise((r) => setTimeout(r, 100));
   const validators = compileAll(makeAjv(doc), doc);
   await realResults(server.url, validators);
   described(doc);

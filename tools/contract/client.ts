@@ -7,7 +7,7 @@ declare const process: { argv: string[]; exit(code: number): never };
 
 type Job = components["schemas"]["Job"];
 type JobRequest = components["schemas"]["JobRequest"];
-type BoomRequest = components["schemas"]["boom_statics_request"];
+type BoomRequest = components["schemas"]["boom_statics"];
 type BoomResult = components["schemas"]["boom_statics_result"];
 type Problem = components["schemas"]["Problem"];
 

@@ -51,13 +51,21 @@ class WithWorkers(unittest.TestCase):
 
     def test_wait_sends_etags_while_a_job_runs(self):
         client = CountingClient(self.server.url)
-        spec = {"boom": SC, "model": "ccsub", "samples": 2000, "layers": 2, "nodes": 32,
-                "epochs": 40, "optimizer": "adam", "seed": 1}
-        seen = []
-        done = client.wait(client.submit("nn_fk", spec), timeout_s=120,
-                           on_progress=lambda j: seen.append(j["progress"]))
+        spec = {"boom": SC, "model": "ccsub", "samples": 5000, "layers": 3, "nodes": 64,
+                "epochs": 60, "optimizer": "adam", "seed": 1}  # a few seconds of training
+        seen, etas = [], []
+
+        def note(job):
+            seen.append(job["progress"])
+            if job["state"] == "running" and job["progress"] > 0:
+                etas.append(job["eta_s"])
+
+        done = client.wait(client.submit("nn_fk", spec), timeout_s=120, on_progress=note)
         self.assertEqual(done["state"], "succeeded")
+        self.assertIsNone(done["eta_s"])
         self.assertEqual(seen, sorted(seen))  # progress only grows
+        self.assertTrue(etas, "the job was never seen running with progress")
+        self.assertTrue(all(e is not None and e >= 0 for e in etas), etas)
         self.assertIn(304, client.statuses, "an unchanged job must be answered 304 via If-None-Match")
 
     def test_validation_error_names_the_field(self):
