@@ -130,9 +130,9 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
       {"type", "object"},
       {"additionalProperties", false},
       {"required",
-       {"id", "kind", "state", "progress", "eta_s", "spec", "spec_hash", "engine_version",
-        "created_at", "started_at", "finished_at", "attempt", "cancel_requested", "error", "name",
-        "tags", "links"}},
+       {"id", "kind", "state", "progress", "eta_s", "phase", "live", "spec", "spec_hash",
+        "engine_version", "created_at", "started_at", "finished_at", "attempt", "cancel_requested",
+        "error", "name", "tags", "links"}},
       {"properties",
        {{"id", Str("Job id (opaque)")},
         {"kind", Ref("KindName")},
@@ -150,6 +150,19 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
           {"description",
            "Seconds left while running, from the rate measured so far "
            "(elapsed time / progress); null otherwise"}}},
+        {"phase",
+         {{"type", {"string", "null"}},
+          {"description",
+           "What the job is doing: queued, or the phase its kind last reported "
+           "(nn_fk: data_set, validation_data_set, training; tension_sweep: "
+           "sweep); null if the kind reports none"}}},
+        {"live",
+         {{"type", {"object", "null"}},
+          {"description",
+           "The kind's live numbers for the phase, kept after the job ends "
+           "(nn_fk training: epoch, epochs, training_loss and validation_loss, "
+           "standardised half-MSE of Eq 3.17, dimensionless; tension_sweep: "
+           "points_done of points, model, cable_radius_m in m); null if none"}}},
         {"spec",
          {{"anyOf", spec_refs},
           {"description",

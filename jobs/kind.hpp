@@ -23,6 +23,10 @@ namespace cablessail::jobs {
 // (cancelled, timed out or the server is shutting down); kinds then throw engine::Cancelled.
 struct RunContext {
   engine::ProgressCallback progress = [](double) { return true; };
+  // What the job is doing now and its kind's live numbers (e.g. nn_fk: epoch and loss), shown
+  // as the job's `phase` and `live` while it runs. Cheap: the runner keeps the latest only.
+  std::function<void(const std::string& phase, const json& live)> report = [](const std::string&,
+                                                                              const json&) {};
 };
 
 // Thrown by a kind for a failure that is the job's, not the server's (e.g. did_not_converge).

@@ -20,6 +20,22 @@ json ParseOrNull(const std::optional<std::string>& text) {
 
 json OptString(const std::optional<std::string>& s) { return s ? json(*s) : json(nullptr); }
 
+// The phase a kind last reported ("queued" before a worker has it); null if it never reported.
+json LivePhase(const JobRecord& job) {
+  if (job.state == "queued") return "queued";
+  if (!job.live) return nullptr;
+  const json live = json::parse(*job.live);
+  return live.value("phase", "");
+}
+
+// The kind's live numbers (phase removed), or null.
+json LiveNumbers(const JobRecord& job) {
+  if (job.state == "queued" || !job.live) return nullptr;
+  json live = json::parse(*job.live);
+  live.erase("phase");
+  return live;
+}
+
 // Seconds left for a running job, extrapolated from its measured rate so far (elapsed time over
 // progress made); null while nothing is measured yet or once the job is not running.
 json EtaSeconds(const JobRecord& job) {
@@ -71,6 +87,8 @@ json JobToJson(const JobRecord& job, bool with_spec) {
           {"state", job.state},
           {"progress", job.progress},
           {"eta_s", EtaSeconds(job)},
+          {"phase", LivePhase(job)},
+          {"live", LiveNumbers(job)},
           {"spec", with_spec ? json::parse(job.spec) : json(nullptr)},
           {"spec_hash", job.spec_hash},
           {"engine_version", job.engine_version},
@@ -240,6 +258,12 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
       if (std::chrono::steady_clock::now() > deadline) timed_out = true;
       return !(running->cancel || abort_running_ || timed_out);
     };
+    context.report = [&](const std::string& phase, const json& live) {
+      json doc = live.is_object() ? live : json::object();
+      doc["phase"] = phase;
+      std::lock_guard lock(running->live_mutex);
+      running->live = doc.dump();
+    };
     RunOutcome outcome = kind->Run(json::parse(job.spec), context);
     if (outcome.result) {
       ended.finish.state = ended.label = "succeeded";
@@ -267,15 +291,20 @@ void JobService::HeartbeatLoop() {
   auto last_recovery = std::chrono::steady_clock::now();
   for (;;) {
     std::map<std::string, double> progress;
+    std::map<std::string, std::string> live;
     {
       std::unique_lock lock(mutex_);
       wake_.wait_for(lock, std::chrono::duration<double>(options_.heartbeat_s),
                      [this] { return abort_running_ || (!claiming_ && running_.empty()); });
       if (!claiming_ && running_.empty()) return;
-      for (const auto& [id, r] : running_) progress[id] = r->progress;
+      for (const auto& [id, r] : running_) {
+        progress[id] = r->progress;
+        std::lock_guard live_lock(r->live_mutex);
+        if (!r->live.empty()) live[id] = r->live;
+      }
     }
     try {
-      const auto cancel = store_.Heartbeat(options_.owner, progress, options_.lease_s);
+      const auto cancel = store_.Heartbeat(options_.owner, progress, options_.lease_s, live);
       std::lock_guard lock(mutex_);
       for (const auto& id : cancel) {
         if (auto it = running_.find(id); it != running_.end()) it->second->cancel = true;

@@ -67,6 +67,8 @@ class JobService {
   struct Running {
     std::atomic<double> progress{0.0};
     std::atomic<bool> cancel{false};
+    std::mutex live_mutex;
+    std::string live;  // latest RunContext::report, JSON text; "" until the kind reports
   };
   void WorkerLoop();
   void HeartbeatLoop();

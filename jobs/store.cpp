@@ -47,12 +47,14 @@ CREATE TABLE results (
   result TEXT NOT NULL
 );
 )SQL",
+    // Live progress of a running job: {"phase": ..., kind-specific numbers}, JSON text.
+    "ALTER TABLE jobs ADD COLUMN live TEXT;",
 };
 
 constexpr const char* kJobColumns =
     "seq, id, kind, state, progress, spec, spec_hash, engine_version, name, tags, created_at, "
     "started_at, finished_at, attempt, error, lease_owner, lease_expires_at, cancel_requested, "
-    "timeout_s, version";
+    "timeout_s, version, live";
 
 JobRecord ReadJob(const Statement& s) {
   JobRecord r;
@@ -76,6 +78,7 @@ JobRecord ReadJob(const Statement& s) {
   r.cancel_requested = s.Int(17) != 0;
   r.timeout_s = s.Real(18);
   r.version = s.Int(19);
+  r.live = s.OptText(20);
   return r;
 }
 
@@ -383,16 +386,19 @@ std::optional<JobRecord> Store::ClaimNext(const std::string& owner, double lease
 
 std::vector<std::string> Store::Heartbeat(const std::string& owner,
                                           const std::map<std::string, double>& progress,
-                                          double lease_s) {
+                                          double lease_s,
+                                          const std::map<std::string, std::string>& live) {
   std::vector<std::string> cancel;
   if (progress.empty()) return cancel;
   Write([&](Connection& db) {
     for (const auto& [id, fraction] : progress) {
       auto s = db.Prepare(
-          "UPDATE jobs SET lease_expires_at = ?1, progress = ?2, "
-          "version = version + (progress <> ?2) WHERE id = ?3 AND lease_owner = ?4 AND state = "
-          "'running' RETURNING cancel_requested");
+          "UPDATE jobs SET lease_expires_at = ?1, progress = ?2, live = COALESCE(?5, live), "
+          "version = version + (progress <> ?2 OR (?5 IS NOT NULL AND live IS NOT ?5)) "
+          "WHERE id = ?3 AND lease_owner = ?4 AND state = 'running' RETURNING cancel_requested");
       s.Bind(1, UnixNow() + lease_s).Bind(2, fraction).Bind(3, id).Bind(4, owner);
+      const auto it = live.find(id);
+      s.Bind(5, it == live.end() ? std::optional<std::string>() : it->second);
       if (s.Step() && s.Int(0) != 0) cancel.push_back(id);
       s.Run();
     }
@@ -421,7 +427,7 @@ namespace {
 bool RequeueIn(Connection& db, const std::string& id, const std::string& owner) {
   auto s = db.Prepare(
       "UPDATE jobs SET state = 'queued', attempt = attempt - 1, lease_owner = NULL, "
-      "started_at = NULL, progress = 0, version = version + 1 "
+      "started_at = NULL, progress = 0, live = NULL, version = version + 1 "
       "WHERE id = ?1 AND lease_owner = ?2 AND state = 'running'");
   s.Bind(1, id).Bind(2, owner).Run();
   return db.Changes() == 1;
@@ -512,6 +518,7 @@ std::pair<int, int> Store::RecoverExpired(int max_attempts) {
     counts.second = static_cast<int>(db.Changes());
     auto requeue = db.Prepare(
         "UPDATE jobs SET state = 'queued', lease_owner = NULL, started_at = NULL, progress = 0, "
+        "live = NULL, "
         "version = version + 1 WHERE state = 'running' AND lease_expires_at < ?1");
     requeue.Bind(1, now).Run();
     counts.first = static_cast<int>(db.Changes());

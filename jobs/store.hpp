@@ -38,7 +38,8 @@ struct JobRecord {
   double lease_expires_at = 0.0;
   bool cancel_requested = false;
   double timeout_s = 0.0;
-  std::int64_t version = 0;  // bumped on every change: the ETag's source
+  std::int64_t version = 0;         // bumped on every change: the ETag's source
+  std::optional<std::string> live;  // {"phase", ...live numbers} JSON text while it ran
 };
 
 struct NewJob {
@@ -90,8 +91,10 @@ class Store {
   std::optional<JobRecord> ClaimNext(const std::string& owner, double lease_s);
   // Renews the leases of `ids` held by owner, storing their progress; returns the ids whose
   // cancellation was requested (by any process sharing the database).
+  // `live` (optional): each job's latest live-progress JSON text, stored beside its progress.
   std::vector<std::string> Heartbeat(const std::string& owner,
-                                     const std::map<std::string, double>& progress, double lease_s);
+                                     const std::map<std::string, double>& progress, double lease_s,
+                                     const std::map<std::string, std::string>& live = {});
   // How a worker ends a job: state succeeded (with result), failed (with error), cancelled, or
   // queued (requeued on shutdown, the attempt not counted).
   struct Finish {

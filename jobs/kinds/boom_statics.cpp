@@ -187,6 +187,10 @@ class TensionSweepKind final : public JobKind {
             rows.push_back(row);
           }
           if (!context.progress(++done / total)) throw engine::Cancelled{};
+          context.report("sweep", {{"points_done", static_cast<long>(done)},
+                                   {"points", static_cast<long>(total)},
+                                   {"model", model_name},
+                                   {"cable_radius_m", radius}});
         }
         all_converged += converged;
         sweeps.push_back({{"model", model_name},

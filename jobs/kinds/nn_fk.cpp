@@ -143,9 +143,11 @@ class NnFkKind final : public JobKind {
         generation_share * samples / static_cast<double>(samples + validation_requested);
 
     const auto t0 = Clock::now();
+    context.report("data_set", {{"samples", samples}, {"model", model_name}});
     const auto data =
         nn::GenerateFkDataset(DatasetOptions(spec, distribution, samples, nn::DeriveSeed(seed, 0)),
                               parallel_for, stage(0.0, main_share));
+    context.report("validation_data_set", {{"samples", validation_requested}});
     const auto other_data = nn::GenerateFkDataset(
         DatasetOptions(spec, other, validation_requested, nn::DeriveSeed(seed, 2)), parallel_for,
         stage(main_share, generation_share - main_share));
@@ -203,8 +205,20 @@ class NnFkKind final : public JobKind {
     options.batches_per_progress =
         std::max(1, static_cast<int>(1e9 / (6.0 * batch_size * parameters)));
     const auto t1 = Clock::now();
-    const auto report = nn::Train(model.net, x_train, r_train, &x_val, &r_val, options,
-                                  parallel_for, stage(generation_share, 1.0 - generation_share));
+    // Live numbers per epoch: the standardised half-MSE losses of Eq 3.17 (dimensionless).
+    const auto on_epoch = [&context, epochs](const nn::TrainReport& r) {
+      context.report(
+          "training",
+          {{"epoch", r.training_loss.size()},
+           {"epochs", epochs},
+           {"training_loss",
+            r.training_loss.empty() ? json(nullptr) : json(r.training_loss.back())},
+           {"validation_loss",
+            r.validation_loss.empty() ? json(nullptr) : json(r.validation_loss.back())}});
+    };
+    const auto report =
+        nn::Train(model.net, x_train, r_train, &x_val, &r_val, options, parallel_for,
+                  stage(generation_share, 1.0 - generation_share), on_epoch);
     const double training_s = std::chrono::duration<double>(Clock::now() - t1).count();
     if (!report.finite)
       throw JobFailure{"did_not_converge", "training diverged: " + report.message};

@@ -31,11 +31,11 @@ TEST_F(StoreTest, MigratesAndReopens) {
   std::string id;
   {
     Store store(path);
-    EXPECT_EQ(store.schema_version(), 1);
+    EXPECT_EQ(store.schema_version(), 2);
     id = store.Insert(MakeJob()).job.id;
   }
   Store again(path);
-  EXPECT_EQ(again.schema_version(), 1);
+  EXPECT_EQ(again.schema_version(), 2);
   const auto job = again.Get(id);
   ASSERT_TRUE(job);
   EXPECT_EQ(job->state, "queued");
@@ -93,6 +93,23 @@ TEST_F(StoreTest, ExpiredLeasesRequeueThenFailAsWorkerLost) {
   ASSERT_TRUE(store.ClaimNext("alive", 60));
   EXPECT_EQ(store.RecoverExpired(2).first, 0);
   EXPECT_EQ(store.Get(live.id)->state, "running");
+}
+
+TEST_F(StoreTest, HeartbeatStoresLiveProgressOfEachJobAndBumpsTheVersion) {
+  Store store(path);
+  const auto a = store.Insert(MakeJob(R"({"n":1})")).job;
+  const auto b = store.Insert(MakeJob(R"({"n":2})")).job;
+  store.ClaimNext("w", 60);
+  store.ClaimNext("w", 60);
+  const auto before = store.Get(a.id)->version;
+  store.Heartbeat("w", {{a.id, 0.1}, {b.id, 0.2}}, 60, {{a.id, R"({"phase":"training"})"}});
+  EXPECT_EQ(store.Get(a.id)->live, R"({"phase":"training"})");
+  EXPECT_FALSE(store.Get(b.id)->live) << "one job's live text never lands on another";
+  EXPECT_GT(store.Get(a.id)->version, before);
+  const auto same = store.Get(a.id)->version;
+  store.Heartbeat("w", {{a.id, 0.1}}, 60);  // nothing new: live kept, version unchanged
+  EXPECT_EQ(store.Get(a.id)->live, R"({"phase":"training"})");
+  EXPECT_EQ(store.Get(a.id)->version, same);
 }
 
 TEST_F(StoreTest, HeartbeatRenewsLeaseAndReportsCancel) {

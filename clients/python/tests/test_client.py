@@ -53,12 +53,14 @@ class WithWorkers(unittest.TestCase):
         client = CountingClient(self.server.url)
         spec = {"boom": SC, "model": "ccsub", "samples": 5000, "layers": 3, "nodes": 64,
                 "epochs": 60, "optimizer": "adam", "seed": 1}  # a few seconds of training
-        seen, etas = [], []
+        seen, etas, epochs = [], [], []
 
         def note(job):
             seen.append(job["progress"])
             if job["state"] == "running" and job["progress"] > 0:
                 etas.append(job["eta_s"])
+            if job["phase"] == "training":
+                epochs.append(job["live"])
 
         done = client.wait(client.submit("nn_fk", spec), timeout_s=120, on_progress=note)
         self.assertEqual(done["state"], "succeeded")
@@ -66,6 +68,12 @@ class WithWorkers(unittest.TestCase):
         self.assertEqual(seen, sorted(seen))  # progress only grows
         self.assertTrue(etas, "the job was never seen running with progress")
         self.assertTrue(all(e is not None and e >= 0 for e in etas), etas)
+        self.assertTrue(epochs, "no live training numbers seen")
+        for live in epochs:
+            self.assertEqual(live["epochs"], 60)
+            self.assertTrue(1 <= live["epoch"] <= 60, live)
+            self.assertGreater(live["training_loss"], 0)
+        self.assertEqual([e["epoch"] for e in epochs], sorted(e["epoch"] for e in epochs))
         self.assertIn(304, client.statuses, "an unchanged job must be answered 304 via If-None-Match")
 
     def test_validation_error_names_the_field(self):
