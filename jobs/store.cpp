@@ -56,6 +56,8 @@ constexpr const char* kJobColumns =
     "started_at, finished_at, attempt, error, lease_owner, lease_expires_at, cancel_requested, "
     "timeout_s, version, live";
 
+constexpr int kJobColumnCount = 21;  // columns in kJobColumns; a query's extras follow them
+
 JobRecord ReadJob(const Statement& s) {
   JobRecord r;
   r.seq = s.Int(0);
@@ -283,8 +285,9 @@ InsertOutcome Store::Insert(const NewJob& job) {
       s.Bind(1, *job.idempotency_key);
       if (s.Step()) {
         outcome.job = ReadJob(s);
-        outcome.status = s.Text(20) == job.request_hash ? InsertOutcome::Status::kExisting
-                                                        : InsertOutcome::Status::kKeyConflict;
+        outcome.status = s.Text(kJobColumnCount) == job.request_hash
+                             ? InsertOutcome::Status::kExisting
+                             : InsertOutcome::Status::kKeyConflict;
         return;
       }
     }

@@ -247,12 +247,17 @@ std::optional<json> Watch(Http& http, const std::string& id, bool bar, int& code
     if (state == "running" && p > 0 && !first) first = {t, p};
     if (bar) {
       const int filled = static_cast<int>(p * 30);
-      std::string eta = "";
-      if (first && p > first->second && t > first->first) {
-        const double rate = (p - first->second) / (t - first->first);  // measured, per second
-        eta = "  ETA " + std::to_string(static_cast<int>((1 - p) / rate + 0.5)) + " s";
+      std::string eta;
+      if (job.contains("eta_s") && job["eta_s"].is_number()) {  // the server's measured rate
+        eta = "  ETA " + std::to_string(static_cast<long>(job["eta_s"].get<double>() + 0.5)) + " s";
+      } else if (first && p > first->second && t > first->first) {
+        const double rate = (p - first->second) / (t - first->first);  // measured here
+        eta = "  ETA " + std::to_string(static_cast<long>((1 - p) / rate + 0.5)) + " s";
       }
-      std::fprintf(stderr, "\r%-9s [%s%s] %3d%%%-14s", state.c_str(),
+      const std::string phase = job.contains("phase") && job["phase"].is_string()
+                                    ? job["phase"].get<std::string>()
+                                    : state;
+      std::fprintf(stderr, "\r%-20s [%s%s] %3d%%%-14s", phase.c_str(),
                    std::string(filled, '#').c_str(), std::string(30 - filled, ' ').c_str(),
                    static_cast<int>(p * 100), eta.c_str());
     }

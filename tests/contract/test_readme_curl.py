@@ -89,11 +89,12 @@ class ReadmeCurlTest(unittest.TestCase):
                     status, seconds = int(m.group(1)), float(m.group(2))
                     self.assertEqual(status, expected_status(command, workers), out.stdout)
                     self.assertLess(seconds, 2.0, "slow answer: " + out.stdout)
-                    payload = out.stdout[:m.start()].split("\r\n\r\n")[-1]
-                    json.loads(payload)  # every answer is JSON (a job, a list or a problem)
                     loc = re.search(r"^Location: /v1/jobs/(\S+)", out.stdout, re.M)
                     if loc:
                         env["ID"] = loc.group(1)
+                    # text mode turned CRLF into LF: headers (curl -i) end at the first blank line
+                    payload = out.stdout[:m.start()].split("\n\n", 1)[-1]
+                    json.loads(payload)  # every answer is JSON (a job, a list or a problem)
                     if "$ID" in command:
                         self.assertTrue(env["ID"], "no job id yet for: " + command)
 

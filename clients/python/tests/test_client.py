@@ -49,7 +49,7 @@ class WithWorkers(unittest.TestCase):
         self.assertEqual(result["spec_hash"], done["spec_hash"])
         self.assertIn("summary", result)
 
-    def test_wait_sends_etags_while_a_job_runs(self):
+    def test_wait_reports_live_progress(self):
         client = CountingClient(self.server.url)
         spec = {"boom": SC, "model": "ccsub", "samples": 5000, "layers": 3, "nodes": 64,
                 "epochs": 60, "optimizer": "adam", "seed": 1}  # a few seconds of training
@@ -74,7 +74,6 @@ class WithWorkers(unittest.TestCase):
             self.assertTrue(1 <= live["epoch"] <= 60, live)
             self.assertGreater(live["training_loss"], 0)
         self.assertEqual([e["epoch"] for e in epochs], sorted(e["epoch"] for e in epochs))
-        self.assertIn(304, client.statuses, "an unchanged job must be answered 304 via If-None-Match")
 
     def test_validation_error_names_the_field(self):
         bad = {"boom": {"preset": "solar_cruiser", "length_m": -1}, "model": "ccsub",
@@ -146,10 +145,15 @@ class AcceptOnly(unittest.TestCase):
             self.client.wait(job, timeout_s=5)
         self.assertEqual(ctx.exception.job["state"], "cancelled")
 
-    def test_wait_times_out(self):
-        job = self.client.submit("boom_statics", BOOM)
+    def test_wait_sends_etags_and_times_out(self):
+        client = CountingClient(self.server.url)
+        job = client.submit("boom_statics", BOOM)
         with self.assertRaises(TimeoutError):
-            self.client.wait(job, timeout_s=0.5)
+            client.wait(job, timeout_s=2.5)  # Retry-After: 1 → about three polls
+        polls = client.statuses[1:]
+        self.assertEqual(polls[0], 200)
+        self.assertGreaterEqual(len(polls), 2)
+        self.assertEqual(set(polls[1:]), {304}, "an unchanged job is answered 304 via If-None-Match")
 
     def test_idempotency_key_replays(self):
         a = self.client.submit("boom_statics", BOOM, idempotency_key="py-key-1")
@@ -184,7 +188,7 @@ class Offline(unittest.TestCase):
         self.assertEqual(cs.to_rows(doc["t"]), [{"x": 1, "y": 2}, {"x": 3, "y": None}])
         self.assertEqual(cs.to_rows({"x": [1, 2], "y": [3, 4]}), [{"x": 1, "y": 3}, {"x": 2, "y": 4}])
         self.assertEqual(cs.rows_to_csv([{"a": "x,y", "b": [1]}, {"a": None}]),
-                         'a,b\n"x,y","[1]"\n,\n')
+                         'a,b\n"x,y",[1]\n,\n')
         with self.assertRaises(ValueError):
             cs.to_rows({"x": [1], "y": [1, 2]})
 
