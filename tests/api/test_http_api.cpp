@@ -7,7 +7,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
+#include <vector>
 
+#include "jobs/canonical.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -56,6 +58,32 @@ class ApiTest : public ::testing::Test {
   cablessail::testing::TempDir dir;
   std::string db = dir.File("api.db");
 };
+
+TEST_F(ApiTest, HeadOnEveryGetAndImmutableResultsWithStrongEtags) {
+  ServerProcess server(db);
+  auto c = server.Client();
+  const std::string id = Body(Post(c, "/v1/jobs", kSmallFit))["id"];
+  WaitFor(c, id, {"succeeded"});
+  const std::vector<std::string> paths = {
+      "/v1/jobs",  "/v1/jobs/" + id,     "/v1/jobs/" + id + "/result",
+      "/v1/kinds", "/v1/kinds/poly_fit", "/v1/presets",
+      "/healthz",  "/metrics",           "/openapi.json"};
+  for (const auto& path : paths) {
+    auto get = c.Get(path.c_str());
+    auto head = c.Head(path.c_str());
+    ASSERT_TRUE(get && head) << path;
+    EXPECT_EQ(head->status, get->status) << path;
+    EXPECT_TRUE(head->body.empty()) << path;
+    EXPECT_EQ(head->get_header_value("Content-Type"), get->get_header_value("Content-Type"));
+  }
+  auto result = c.Get(("/v1/jobs/" + id + "/result").c_str());
+  const std::string etag = result->get_header_value("ETag");
+  EXPECT_EQ(etag, "\"" + jobs::Sha256Hex(result->body) + "\"") << "strong: no W/ prefix";
+  EXPECT_EQ(result->get_header_value("Cache-Control"), "public, max-age=31536000, immutable");
+  auto again = c.Get(("/v1/jobs/" + id + "/result").c_str(), {{"If-None-Match", etag}});
+  EXPECT_EQ(again->status, 304);
+  EXPECT_TRUE(again->body.empty());
+}
 
 TEST_F(ApiTest, SubmitPollAndReadTheResult) {
   ServerProcess server(db);
@@ -127,7 +155,7 @@ TEST_F(ApiTest, EveryErrorStatusIsAProblem) {
   expect_problem(c.Get("/v1/kinds/nope"), 404, "unknown kind");
   auto r = c.Delete("/v1/jobs");
   expect_problem(r, 405, "wrong method");
-  EXPECT_EQ(r->get_header_value("Allow"), "GET, POST");
+  EXPECT_EQ(r->get_header_value("Allow"), "GET, HEAD, POST");
   expect_problem(c.Post("/v1/jobs", std::string(5000, ' '), "application/json"), 413, "too large");
   expect_problem(c.Post("/v1/jobs", kSmallFit.dump(), "text/plain"), 415, "not JSON");
   r = Post(
