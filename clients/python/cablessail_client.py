@@ -278,9 +278,10 @@ class Client:
 
     # -- sweeps (issue 10: POST /v1/sweeps) -------------------------------------------------
     def sweep(self, kind, base, axes, mode="grid", collect=None, name=None, tags=None):
-        """POST /v1/sweeps {kind, base, axes, mode, collect}: one job per point of the axes
-        (mode "grid": their product; "zip": element-wise). Returns the sweep resource (202,
-        Location /v1/sweeps/{id})."""
+        """POST /v1/sweeps {kind, base, axes, mode, collect}: one job per point of the axes,
+        axes = [{"path": JSON pointer into the spec, "values": [...]} or {"path", "range"}],
+        mode "grid" (product), "zip" or "sample"; collect = {column: JSON pointer into each
+        result}. Returns the sweep resource (202, Location /v1/sweeps/{id})."""
         body = {"kind": kind, "base": base, "axes": axes, "mode": mode}
         if collect is not None:
             body["collect"] = collect
@@ -306,15 +307,7 @@ class Client:
 
     def sweep_table(self, sweep):
         """GET /v1/sweeps/{id}/table as a list of dicts (one per point: axes + collected)."""
-        return to_rows(_table_body(self._request("GET", "/v1/sweeps/" + self._id(sweep)
-                                                 + "/table")[2]))
-
-
-def _table_body(body):
-    # The table endpoint may answer rows directly or wrap them as {"rows": [...]}/{"columns"...}.
-    if isinstance(body, dict) and "rows" in body:
-        return body["rows"]
-    return body
+        return to_rows(self._request("GET", "/v1/sweeps/" + self._id(sweep) + "/table")[2])
 
 
 def _retry_after(headers):

@@ -111,14 +111,17 @@ class WithWorkers(unittest.TestCase):
     def test_sweep(self):
         try:
             sweep = self.client.sweep("boom_statics", BOOM,
-                                      {"/tendons/0/tension_n": [10, 20, 30]}, mode="grid",
-                                      collect=["/boom_displacement_m"])
+                                      [{"path": "/tendons/0/tension_n", "values": [10, 20, 30]}],
+                                      mode="grid", collect={"deflection_m": "/tip_deflection_m"})
         except cs.NotFound as e:
             self.skipTest("POST /v1/sweeps is not served by this build (issue 10): %s" % e)
         done = self.client.wait_sweep(sweep, timeout_s=60)
         self.assertEqual(done["state"], "succeeded")
-        self.assertEqual(len(self.client.sweep_table(done)), 3)
-
+        rows = self.client.sweep_table(done)
+        self.assertEqual([r["/tendons/0/tension_n"] for r in rows], [10, 20, 30])
+        deflections = [r["deflection_m"] for r in rows]
+        self.assertEqual(deflections, sorted(deflections))  # more tension, more deflection
+        self.assertGreater(deflections[0], 0)
 
 class AcceptOnly(unittest.TestCase):
     """--workers 0: jobs stay queued, so conflicts and cancellation are deterministic."""
