@@ -80,6 +80,8 @@ CREATE UNIQUE INDEX jobs_by_sweep ON jobs(sweep_id, sweep_index) WHERE sweep_id 
 CREATE INDEX jobs_by_sweep_state ON jobs(sweep_id, state) WHERE sweep_id IS NOT NULL;
 CREATE INDEX jobs_succeeded_by_hash ON jobs(spec_hash, engine_version) WHERE state = 'succeeded';
 )SQL",
+    // 3: live progress of a running job: {"phase": ..., kind-specific numbers}, JSON text.
+    "ALTER TABLE jobs ADD COLUMN live TEXT;",
 };
 
 }  // namespace
@@ -87,7 +89,7 @@ CREATE INDEX jobs_succeeded_by_hash ON jobs(spec_hash, engine_version) WHERE sta
 const char* const kJobColumns =
     "seq, id, kind, state, progress, spec, spec_hash, engine_version, name, tags, created_at, "
     "started_at, finished_at, attempt, error, lease_owner, lease_expires_at, cancel_requested, "
-    "timeout_s, version, sweep_id, sweep_index, reused_from";
+    "timeout_s, version, sweep_id, sweep_index, reused_from, live";
 
 JobRecord ReadJob(const Statement& s) {
   JobRecord r;
@@ -114,6 +116,7 @@ JobRecord ReadJob(const Statement& s) {
   r.sweep_id = s.OptText(20);
   r.sweep_index = s.IsNull(21) ? -1 : static_cast<int>(s.Int(21));
   r.reused_from = s.OptText(22);
+  r.live = s.OptText(23);
   return r;
 }
 
@@ -411,16 +414,19 @@ std::optional<JobRecord> Store::ClaimNext(const std::string& owner, double lease
 
 std::vector<std::string> Store::Heartbeat(const std::string& owner,
                                           const std::map<std::string, double>& progress,
-                                          double lease_s) {
+                                          double lease_s,
+                                          const std::map<std::string, std::string>& live) {
   std::vector<std::string> cancel;
   if (progress.empty()) return cancel;
   Write([&](Connection& db) {
     for (const auto& [id, fraction] : progress) {
       auto s = db.Prepare(
-          "UPDATE jobs SET lease_expires_at = ?1, progress = ?2, "
-          "version = version + (progress <> ?2) WHERE id = ?3 AND lease_owner = ?4 AND state = "
-          "'running' RETURNING cancel_requested");
+          "UPDATE jobs SET lease_expires_at = ?1, progress = ?2, live = COALESCE(?5, live), "
+          "version = version + (progress <> ?2 OR (?5 IS NOT NULL AND live IS NOT ?5)) "
+          "WHERE id = ?3 AND lease_owner = ?4 AND state = 'running' RETURNING cancel_requested");
       s.Bind(1, UnixNow() + lease_s).Bind(2, fraction).Bind(3, id).Bind(4, owner);
+      const auto it = live.find(id);
+      s.Bind(5, it == live.end() ? std::optional<std::string>() : it->second);
       if (s.Step() && s.Int(0) != 0) cancel.push_back(id);
       s.Run();
     }
@@ -449,7 +455,7 @@ namespace {
 bool RequeueIn(Connection& db, const std::string& id, const std::string& owner) {
   auto s = db.Prepare(
       "UPDATE jobs SET state = 'queued', attempt = attempt - 1, lease_owner = NULL, "
-      "started_at = NULL, progress = 0, version = version + 1 "
+      "started_at = NULL, progress = 0, live = NULL, version = version + 1 "
       "WHERE id = ?1 AND lease_owner = ?2 AND state = 'running'");
   s.Bind(1, id).Bind(2, owner).Run();
   return db.Changes() == 1;
@@ -544,6 +550,7 @@ std::pair<int, int> Store::RecoverExpired(int max_attempts) {
     counts.second = static_cast<int>(db.Changes());
     auto requeue = db.Prepare(
         "UPDATE jobs SET state = 'queued', lease_owner = NULL, started_at = NULL, progress = 0, "
+        "live = NULL, "
         "version = version + 1 WHERE state = 'running' AND lease_expires_at < ?1");
     requeue.Bind(1, now).Run();
     counts.first = static_cast<int>(db.Changes());

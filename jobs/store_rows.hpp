@@ -12,7 +12,7 @@ namespace cablessail::jobs {
 
 // SELECT list of a job row, in ReadJob's order.
 extern const char* const kJobColumns;
-constexpr int kJobColumnCount = 23;
+constexpr int kJobColumnCount = 24;
 JobRecord ReadJob(const Statement& s);
 std::optional<JobRecord> SelectJob(Connection& db, const std::string& id);
 

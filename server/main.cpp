@@ -14,6 +14,7 @@
 #include "api/http_api.hpp"
 #include "jobs/request.hpp"
 #include "jobs/sweep.hpp"
+#include "server/client.hpp"
 #include "server/config.hpp"
 
 namespace {
@@ -25,6 +26,8 @@ constexpr const char* kUsage =
     "       cablessail run FILE|- [--csv] [--threads N]\n"
     "                                    run one job (or sweep) request in-process; result JSON\n"
     "                                    (or the sweep's table, JSON or CSV) on stdout\n"
+    "       cablessail submit|get|list|result|cancel|watch ...   client of a server (see: "
+    "cablessail help)\n"
     "       cablessail version\n";
 
 int Serve(const std::vector<std::string>& args) {
@@ -184,10 +187,16 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (command == "serve") return Serve(args);
   if (command == "run") return Run(args);
+  if (cablessail::server::IsClientCommand(command))
+    return cablessail::server::RunClient(command, args);
   if (command == "version" || command == "--version") {
     std::cout << "cablessail " << cablessail::jobs::EngineVersion() << "\n";
     return 0;
   }
+  if (command == "help" || command == "--help") {
+    std::cout << kUsage << cablessail::server::ClientUsage();
+    return 0;
+  }
   std::cerr << kUsage;
-  return command == "help" || command == "--help" ? 0 : 2;
+  return 2;
 }
