@@ -29,6 +29,8 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian builds cpp-httplib as a compiled library; its flags must match the build (SSL layout).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# Debian's cpp-httplib is built with CPPHTTPLIB_OPENSSL_SUPPORT: in-process TLS (SSLServer).
+find_package(OpenSSL REQUIRED)
 
 # The executable lives at build/cablessail (docs and scripts rely on that path).
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -59,10 +61,11 @@ target_compile_definitions(cablessail_jobs PUBLIC CABLESSAIL_VERSION="${PROJECT_
 
 # api: HTTP routes and handlers over jobs/.
 add_library(cablessail_api STATIC ${API_SOURCES})
-target_link_libraries(cablessail_api PUBLIC cablessail_jobs PkgConfig::HTTPLIB)
+target_link_libraries(cablessail_api PUBLIC cablessail_jobs PkgConfig::HTTPLIB OpenSSL::SSL
+                                             OpenSSL::Crypto)
 
 # server: thin main wiring it together.
-add_executable(cablessail server/main.cpp server/config.cpp)
+add_executable(cablessail server/main.cpp server/config.cpp server/admin.cpp)
 target_link_libraries(cablessail PRIVATE cablessail_api)
 endif()
 

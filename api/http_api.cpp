@@ -2,11 +2,18 @@
 
 #include <httplib.h>
 
+#include <strings.h>
+
+#include <cmath>
 #include <functional>
 #include <set>
 #include <vector>
 
+#include "api/list_query.hpp"
+#include "jobs/compare.hpp"
 #include "jobs/presets.hpp"
+#include "jobs/request.hpp"
+#include "jobs/schema.hpp"
 
 namespace cablessail::api {
 
@@ -30,51 +37,6 @@ void SendJson(httplib::Response& res, int status, const json& body) {
   res.set_content(body.dump(), kJson);
 }
 
-// Cursor: base64url of "s<seq>", opaque to clients.
-constexpr char kB64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
-
-std::string Base64UrlEncode(const std::string& in) {
-  std::string out;
-  int val = 0, bits = -6;
-  for (unsigned char c : in) {
-    val = (val << 8) + c;
-    bits += 8;
-    while (bits >= 0) {
-      out.push_back(kB64[(val >> bits) & 0x3F]);
-      bits -= 6;
-    }
-  }
-  if (bits > -6) out.push_back(kB64[((val << 8) >> (bits + 8)) & 0x3F]);
-  return out;
-}
-
-std::optional<std::string> Base64UrlDecode(const std::string& in) {
-  std::string out;
-  int val = 0, bits = -8;
-  for (char c : in) {
-    const char* p = std::strchr(kB64, c);
-    if (p == nullptr || c == '\0') return std::nullopt;
-    val = (val << 6) + static_cast<int>(p - kB64);
-    bits += 6;
-    if (bits >= 0) {
-      out.push_back(static_cast<char>((val >> bits) & 0xFF));
-      bits -= 8;
-    }
-  }
-  return out;
-}
-
-std::optional<std::int64_t> DecodeCursor(const std::string& cursor) {
-  const auto text = Base64UrlDecode(cursor);
-  if (!text || text->size() < 2 || (*text)[0] != 's') return std::nullopt;
-  std::int64_t seq = 0;
-  for (size_t i = 1; i < text->size(); ++i) {
-    if (!std::isdigit(static_cast<unsigned char>((*text)[i])) || i > 18) return std::nullopt;
-    seq = seq * 10 + ((*text)[i] - '0');
-  }
-  return seq;
-}
-
 bool IsJsonMediaType(const std::string& content_type) {
   const std::string type = content_type.substr(0, content_type.find(';'));
   std::string lower;
@@ -86,6 +48,32 @@ bool IsJsonMediaType(const std::string& content_type) {
                                          lower.compare(lower.size() - 5, 5, "+json") == 0);
 }
 
+// The query as sent: httplib keeps only the text up to a value's second '=', which would cut
+// `where=/spec/name=x`; here a value is everything after the first '='.
+QueryParams RawQuery(const httplib::Request& req) {
+  QueryParams out;
+  const auto q = req.target.find('?');
+  if (q == std::string::npos) return out;
+  const std::string query = req.target.substr(q + 1);
+  for (size_t start = 0; start < query.size();) {
+    const size_t amp = std::min(query.find('&', start), query.size());
+    const std::string item = query.substr(start, amp - start);
+    start = amp + 1;
+    if (item.empty()) continue;
+    const size_t eq = item.find('=');
+    out.emplace(httplib::detail::decode_url(item.substr(0, eq), true),
+                eq == std::string::npos ? ""
+                                        : httplib::detail::decode_url(item.substr(eq + 1), true));
+  }
+  return out;
+}
+
+std::string FormatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 bool IsLive(const std::string& state) { return state == "queued" || state == "running"; }
 
 }  // namespace
@@ -93,10 +81,15 @@ bool IsLive(const std::string& state) { return state == "queued" || state == "ru
 struct HttpApi::Impl {
   // Path parameters in route order ({id}, {kind}).
   using Params = std::vector<std::string>;
-  using Handler = std::function<void(const httplib::Request&, httplib::Response&, const Params&)>;
+  using Principal = jobs::Principal;
+  using Handler = std::function<void(const httplib::Request&, httplib::Response&, const Params&,
+                                     const Principal&)>;
+  // Who may call a route: anyone, /metrics (open by flag), or a token of at least this role.
+  enum class Access { kOpen, kMetrics, kReader, kWriter, kAdmin };
   struct Route {
     std::string method, name;
     std::vector<std::string> segments;  // "{...}" matches one segment of [A-Za-z0-9_-]{1,64}
+    Access access;
     Handler handler;
   };
 
@@ -134,11 +127,30 @@ struct HttpApi::Impl {
 
   jobs::JobService& service;
   ApiOptions options;
-  httplib::Server server;
+  std::unique_ptr<httplib::Server> server_owner;
+  httplib::Server& server;
   std::vector<Route> routes;
   json openapi;
+  jobs::Authenticator authenticator;
+  jobs::RateLimiter submit_limiter;
 
-  Impl(jobs::JobService& s, ApiOptions o) : service(s), options(o) {
+  static std::unique_ptr<httplib::Server> MakeServer(const ApiOptions& o) {
+    if (o.tls_cert.empty()) return std::make_unique<httplib::Server>();
+    auto tls = std::make_unique<httplib::SSLServer>(o.tls_cert.c_str(), o.tls_key.c_str());
+    if (!tls->is_valid()) {
+      throw std::runtime_error("cannot use TLS certificate " + o.tls_cert + " and key " +
+                               o.tls_key + " (unreadable, not PEM, or they do not match)");
+    }
+    return tls;
+  }
+
+  Impl(jobs::JobService& s, ApiOptions o)
+      : service(s),
+        options(o),
+        server_owner(MakeServer(o)),
+        server(*server_owner),
+        authenticator(s.store(), o.auth_cache_s),
+        submit_limiter(o.submit_rate_per_s, o.submit_burst) {
     openapi = BuildOpenApi(service.kinds());
     AddRoutes();
     server.new_task_queue = [n = options.http_threads] { return new httplib::ThreadPool(n); };
@@ -193,9 +205,46 @@ struct HttpApi::Impl {
         });
   }
 
-  void Add(std::string method, std::string name, Handler handler) {
+  void Add(std::string method, std::string name, Access access, Handler handler) {
     auto segments = Split(name);
-    routes.push_back({std::move(method), std::move(name), std::move(segments), std::move(handler)});
+    routes.push_back(
+        {std::move(method), std::move(name), std::move(segments), access, std::move(handler)});
+  }
+
+  // The principal of a request, or nullopt after answering 401/403 itself. Problems never echo
+  // the presented token.
+  std::optional<Principal> Authorize(const Route& route, const httplib::Request& req,
+                                     httplib::Response& res) {
+    if (!options.auth_required || route.access == Access::kOpen ||
+        (route.access == Access::kMetrics && options.metrics_open)) {
+      return Principal::Local();
+    }
+    const std::string header = req.get_header_value("Authorization");
+    std::string token;
+    if (header.size() > 7 && strncasecmp(header.c_str(), "Bearer ", 7) == 0) {
+      token = header.substr(7);
+    }
+    const auto outcome = authenticator.Authenticate(token);
+    if (const auto* error = std::get_if<jobs::AuthError>(&outcome)) {
+      static const char* const kWhy[] = {
+          "send Authorization: Bearer <token> (create one with `cablessail token create`)",
+          "the bearer token is not valid", "the bearer token has been revoked"};
+      res.set_header("WWW-Authenticate", "Bearer realm=\"cablessail\"");
+      SendProblem(res, MakeProblem(Code::kUnauthorized, kWhy[static_cast<int>(*error)]));
+      return std::nullopt;
+    }
+    const auto& who = std::get<Principal>(outcome);
+    const jobs::Role need = route.access == Access::kAdmin    ? jobs::Role::kAdmin
+                            : route.access == Access::kWriter ? jobs::Role::kWriter
+                                                              : jobs::Role::kReader;
+    if (!who.Has(need)) {
+      SendProblem(res, MakeProblem(Code::kForbidden, std::string(req.method) + " " + route.name +
+                                                         " needs the " + jobs::RoleName(need) +
+                                                         " role; this token is " +
+                                                         jobs::RoleName(who.role)));
+      return std::nullopt;
+    }
+    return who;
   }
 
   void Dispatch(const httplib::Request& req, httplib::Response& res) {
@@ -211,7 +260,7 @@ struct HttpApi::Impl {
           continue;
         }
         route_name = route.name;
-        route.handler(req, res, match);
+        if (const auto who = Authorize(route, req, res)) route.handler(req, res, match, *who);
         service.metrics().ObserveRequest(route_name, req.method, res.status);
         return;
       }
@@ -261,7 +310,17 @@ struct HttpApi::Impl {
   }
 
   void AddRoutes() {
-    Add("POST", "/v1/jobs", [this](auto& req, auto& res, auto&) {
+    Add("POST", "/v1/jobs", Access::kWriter, [this](auto& req, auto& res, auto&, auto& who) {
+      if (!who.token_id.empty()) {
+        if (const double wait_s = submit_limiter.Take(who.token_id); wait_s > 0) {
+          res.set_header("Retry-After", std::to_string(static_cast<int>(std::ceil(wait_s))));
+          return SendProblem(res, MakeProblem(Code::kTooManyRequests,
+                                              "this token submits faster than its limit of " +
+                                                  FormatNumber(options.submit_rate_per_s) +
+                                                  " jobs/s (burst " +
+                                                  FormatNumber(options.submit_burst) + ")"));
+        }
+      }
       auto body = ReadJsonBody(req, res);
       if (!body) return;
       std::optional<std::string> key;
@@ -274,7 +333,7 @@ struct HttpApi::Impl {
           return;
         }
       }
-      auto outcome = service.Submit(*body, key);
+      auto outcome = service.Submit(*body, key, who);
       if (auto* problem = std::get_if<Problem>(&outcome)) {
         SendProblem(res, *problem);
         return;
@@ -283,9 +342,10 @@ struct HttpApi::Impl {
       res.set_header("Location", "/v1/jobs/" + submitted.job.id);
       SendJob(res, submitted.created ? 202 : 200, submitted.job);
     });
-    Add("GET", "/v1/jobs", [this](auto& req, auto& res, auto&) { ListJobs(req, res); });
-    Add("GET", "/v1/jobs/{id}", [this](auto& req, auto& res, auto& m) {
-      const auto job = service.Get(m[0]);
+    Add("GET", "/v1/jobs", Access::kReader,
+        [this](auto& req, auto& res, auto&, auto& who) { ListJobs(req, res, who); });
+    Add("GET", "/v1/jobs/{id}", Access::kReader, [this](auto& req, auto& res, auto& m, auto& who) {
+      const auto job = service.Get(m[0], who);
       if (!job) return NotFoundJob(res, m[0]);
       const std::string etag = "\"" + job->id + "." + std::to_string(job->version) + "\"";
       if (req.get_header_value("If-None-Match") == etag) {
@@ -296,8 +356,9 @@ struct HttpApi::Impl {
       }
       SendJob(res, 200, *job);
     });
-    Add("GET", "/v1/jobs/{id}/result", [this](auto&, auto& res, auto& m) {
-      const auto job = service.Get(m[0]);
+    Add("GET", "/v1/jobs/{id}/result", Access::kReader,
+        [this](auto& req, auto& res, auto& m, auto& who) {
+      const auto job = service.Get(m[0], who);
       if (!job) return NotFoundJob(res, m[0]);
       if (job->state != "succeeded") {
         Problem p = MakeProblem(Code::kConflict, "job " + job->id + " is " + job->state +
@@ -308,15 +369,18 @@ struct HttpApi::Impl {
         if (IsLive(job->state)) res.set_header("Retry-After", "1");
         return SendProblem(res, p);
       }
-      const auto result = service.Result(job->id);
+      const auto result = service.Result(job->id, who);
       if (!result) return SendProblem(res, MakeProblem(Code::kInternal, "result missing"));
+      if (!req.params.empty()) return SendTable(req, res, *result);
       res.status = 200;
       res.set_content(*result, kJson);
     });
-    Add("POST", "/v1/jobs/{id}/cancel", [this](auto&, auto& res, auto& m) {
-      const auto outcome = service.Cancel(m[0]);
+    Add("POST", "/v1/jobs/{id}/cancel", Access::kWriter,
+        [this](auto&, auto& res, auto& m, auto& who) {
+      const auto outcome = service.Cancel(m[0], who);
       if (outcome == jobs::CancelOutcome::kNotFound) return NotFoundJob(res, m[0]);
-      const auto job = service.Get(m[0]);
+      if (outcome == jobs::CancelOutcome::kForbidden) return NotOwner(res, m[0], who);
+      const auto job = service.Get(m[0], who);
       if (outcome == jobs::CancelOutcome::kFinished) {
         Problem p = MakeProblem(Code::kConflict,
                                 "job " + job->id + " has already finished (" + job->state + ")");
@@ -325,7 +389,8 @@ struct HttpApi::Impl {
       }
       SendJob(res, outcome == jobs::CancelOutcome::kCancelled ? 200 : 202, *job);
     });
-    Add("GET", "/v1/kinds", [this](auto&, auto& res, auto&) {
+    AddTeamRoutes();
+    Add("GET", "/v1/kinds", Access::kReader, [this](auto&, auto& res, auto&, auto&) {
       json items = json::array();
       for (const auto* kind : service.kinds().All()) {
         items.push_back({{"name", kind->name()},
@@ -335,7 +400,7 @@ struct HttpApi::Impl {
       }
       SendJson(res, 200, {{"items", items}});
     });
-    Add("GET", "/v1/kinds/{kind}", [this](auto&, auto& res, auto& m) {
+    Add("GET", "/v1/kinds/{kind}", Access::kReader, [this](auto&, auto& res, auto& m, auto&) {
       const auto* kind = service.kinds().Find(m[0]);
       if (kind == nullptr) {
         return SendProblem(res, MakeProblem(Code::kNotFound, "no kind " + std::string(m[0])));
@@ -347,9 +412,9 @@ struct HttpApi::Impl {
                 {"spec_schema", kind->spec_schema().schema()},
                 {"result_schema", kind->result_schema().schema()}});
     });
-    Add("GET", "/v1/presets",
-        [](auto&, auto& res, auto&) { SendJson(res, 200, jobs::PresetsJson()); });
-    Add("GET", "/healthz", [this](auto&, auto& res, auto&) {
+    Add("GET", "/v1/presets", Access::kReader,
+        [](auto&, auto& res, auto&, auto&) { SendJson(res, 200, jobs::PresetsJson()); });
+    Add("GET", "/healthz", Access::kOpen, [this](auto&, auto& res, auto&, auto&) {
       const auto counts = service.store().CountByState();
       SendJson(res, 200,
                {{"status", "ok"},
@@ -358,76 +423,227 @@ struct HttpApi::Impl {
                 {"workers", service.worker_count()},
                 {"queue_depth", counts.at("queued")}});
     });
-    Add("GET", "/metrics", [this](auto&, auto& res, auto&) {
+    Add("GET", "/metrics", Access::kMetrics, [this](auto&, auto& res, auto&, auto&) {
       res.status = 200;
       res.set_content(service.metrics().Render(service.store().CountByState()),
                       "text/plain; version=0.0.4");
     });
-    Add("GET", "/openapi.json", [this](auto&, auto& res, auto&) { SendJson(res, 200, openapi); });
+    Add("GET", "/openapi.json", Access::kOpen,
+        [this](auto&, auto& res, auto&, auto&) { SendJson(res, 200, openapi); });
   }
 
-  void ListJobs(const httplib::Request& req, httplib::Response& res) {
-    static const std::set<std::string> kStates = {"queued", "running", "succeeded", "failed",
-                                                  "cancelled"};
-    static const std::set<std::string> kParams = {"state", "kind", "tag", "limit", "cursor"};
-    engine::FieldErrors errors;
-    for (const auto& [name, value] : req.params) {
-      if (!kParams.count(name)) errors.push_back({"/query/" + name, "is not a known parameter"});
-    }
+  void ListJobs(const httplib::Request& req, httplib::Response& res, const Principal& who) {
     jobs::ListFilter filter;
-    if (req.has_param("state")) {
-      filter.state = req.get_param_value("state");
-      if (!kStates.count(*filter.state)) {
-        errors.push_back(
-            {"/query/state", "must be one of queued, running, succeeded, failed, cancelled"});
-      }
-    }
-    if (req.has_param("kind")) {
-      filter.kind = req.get_param_value("kind");
-      if (!service.kinds().Find(*filter.kind))
-        errors.push_back({"/query/kind", "is not a known kind"});
-    }
-    if (req.has_param("tag")) filter.tag = req.get_param_value("tag");
-    if (req.has_param("limit")) {
-      const std::string text = req.get_param_value("limit");
-      const bool digits =
-          !text.empty() && text.size() <= 4 && std::all_of(text.begin(), text.end(), [](char c) {
-            return std::isdigit(static_cast<unsigned char>(c));
-          });
-      const int limit = digits ? std::stoi(text) : 0;
-      if (limit < 1 || limit > 1000) {
-        errors.push_back({"/query/limit", "must be an integer from 1 to 1000"});
-      } else {
-        filter.limit = limit;
-      }
-    }
-    if (req.has_param("cursor")) {
-      filter.before_seq = DecodeCursor(req.get_param_value("cursor"));
-      if (!filter.before_seq) {
-        errors.push_back({"/query/cursor", "is not a cursor this server issued"});
-      }
-    }
+    bool summary = false;
+    const auto errors = ParseListQuery(RawQuery(req), service.kinds(), filter, summary);
     if (!errors.empty()) {
       return SendProblem(res,
                          MakeProblem(Code::kUnprocessable, "invalid query parameters", errors));
     }
     const int limit = filter.limit;
     filter.limit = limit + 1;  // one extra row tells whether there is a next page
-    auto rows = service.List(filter);
+    auto rows = service.List(filter, who);
+    filter.limit = limit;
     std::string body = "{\"items\":[";
     for (int i = 0; i < static_cast<int>(rows.size()) && i < limit; ++i) {
       if (i > 0) body += ',';
-      body += jobs::JobJsonText(rows[i]);
+      body += jobs::JobJsonText(rows[i], summary);
     }
     json next = nullptr;
-    if (static_cast<int>(rows.size()) > limit) {
-      next = Base64UrlEncode("s" + std::to_string(rows[limit - 1].seq));
-    }
+    if (static_cast<int>(rows.size()) > limit) next = NextCursor(filter, rows[limit - 1], limit);
     body += "],\"next_cursor\":" + next.dump() + "}";
     res.status = 200;
     res.set_content(body, kJson);
   }
+
+  void NotOwner(httplib::Response& res, const std::string& id, const Principal& who) {
+    SendProblem(res, MakeProblem(Code::kForbidden, "job " + id + " was created by another user; " +
+                                                       jobs::RoleName(who.role) +
+                                                       "s change only their own jobs"));
+  }
+
+  // GET /v1/jobs/{id}/result?table=<pointer>: that part of the result, as CSV when asked for.
+  void SendTable(const httplib::Request& req, httplib::Response& res, const std::string& text) {
+    for (const auto& [name, value] : req.params) {
+      if (name != "table") {
+        return SendProblem(res, MakeProblem(Code::kUnprocessable, "invalid query parameters",
+                                            {{"/query/" + name, "is not a known parameter"}}));
+      }
+    }
+    const std::string pointer = req.get_param_value("table");
+    const json result = json::parse(text);
+    json table;
+    try {
+      table = result.at(json::json_pointer(pointer));
+    } catch (const json::exception&) {
+      return SendProblem(res, MakeProblem(Code::kUnprocessable, "no table at " + pointer,
+                                          {{"/query/table", "is not a JSON pointer into the result"}}));
+    }
+    if (req.get_header_value("Accept").find("text/csv") == std::string::npos) {
+      return SendJson(res, 200, table);
+    }
+    auto csv = jobs::TableToCsv(table);
+    if (auto* error = std::get_if<jobs::CsvError>(&csv)) {
+      return SendProblem(res, MakeProblem(Code::kUnprocessable, pointer + " " + error->message,
+                                          {{"/query/table", error->message}}));
+    }
+    res.status = 200;
+    res.set_header("Content-Disposition", "attachment; filename=\"table.csv\"");
+    res.set_content(std::get<std::string>(csv), "text/csv; charset=utf-8");
+  }
+
+  void AddTeamRoutes();
+  void PatchJob(const httplib::Request& req, httplib::Response& res, const std::string& id,
+                const Principal& who);
+  void Compare(const httplib::Request& req, httplib::Response& res, const Principal& who);
 };
+
+void HttpApi::Impl::AddTeamRoutes() {
+  Add("PATCH", "/v1/jobs/{id}", Access::kWriter,
+      [this](auto& req, auto& res, auto& m, auto& who) { PatchJob(req, res, m[0], who); });
+  Add("GET", "/v1/jobs/{id}/request", Access::kReader, [this](auto&, auto& res, auto& m, auto& who) {
+    const auto job = service.Get(m[0], who);
+    if (!job) return NotFoundJob(res, m[0]);
+    SendJson(res, 200, jobs::JobRequestJson(*job));
+  });
+  Add("GET", "/v1/compare", Access::kReader,
+      [this](auto& req, auto& res, auto&, auto& who) { Compare(req, res, who); });
+  Add("GET", "/v1/audit", Access::kAdmin, [this](auto& req, auto& res, auto&, auto& who) {
+    int limit = 100;
+    std::optional<std::int64_t> before;
+    try {
+      if (req.has_param("limit")) limit = std::stoi(req.get_param_value("limit"));
+      if (req.has_param("before")) before = std::stoll(req.get_param_value("before"));
+    } catch (const std::exception&) {
+      limit = 0;
+    }
+    if (limit < 1 || limit > 1000) {
+      return SendProblem(res, MakeProblem(Code::kUnprocessable, "invalid query parameters",
+                                          {{"/query/limit", "must be an integer from 1 to 1000"}}));
+    }
+    json items = json::array();
+    for (const auto& e : service.store().ListAudit(who.scope(), limit, before)) {
+      items.push_back({{"seq", e.seq},
+                       {"at", e.at},
+                       {"actor", e.actor},
+                       {"project", e.project},
+                       {"action", e.action},
+                       {"target", e.target},
+                       {"detail", e.detail}});
+    }
+    SendJson(res, 200, {{"items", items}});
+  });
+  Add("GET", "/v1/whoami", Access::kReader, [](auto&, auto& res, auto&, auto& who) {
+    SendJson(res, 200,
+             {{"user", who.user},
+              {"project", who.project ? json(*who.project) : json(nullptr)},
+              {"role", jobs::RoleName(who.role)},
+              {"token_id", who.token_id.empty() ? json(nullptr) : json(who.token_id)}});
+  });
+}
+
+void HttpApi::Impl::PatchJob(const httplib::Request& req, httplib::Response& res,
+                             const std::string& id, const Principal& who) {
+  auto body = ReadJsonBody(req, res);
+  if (!body) return;
+  engine::FieldErrors errors;
+  jobs::JobPatch patch;
+  if (!body->is_object()) errors.push_back({"", "must be an object"});
+  for (auto it = body->begin(); body->is_object() && it != body->end(); ++it) {
+    const std::string key = it.key();
+    const json& v = it.value();
+    const std::string path = jobs::JsonPointerAppend("", key);
+    if (key == "name" || key == "note") {
+      const size_t max = key == "name" ? 200 : 4000;
+      if (v.is_null()) {
+        (key == "name" ? patch.name : patch.note) = std::optional<std::string>();
+      } else if (!v.is_string() || v.get<std::string>().empty() || v.get<std::string>().size() > max) {
+        errors.push_back({path, "must be null or a string of 1 to " + std::to_string(max) +
+                                    " characters"});
+      } else {
+        (key == "name" ? patch.name : patch.note) = std::optional<std::string>(v.get<std::string>());
+      }
+    } else if (key == "tags") {
+      // The submission envelope's tag rules, so a tag patched in is one a POST would accept.
+      auto parsed = jobs::ParseJobRequest({{"tags", v}}, service.kinds());
+      const auto* problem = std::get_if<Problem>(&parsed);
+      for (const auto& e : problem ? problem->errors : engine::FieldErrors{}) {
+        if (e.path.rfind("/tags", 0) == 0) errors.push_back(e);
+      }
+      if (v.is_array()) {
+        patch.tags.emplace();
+        for (const auto& t : v) {
+          if (t.is_string()) patch.tags->push_back(t.get<std::string>());
+        }
+      }
+    } else if (key == "spec" || key == "result" || key == "kind") {
+      errors.push_back({path, "is immutable; submit a new job instead"});
+    } else {
+      errors.push_back({path, "is not a field that can be edited (name, tags, note)"});
+    }
+  }
+  if (!errors.empty()) {
+    return SendProblem(res, MakeProblem(Code::kUnprocessable,
+                                        std::to_string(errors.size()) +
+                                            " field(s) failed validation; see errors",
+                                        errors));
+  }
+  std::optional<std::int64_t> if_version;
+  if (req.has_header("If-Match")) {
+    const std::string tag = req.get_header_value("If-Match");
+    const std::string prefix = "\"" + id + ".";
+    if (tag.rfind(prefix, 0) != 0 || tag.size() < prefix.size() + 2 || tag.back() != '"') {
+      if_version = -1;  // not this job's ETag: never matches
+    } else {
+      try {
+        if_version = std::stoll(tag.substr(prefix.size(), tag.size() - prefix.size() - 1));
+      } catch (const std::exception&) {
+        if_version = -1;
+      }
+    }
+  }
+  const auto out = service.Update(id, patch, if_version, who);
+  using S = jobs::PatchOutcome::Status;
+  if (out.status == S::kNotFound) return NotFoundJob(res, id);
+  if (out.status == S::kForbidden) return NotOwner(res, id, who);
+  if (out.status == S::kPreconditionFailed) {
+    res.set_header("ETag", "\"" + id + "." + std::to_string(out.job->version) + "\"");
+    return SendProblem(res, MakeProblem(Code::kPreconditionFailed,
+                                        "job " + id + " changed since the ETag in If-Match; "
+                                        "GET it again and reapply the edit",
+                                        {{"/headers/If-Match", "does not match the current ETag"}}));
+  }
+  SendJob(res, 200, *out.job);
+}
+
+void HttpApi::Impl::Compare(const httplib::Request& req, httplib::Response& res,
+                            const Principal& who) {
+  std::vector<std::string> ids;
+  const std::string list = req.get_param_value("ids");
+  for (size_t start = 0; start <= list.size();) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    ids.push_back(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  const bool valid_ids = std::all_of(ids.begin(), ids.end(), [](const std::string& id) {
+    return !id.empty() && id.size() <= 64 && jobs::IsValidName(id);
+  });
+  if (req.get_param_value_count("ids") != 1 || ids.size() < 2 || ids.size() > 10 || !valid_ids ||
+      req.params.size() != 1) {
+    return SendProblem(res, MakeProblem(Code::kUnprocessable, "invalid query parameters",
+                                        {{"/query/ids", "must be 2 to 10 job ids separated by commas"}}));
+  }
+  std::vector<jobs::JobRecord> jobs_found;
+  std::vector<std::optional<json>> results;
+  for (const auto& id : ids) {
+    auto job = service.Get(id, who);
+    if (!job) return NotFoundJob(res, id);
+    const auto result = job->state == "succeeded" ? service.Result(id, who) : std::nullopt;
+    results.push_back(result ? std::optional<json>(json::parse(*result)) : std::nullopt);
+    jobs_found.push_back(std::move(*job));
+  }
+  SendJson(res, 200, jobs::CompareJobs(jobs_found, results));
+}
 
 HttpApi::HttpApi(jobs::JobService& service, ApiOptions options)
     : impl_(std::make_unique<Impl>(service, options)) {}

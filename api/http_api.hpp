@@ -14,6 +14,12 @@ namespace cablessail::api {
 struct ApiOptions {
   size_t max_body_bytes = 1 << 20;
   int http_threads = 64;  // each keep-alive connection holds a thread while open
+  // Off: every request is jobs::Principal::Local() (allowed only on loopback; see server/config).
+  bool auth_required = false;
+  double auth_cache_s = 1.0;  // how long a verified token is trusted before it is re-read
+  bool metrics_open = false;  // with auth: /metrics without a token
+  double submit_rate_per_s = 10.0, submit_burst = 100.0;  // per token; rate 0 = unlimited
+  std::string tls_cert, tls_key;                          // both set: serve HTTPS
 };
 
 class HttpApi {

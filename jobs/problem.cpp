@@ -14,9 +14,13 @@ struct CodeInfo {
 constexpr CodeInfo kCodes[] = {
     {Code::kOk, 200, "ok", "OK"},
     {Code::kBadRequest, 400, "bad-request", "Malformed request"},
+    {Code::kUnauthorized, 401, "unauthorized", "Authentication required"},
+    {Code::kForbidden, 403, "forbidden", "Not allowed for this role"},
     {Code::kNotFound, 404, "not-found", "Not found"},
     {Code::kMethodNotAllowed, 405, "method-not-allowed", "Method not allowed"},
     {Code::kConflict, 409, "conflict", "Conflict with the resource's state"},
+    {Code::kPreconditionFailed, 412, "precondition-failed", "Precondition failed"},
+    {Code::kTooManyRequests, 429, "too-many-requests", "Too many requests"},
     {Code::kPayloadTooLarge, 413, "payload-too-large", "Request body too large"},
     {Code::kUnsupportedMediaType, 415, "unsupported-media-type", "Unsupported media type"},
     {Code::kUnprocessable, 422, "validation-error", "Request failed validation"},

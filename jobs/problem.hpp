@@ -16,9 +16,13 @@ using nlohmann::json;
 enum class Code {
   kOk,
   kBadRequest,        // malformed JSON or envelope that is not JSON at all
-  kNotFound,          // unknown id, kind or route
+  kUnauthorized,      // no valid credentials (401, with WWW-Authenticate)
+  kForbidden,         // authenticated, but the role does not allow it
+  kNotFound,          // unknown id, kind or route (also: another project's job)
   kMethodNotAllowed,  // route exists, method does not
   kConflict,          // state does not allow the operation
+  kPreconditionFailed,  // If-Match did not match the current ETag
+  kTooManyRequests,     // rate limit (with Retry-After)
   kPayloadTooLarge,
   kUnsupportedMediaType,
   kUnprocessable,  // well-formed but violates the schema or a rule

@@ -32,8 +32,12 @@ std::string DefaultOwner() {
 
 }  // namespace
 
-std::string JobJsonText(const JobRecord& job) {
+std::string JobJsonText(const JobRecord& job, bool summary) {
   json j = JobToJson(job, /*with_spec=*/false);
+  if (summary) {
+    j.erase("spec");
+    return j.dump();
+  }
   std::string text = j.dump();
   // Keys are sorted and strings escaped, so the first "spec":null is the key, not string content.
   static const std::string kPlaceholder = "\"spec\":null";
@@ -60,10 +64,14 @@ json JobToJson(const JobRecord& job, bool with_spec) {
           {"error", ParseOrNull(job.error)},
           {"name", OptString(job.name)},
           {"tags", json::parse(job.tags)},
+          {"project", job.project},
+          {"created_by", job.created_by},
+          {"note", OptString(job.note)},
           {"links",
            {{"self", "/v1/jobs/" + job.id},
             {"result", "/v1/jobs/" + job.id + "/result"},
-            {"cancel", "/v1/jobs/" + job.id + "/cancel"}}}};
+            {"cancel", "/v1/jobs/" + job.id + "/cancel"},
+            {"request", "/v1/jobs/" + job.id + "/request"}}}};
 }
 
 JobService::JobService(Store& store, const KindRegistry& kinds, ServiceOptions options)
@@ -103,7 +111,7 @@ void JobService::Stop(double grace_s) {
 }
 
 std::variant<SubmitResult, Problem> JobService::Submit(
-    const json& body, const std::optional<std::string>& idempotency_key) {
+    const json& body, const std::optional<std::string>& idempotency_key, const Principal& who) {
   auto parsed = ParseJobRequest(body, kinds_);
   if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
   auto& request = std::get<JobRequest>(parsed);
@@ -117,6 +125,8 @@ std::variant<SubmitResult, Problem> JobService::Submit(
   job.timeout_s = std::min(request.kind->default_timeout_s(), options_.max_timeout_s);
   job.idempotency_key = idempotency_key;
   job.request_hash = request.request_hash;
+  job.project = who.home_project();
+  job.created_by = who.user;
   auto outcome = store_.Insert(job);
   if (outcome.status == InsertOutcome::Status::kKeyConflict) {
     return MakeProblem(Code::kUnprocessable,
@@ -133,8 +143,9 @@ std::variant<SubmitResult, Problem> JobService::Submit(
   return SubmitResult{std::move(outcome.job), outcome.status == InsertOutcome::Status::kCreated};
 }
 
-CancelOutcome JobService::Cancel(const std::string& id) {
-  const CancelOutcome outcome = store_.RequestCancel(id);
+CancelOutcome JobService::Cancel(const std::string& id, const Principal& who) {
+  const CancelOutcome outcome =
+      store_.RequestCancel(id, who.scope(), who.owner_restriction(), who.user);
   if (outcome == CancelOutcome::kRequested) {
     std::lock_guard lock(mutex_);
     if (auto it = running_.find(id); it != running_.end()) it->second->cancel = true;

@@ -38,7 +38,8 @@ struct SubmitResult {
 json JobToJson(const JobRecord& job);
 // The same, serialised, with the stored canonical spec text spliced in rather than parsed and
 // dumped again (the hot path of GET /v1/jobs/{id} and of listings).
-std::string JobJsonText(const JobRecord& job);
+// view=summary leaves the spec out (list pages are mostly specs otherwise).
+std::string JobJsonText(const JobRecord& job, bool summary = false);
 
 class JobService {
  public:
@@ -51,12 +52,26 @@ class JobService {
   // them back in the queue (attempt not counted). Idempotent.
   void Stop(double grace_s);
 
+  // Every call names who asks: the store scopes each query to the principal's projects, so a job
+  // of another project is "not found" at every layer. (Sweeps take a Principal the same way.)
   std::variant<SubmitResult, Problem> Submit(const json& body,
-                                             const std::optional<std::string>& idempotency_key);
-  std::optional<JobRecord> Get(const std::string& id) { return store_.Get(id); }
-  std::vector<JobRecord> List(const ListFilter& filter) { return store_.List(filter); }
-  std::optional<std::string> Result(const std::string& id) { return store_.GetResult(id); }
-  CancelOutcome Cancel(const std::string& id);
+                                             const std::optional<std::string>& idempotency_key,
+                                             const Principal& who);
+  std::optional<JobRecord> Get(const std::string& id, const Principal& who) {
+    return store_.Get(id, who.scope());
+  }
+  std::vector<JobRecord> List(ListFilter filter, const Principal& who) {
+    filter.scope = who.scope();
+    return store_.List(filter);
+  }
+  std::optional<std::string> Result(const std::string& id, const Principal& who) {
+    return store_.GetResult(id, who.scope());
+  }
+  CancelOutcome Cancel(const std::string& id, const Principal& who);
+  PatchOutcome Update(const std::string& id, const JobPatch& patch,
+                      std::optional<std::int64_t> if_version, const Principal& who) {
+    return store_.Update(id, who.scope(), patch, if_version, who.owner_restriction(), who.user);
+  }
 
   const KindRegistry& kinds() const { return kinds_; }
   Metrics& metrics() { return metrics_; }

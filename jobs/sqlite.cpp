@@ -94,4 +94,10 @@ Statement Connection::Prepare(const std::string& sql) {
   return Statement(it->second);
 }
 
+Statement Connection::PrepareOnce(const std::string& sql) {
+  sqlite3_stmt* stmt = nullptr;
+  Check(db_, sqlite3_prepare_v2(db_, sql.c_str(), -1, &stmt, nullptr), "prepare");
+  return Statement(stmt, true);
+}
+
 }  // namespace cablessail::jobs

@@ -19,8 +19,14 @@ struct SqliteError : std::runtime_error {
 
 class Statement {
  public:
-  explicit Statement(sqlite3_stmt* stmt) : stmt_(stmt) {}
-  ~Statement() { sqlite3_reset(stmt_); }
+  explicit Statement(sqlite3_stmt* stmt, bool owned = false) : stmt_(stmt), owned_(owned) {}
+  ~Statement() {
+    if (owned_) {
+      sqlite3_finalize(stmt_);
+    } else {
+      sqlite3_reset(stmt_);
+    }
+  }
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
 
@@ -47,6 +53,7 @@ class Statement {
 
  private:
   sqlite3_stmt* stmt_;
+  bool owned_ = false;
 };
 
 class Connection {
@@ -59,6 +66,9 @@ class Connection {
   void Exec(const std::string& sql);
   // A cached prepared statement, reset and with bindings cleared, ready to bind.
   Statement Prepare(const std::string& sql);
+  // An uncached statement, for SQL whose shape depends on the request (search filters), so the
+  // cache cannot be grown without bound by clients.
+  Statement PrepareOnce(const std::string& sql);
   std::int64_t Changes() const { return sqlite3_changes64(db_); }
   sqlite3* raw() { return db_; }
 

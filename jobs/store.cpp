@@ -1,9 +1,13 @@
 #include "jobs/store.hpp"
 
+#include "jobs/sql_query.hpp"
+
 #include <chrono>
 #include <ctime>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
+#include <tuple>
 
 namespace cablessail::jobs {
 namespace {
@@ -47,12 +51,41 @@ CREATE TABLE results (
   result TEXT NOT NULL
 );
 )SQL",
+    // Team server (issue 11): every job belongs to a project and records who created it; API
+    // tokens (hashes only) and an audit trail.
+    R"SQL(
+ALTER TABLE jobs ADD COLUMN project TEXT NOT NULL DEFAULT 'default';
+ALTER TABLE jobs ADD COLUMN created_by TEXT NOT NULL DEFAULT 'local';
+ALTER TABLE jobs ADD COLUMN note TEXT;
+CREATE INDEX jobs_by_project ON jobs(project, seq);
+CREATE INDEX jobs_by_creator ON jobs(created_by, seq);
+CREATE INDEX jobs_by_spec_hash ON jobs(spec_hash, seq);
+CREATE TABLE tokens (
+  id TEXT PRIMARY KEY,
+  hash TEXT NOT NULL UNIQUE,
+  user TEXT NOT NULL,
+  project TEXT NOT NULL,
+  role TEXT NOT NULL CHECK (role IN ('reader','writer','admin')),
+  created_at TEXT NOT NULL,
+  revoked_at TEXT
+);
+CREATE TABLE audit (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  at TEXT NOT NULL,
+  actor TEXT NOT NULL,
+  project TEXT NOT NULL,
+  action TEXT NOT NULL,
+  target TEXT NOT NULL,
+  detail TEXT NOT NULL DEFAULT ''
+);
+CREATE INDEX audit_by_project ON audit(project, seq);
+)SQL",
 };
 
 constexpr const char* kJobColumns =
     "seq, id, kind, state, progress, spec, spec_hash, engine_version, name, tags, created_at, "
     "started_at, finished_at, attempt, error, lease_owner, lease_expires_at, cancel_requested, "
-    "timeout_s, version";
+    "timeout_s, version, project, created_by, note";
 
 JobRecord ReadJob(const Statement& s) {
   JobRecord r;
@@ -76,14 +109,41 @@ JobRecord ReadJob(const Statement& s) {
   r.cancel_requested = s.Int(17) != 0;
   r.timeout_s = s.Real(18);
   r.version = s.Int(19);
+  r.project = s.Text(20);
+  r.created_by = s.Text(21);
+  r.note = s.OptText(22);
   return r;
 }
 
-std::optional<JobRecord> SelectJob(Connection& db, const std::string& id) {
-  auto s = db.Prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1");
-  s.Bind(1, id);
+std::optional<JobRecord> SelectJob(Connection& db, const std::string& id, const Scope& scope) {
+  Sql sql(std::string("SELECT ") + kJobColumns + " FROM jobs");
+  sql.Add(" WHERE id = ?", id);
+  AddScope(sql, scope);
+  auto s = db.Prepare(sql.text());
+  sql.BindAll(s);
   if (!s.Step()) return std::nullopt;
   return ReadJob(s);
+}
+
+void AuditIn(Connection& db, const AuditEntry& e) {
+  auto s = db.Prepare(
+      "INSERT INTO audit (at, actor, project, action, target, detail) VALUES (?1, ?2, ?3, ?4, "
+      "?5, ?6)");
+  s.Bind(1, e.at.empty() ? Rfc3339Now() : e.at)
+      .Bind(2, e.actor)
+      .Bind(3, e.project)
+      .Bind(4, e.action)
+      .Bind(5, e.target)
+      .Bind(6, e.detail)
+      .Run();
+}
+
+void ReplaceTags(Connection& db, std::int64_t seq, const std::vector<std::string>& tags) {
+  db.Prepare("DELETE FROM job_tags WHERE job_seq = ?1").Bind(1, seq).Run();
+  for (const auto& tag : tags) {
+    auto t = db.Prepare("INSERT OR IGNORE INTO job_tags (tag, job_seq) VALUES (?1, ?2)");
+    t.Bind(1, tag).Bind(2, seq).Run();
+  }
 }
 
 }  // namespace
@@ -247,29 +307,12 @@ void Store::WriterLoop() {
   }
 }
 
-template <typename F>
-auto Store::Read(F&& f) {
-  std::unique_ptr<Connection> db;
-  {
-    std::unique_lock lock(read_mutex_);
-    read_cv_.wait(lock, [this] { return !idle_readers_.empty(); });
-    db = std::move(idle_readers_.back());
-    idle_readers_.pop_back();
-  }
-  struct Return {
-    Store* store;
-    std::unique_ptr<Connection>& db;
-    ~Return() {
-      {
-        std::lock_guard lock(store->read_mutex_);
-        store->idle_readers_.push_back(std::move(db));
-      }
-      store->read_cv_.notify_one();
-    }
-  } give_back{this, db};
-  // A read is one implicit transaction: a consistent snapshot of the WAL.
-  return f(*db);
+namespace {
+// Idempotency keys are per project and user: another team's key can never replay into their job.
+std::string ScopedKey(const NewJob& job) {
+  return job.project + "\n" + job.created_by + "\n" + *job.idempotency_key;
 }
+}  // namespace
 
 InsertOutcome Store::Insert(const NewJob& job) {
   InsertOutcome outcome{InsertOutcome::Status::kCreated, {}};
@@ -277,10 +320,10 @@ InsertOutcome Store::Insert(const NewJob& job) {
     if (job.idempotency_key) {
       auto s = db.Prepare(std::string("SELECT ") + kJobColumns +
                           ", request_hash FROM jobs WHERE idempotency_key = ?1");
-      s.Bind(1, *job.idempotency_key);
+      s.Bind(1, ScopedKey(job));
       if (s.Step()) {
         outcome.job = ReadJob(s);
-        outcome.status = s.Text(20) == job.request_hash ? InsertOutcome::Status::kExisting
+        outcome.status = s.Text(23) == job.request_hash ? InsertOutcome::Status::kExisting
                                                         : InsertOutcome::Status::kKeyConflict;
         return;
       }
@@ -288,8 +331,8 @@ InsertOutcome Store::Insert(const NewJob& job) {
     nlohmann::json tags = job.tags;
     auto s = db.Prepare(
         "INSERT INTO jobs (id, kind, state, spec, spec_hash, engine_version, name, tags, "
-        "created_at, timeout_s, idempotency_key, request_hash) "
-        "VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+        "created_at, timeout_s, idempotency_key, request_hash, project, created_by) "
+        "VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
     const std::string id = NewJobId();
     s.Bind(1, id)
         .Bind(2, job.kind)
@@ -300,48 +343,30 @@ InsertOutcome Store::Insert(const NewJob& job) {
         .Bind(7, tags.dump())
         .Bind(8, Rfc3339Now())
         .Bind(9, job.timeout_s)
-        .Bind(10, job.idempotency_key)
-        .Bind(11, job.request_hash);
+        .Bind(10, job.idempotency_key ? std::optional<std::string>(ScopedKey(job)) : std::nullopt)
+        .Bind(11, job.request_hash)
+        .Bind(12, job.project)
+        .Bind(13, job.created_by);
     s.Run();
     const std::int64_t seq = sqlite3_last_insert_rowid(db.raw());
-    for (const auto& tag : job.tags) {
-      auto t = db.Prepare("INSERT OR IGNORE INTO job_tags (tag, job_seq) VALUES (?1, ?2)");
-      t.Bind(1, tag).Bind(2, seq).Run();
-    }
-    outcome.job = *SelectJob(db, id);
+    ReplaceTags(db, seq, job.tags);
+    AuditIn(db, {0, "", job.created_by, job.project, "submit", id, job.kind});
+    outcome.job = *SelectJob(db, id, Scope::All());
   });
   return outcome;
 }
 
-std::optional<JobRecord> Store::Get(const std::string& id) {
-  return Read([&](Connection& db) { return SelectJob(db, id); });
+std::optional<JobRecord> Store::Get(const std::string& id, const Scope& scope) {
+  return Read([&](Connection& db) { return SelectJob(db, id, scope); });
 }
 
-std::vector<JobRecord> Store::List(const ListFilter& f) {
-  return Read([&](Connection& db) {
-    std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE 1=1";
-    if (f.state) sql += " AND state = ?1";
-    if (f.kind) sql += " AND kind = ?2";
-    if (f.tag) sql += " AND seq IN (SELECT job_seq FROM job_tags WHERE tag = ?3)";
-    if (f.before_seq) sql += " AND seq < ?4";
-    sql += " ORDER BY seq DESC LIMIT ?5";
-    auto s = db.Prepare(sql);
-    if (f.state) s.Bind(1, *f.state);
-    if (f.kind) s.Bind(2, *f.kind);
-    if (f.tag) s.Bind(3, *f.tag);
-    if (f.before_seq) s.Bind(4, *f.before_seq);
-    s.Bind(5, static_cast<std::int64_t>(f.limit));
-    std::vector<JobRecord> out;
-    while (s.Step()) out.push_back(ReadJob(s));
-    return out;
-  });
-}
-
-std::optional<std::string> Store::GetResult(const std::string& id) {
+std::optional<std::string> Store::GetResult(const std::string& id, const Scope& scope) {
   return Read([&](Connection& db) -> std::optional<std::string> {
-    auto s = db.Prepare(
-        "SELECT r.result FROM results r JOIN jobs j ON j.seq = r.job_seq WHERE j.id = ?1");
-    s.Bind(1, id);
+    Sql sql;
+    sql.Add("SELECT r.result FROM results r JOIN jobs j ON j.seq = r.job_seq WHERE j.id = ?", id);
+    AddScope(sql, scope, "j.project");
+    auto s = db.Prepare(sql.text());
+    sql.BindAll(s);
     if (!s.Step()) return std::nullopt;
     return s.Text(0);
   });
@@ -470,11 +495,17 @@ bool Store::Requeue(const std::string& id, const std::string& owner) {
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
-CancelOutcome Store::RequestCancel(const std::string& id) {
+CancelOutcome Store::RequestCancel(const std::string& id, const Scope& scope,
+                                   const std::optional<std::string>& owner,
+                                   const std::string& actor) {
   CancelOutcome outcome = CancelOutcome::kNotFound;
   Write([&](Connection& db) {
-    auto job = SelectJob(db, id);
+    auto job = SelectJob(db, id, scope);
     if (!job) return;
+    if (owner && job->created_by != *owner) {
+      outcome = CancelOutcome::kForbidden;
+      return;
+    }
     if (job->state == "queued") {
       auto s = db.Prepare(
           "UPDATE jobs SET state = 'cancelled', finished_at = ?1, version = version + 1 "
@@ -488,7 +519,9 @@ CancelOutcome Store::RequestCancel(const std::string& id) {
       outcome = CancelOutcome::kRequested;
     } else {
       outcome = CancelOutcome::kFinished;
+      return;
     }
+    AuditIn(db, {0, "", actor, job->project, "cancel", id, ""});
   });
   return outcome;
 }
@@ -517,6 +550,228 @@ std::pair<int, int> Store::RecoverExpired(int max_attempts) {
     counts.first = static_cast<int>(db.Changes());
   });
   return counts;
+}
+
+namespace {
+
+void AddFieldFilter(Sql& sql, const FieldFilter& f) {
+  static const std::set<std::string> kOps = {"=", "!=", "<", "<=", ">", ">="};
+  if (!kOps.count(f.op)) throw SqliteError("unknown operator " + f.op);
+  sql.Add(f.on_result ? " AND json_extract(r.result, ?)" : " AND json_extract(spec, ?)", f.path);
+  if (std::holds_alternative<std::monostate>(f.value)) {
+    sql.Add(f.op == "!=" ? " IS NOT NULL" : " IS NULL");
+  } else if (const auto* d = std::get_if<double>(&f.value)) {
+    sql.Add(" " + f.op + " ?", *d);
+  } else {
+    sql.Add(" " + f.op + " ?", std::get<std::string>(f.value));
+  }
+}
+
+Sql SearchSql(const ListFilter& f) {
+  const bool result_join = f.order_result_path ||
+                           std::any_of(f.where.begin(), f.where.end(),
+                                       [](const FieldFilter& w) { return w.on_result; });
+  Sql sql(std::string("SELECT ") + kJobColumns + " FROM jobs");
+  if (result_join) sql.Add(" LEFT JOIN results r ON r.job_seq = jobs.seq");
+  sql.Add(" WHERE 1=1");
+  AddScope(sql, f.scope);
+  const auto eq = [&](const char* column, const std::optional<std::string>& v) {
+    if (v) sql.Add(std::string(" AND ") + column + " = ?", *v);
+  };
+  eq("state", f.state);
+  eq("kind", f.kind);
+  eq("created_by", f.created_by);
+  eq("project", f.project);
+  eq("spec_hash", f.spec_hash);
+  for (const auto& tag : f.tags) {
+    sql.Add(" AND seq IN (SELECT job_seq FROM job_tags WHERE tag = ?)", tag);
+  }
+  if (f.name_contains) sql.Add(" AND instr(lower(name), lower(?)) > 0", *f.name_contains);
+  if (f.created_from) sql.Add(" AND created_at >= ?", *f.created_from);
+  if (f.created_to) sql.Add(" AND created_at <= ?", *f.created_to);
+  if (f.finished_from) sql.Add(" AND finished_at >= ?", *f.finished_from);
+  if (f.finished_to) sql.Add(" AND finished_at <= ?", *f.finished_to);
+  for (const auto& w : f.where) AddFieldFilter(sql, w);
+  const std::string dir = f.descending ? " DESC" : " ASC";
+  if (f.order_result_path) {
+    sql.Add(" ORDER BY (json_extract(r.result, ?) IS NULL)", *f.order_result_path);
+    sql.Add(", json_extract(r.result, ?)" + dir, *f.order_result_path);
+    sql.Add(", seq" + dir);
+  } else if (!f.order_column.empty()) {
+    static const std::set<std::string> kColumns = {"created_at", "started_at", "finished_at"};
+    if (!kColumns.count(f.order_column)) throw SqliteError("cannot order by " + f.order_column);
+    sql.Add(" ORDER BY (" + f.order_column + " IS NULL), " + f.order_column + dir + ", seq" + dir);
+  } else {
+    if (f.before_seq) sql.Add(" AND seq < ?", *f.before_seq);
+    sql.Add(" ORDER BY seq DESC");
+  }
+  sql.Add(" LIMIT ?", static_cast<std::int64_t>(f.limit));
+  sql.Add(" OFFSET ?", f.offset);
+  return sql;
+}
+
+}  // namespace
+
+std::vector<JobRecord> Store::List(const ListFilter& f) {
+  const Sql sql = SearchSql(f);
+  return Read([&](Connection& db) {
+    auto s = db.PrepareOnce(sql.text());
+    sql.BindAll(s);
+    std::vector<JobRecord> out;
+    while (s.Step()) out.push_back(ReadJob(s));
+    return out;
+  });
+}
+
+PatchOutcome Store::Update(const std::string& id, const Scope& scope, const JobPatch& patch,
+                           std::optional<std::int64_t> if_version,
+                           const std::optional<std::string>& owner, const std::string& actor) {
+  PatchOutcome out{PatchOutcome::Status::kNotFound, std::nullopt};
+  Write([&](Connection& db) {
+    auto job = SelectJob(db, id, scope);
+    if (!job) return;
+    out.job = job;
+    if (owner && job->created_by != *owner) {
+      out.status = PatchOutcome::Status::kForbidden;
+      return;
+    }
+    if (if_version && *if_version != job->version) {
+      out.status = PatchOutcome::Status::kPreconditionFailed;
+      return;
+    }
+    nlohmann::json changed = nlohmann::json::array();
+    if (patch.name) {
+      db.Prepare("UPDATE jobs SET name = ?1 WHERE seq = ?2").Bind(1, *patch.name).Bind(2, job->seq).Run();
+      changed.push_back("name");
+    }
+    if (patch.note) {
+      db.Prepare("UPDATE jobs SET note = ?1 WHERE seq = ?2").Bind(1, *patch.note).Bind(2, job->seq).Run();
+      changed.push_back("note");
+    }
+    if (patch.tags) {
+      db.Prepare("UPDATE jobs SET tags = ?1 WHERE seq = ?2")
+          .Bind(1, nlohmann::json(*patch.tags).dump())
+          .Bind(2, job->seq)
+          .Run();
+      ReplaceTags(db, job->seq, *patch.tags);
+      changed.push_back("tags");
+    }
+    db.Prepare("UPDATE jobs SET version = version + 1 WHERE seq = ?1").Bind(1, job->seq).Run();
+    AuditIn(db, {0, "", actor, job->project, "edit", id, changed.dump()});
+    out.job = SelectJob(db, id, scope);
+    out.status = PatchOutcome::Status::kUpdated;
+  });
+  return out;
+}
+
+std::vector<std::string> Store::Purge(const PurgeOptions& o) {
+  std::vector<std::string> ids;
+  Write([&](Connection& db) {
+    Sql sql(
+        "SELECT seq, id, project FROM jobs WHERE state IN ('succeeded','failed','cancelled')");
+    sql.Add(" AND finished_at < ?", o.finished_before);
+    if (o.keep_tagged) sql.Add(" AND tags = '[]' AND note IS NULL");
+    AddScope(sql, o.scope);
+    auto s = db.PrepareOnce(sql.text());
+    sql.BindAll(s);
+    std::vector<std::tuple<std::int64_t, std::string, std::string>> rows;
+    while (s.Step()) rows.emplace_back(s.Int(0), s.Text(1), s.Text(2));
+    std::map<std::string, int> per_project;
+    for (const auto& [seq, id, project] : rows) {
+      ids.push_back(id);
+      ++per_project[project];
+      if (o.dry_run) continue;
+      db.Prepare("DELETE FROM results WHERE job_seq = ?1").Bind(1, seq).Run();
+      db.Prepare("DELETE FROM job_tags WHERE job_seq = ?1").Bind(1, seq).Run();
+      db.Prepare("DELETE FROM jobs WHERE seq = ?1").Bind(1, seq).Run();
+    }
+    if (o.dry_run) return;
+    for (const auto& [project, n] : per_project) {
+      AuditIn(db, {0, "", o.actor, project, "purge", std::to_string(n) + " job(s)",
+                   "finished before " + o.finished_before + (o.keep_tagged ? ", kept tagged" : "")});
+    }
+  });
+  return ids;
+}
+
+void Store::CreateToken(const TokenRecord& t, const std::string& actor) {
+  Write([&](Connection& db) {
+    auto s = db.Prepare(
+        "INSERT INTO tokens (id, hash, user, project, role, created_at) VALUES (?1, ?2, ?3, ?4, "
+        "?5, ?6)");
+    s.Bind(1, t.id).Bind(2, t.hash).Bind(3, t.user).Bind(4, t.project).Bind(5, t.role);
+    s.Bind(6, t.created_at).Run();
+    AuditIn(db, {0, "", actor, t.project, "token_create", t.id, t.user + " as " + t.role});
+  });
+}
+
+namespace {
+constexpr const char* kTokenColumns = "id, hash, user, project, role, created_at, revoked_at";
+TokenRecord ReadToken(const Statement& s) {
+  return {s.Text(0), s.Text(1), s.Text(2), s.Text(3), s.Text(4), s.Text(5), s.OptText(6)};
+}
+}  // namespace
+
+std::vector<TokenRecord> Store::ListTokens(const Scope& scope) {
+  return Read([&](Connection& db) {
+    Sql sql(std::string("SELECT ") + kTokenColumns + " FROM tokens WHERE 1=1");
+    AddScope(sql, scope);
+    sql.Add(" ORDER BY created_at, id");
+    auto s = db.PrepareOnce(sql.text());
+    sql.BindAll(s);
+    std::vector<TokenRecord> out;
+    while (s.Step()) out.push_back(ReadToken(s));
+    return out;
+  });
+}
+
+bool Store::RevokeToken(const std::string& id, const Scope& scope, const std::string& actor) {
+  bool revoked = false;
+  Write([&](Connection& db) {
+    Sql sql;
+    sql.Add("UPDATE tokens SET revoked_at = ?", Rfc3339Now());
+    sql.Add(" WHERE id = ? AND revoked_at IS NULL", id);
+    AddScope(sql, scope);
+    sql.Add(" RETURNING project");
+    auto s = db.PrepareOnce(sql.text());
+    sql.BindAll(s);
+    if (!s.Step()) return;
+    const std::string project = s.Text(0);
+    s.Run();
+    revoked = true;
+    AuditIn(db, {0, "", actor, project, "token_revoke", id, ""});
+  });
+  return revoked;
+}
+
+std::optional<TokenRecord> Store::FindToken(const std::string& hash) {
+  return Read([&](Connection& db) -> std::optional<TokenRecord> {
+    auto s = db.Prepare(std::string("SELECT ") + kTokenColumns + " FROM tokens WHERE hash = ?1");
+    s.Bind(1, hash);
+    if (!s.Step()) return std::nullopt;
+    return ReadToken(s);
+  });
+}
+
+void Store::Audit(const AuditEntry& entry) {
+  Write([&](Connection& db) { AuditIn(db, entry); });
+}
+
+std::vector<AuditEntry> Store::ListAudit(const Scope& scope, int limit,
+                                         std::optional<std::int64_t> before_seq) {
+  return Read([&](Connection& db) {
+    Sql sql("SELECT seq, at, actor, project, action, target, detail FROM audit WHERE 1=1");
+    AddScope(sql, scope);
+    if (before_seq) sql.Add(" AND seq < ?", *before_seq);
+    sql.Add(" ORDER BY seq DESC LIMIT ?", static_cast<std::int64_t>(limit));
+    auto s = db.PrepareOnce(sql.text());
+    sql.BindAll(s);
+    std::vector<AuditEntry> out;
+    while (s.Step()) {
+      out.push_back({s.Int(0), s.Text(1), s.Text(2), s.Text(3), s.Text(4), s.Text(5), s.Text(6)});
+    }
+    return out;
+  });
 }
 
 }  // namespace cablessail::jobs

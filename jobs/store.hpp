@@ -16,8 +16,10 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <variant>
 #include <vector>
 
+#include "jobs/auth.hpp"
 #include "jobs/sqlite.hpp"
 
 namespace cablessail::jobs {
@@ -39,6 +41,8 @@ struct JobRecord {
   bool cancel_requested = false;
   double timeout_s = 0.0;
   std::int64_t version = 0;  // bumped on every change: the ETag's source
+  std::string project = "default", created_by = "local";
+  std::optional<std::string> note;
 };
 
 struct NewJob {
@@ -48,6 +52,7 @@ struct NewJob {
   double timeout_s = 0.0;
   std::optional<std::string> idempotency_key;
   std::string request_hash;
+  std::string project = "default", created_by = "local";
 };
 
 struct InsertOutcome {
@@ -55,13 +60,54 @@ struct InsertOutcome {
   JobRecord job;
 };
 
-struct ListFilter {
-  std::optional<std::string> state, kind, tag;
-  int limit = 50;
-  std::optional<std::int64_t> before_seq;  // cursor: only jobs older than this
+// A typed filter on a JSON field of the spec or the result: json_extract(<doc>, path) <op> value.
+struct FieldFilter {
+  bool on_result = false;
+  std::string path;  // SQLite JSON path ("$.a.b[0]"), bound as a parameter
+  std::string op;    // = != < <= > >=
+  std::variant<std::monostate, double, std::string> value;  // monostate: JSON null
 };
 
-enum class CancelOutcome { kCancelled, kRequested, kNotFound, kFinished };
+struct ListFilter {
+  Scope scope;
+  std::optional<std::string> state, kind, name_contains, created_by, project, spec_hash;
+  std::vector<std::string> tags;  // all must match
+  // RFC 3339 bounds in the store's own format (YYYY-MM-DDTHH:MM:SS.mmmZ), inclusive.
+  std::optional<std::string> created_from, created_to, finished_from, finished_to;
+  std::vector<FieldFilter> where;
+  // Order: "" newest first (seq; keyset cursor), else a time column or a result path.
+  std::string order_column;  // created_at | started_at | finished_at | "" (result path below)
+  std::optional<std::string> order_result_path;
+  bool descending = true;
+  int limit = 50;
+  std::optional<std::int64_t> before_seq;  // keyset cursor for the default order
+  std::int64_t offset = 0;                 // other orders page by offset
+};
+
+enum class CancelOutcome { kCancelled, kRequested, kNotFound, kFinished, kForbidden };
+
+// PATCH /v1/jobs/{id}: only these may change; spec and result are immutable.
+struct JobPatch {
+  std::optional<std::optional<std::string>> name, note;  // outer: present; inner nullopt: clear
+  std::optional<std::vector<std::string>> tags;
+};
+struct PatchOutcome {
+  enum class Status { kUpdated, kNotFound, kForbidden, kPreconditionFailed } status;
+  std::optional<JobRecord> job;
+};
+
+struct AuditEntry {
+  std::int64_t seq = 0;
+  std::string at, actor, project, action, target, detail;
+};
+
+struct PurgeOptions {
+  std::string finished_before;  // RFC 3339 in the store's format
+  bool keep_tagged = false;
+  Scope scope;
+  bool dry_run = false;
+  std::string actor = "cli";
+};
 
 struct StoreOptions {
   // "full" syncs the WAL on each group commit (survives power loss); "normal" survives a process
@@ -81,9 +127,27 @@ class Store {
   int schema_version() const { return schema_version_; }
 
   InsertOutcome Insert(const NewJob& job);
-  std::optional<JobRecord> Get(const std::string& id);
+  std::optional<JobRecord> Get(const std::string& id, const Scope& scope);
+  // Throws SqliteError on a filter SQLite rejects (the API has validated it first).
   std::vector<JobRecord> List(const ListFilter& filter);
-  std::optional<std::string> GetResult(const std::string& id);
+  std::optional<std::string> GetResult(const std::string& id, const Scope& scope);
+  // owner: when set, only a job created by that user may change (else kForbidden).
+  PatchOutcome Update(const std::string& id, const Scope& scope, const JobPatch& patch,
+                      std::optional<std::int64_t> if_version, const std::optional<std::string>& owner,
+                      const std::string& actor);
+  // Deletes finished jobs (and their results) finished before the cutoff; returns their ids.
+  std::vector<std::string> Purge(const PurgeOptions& options);
+
+  // Tokens: only hashes are stored. Revoke returns false for an unknown id.
+  void CreateToken(const TokenRecord& token, const std::string& actor);
+  std::vector<TokenRecord> ListTokens(const Scope& scope);
+  bool RevokeToken(const std::string& id, const Scope& scope, const std::string& actor);
+  std::optional<TokenRecord> FindToken(const std::string& hash);
+
+  // The audit trail, newest first.
+  void Audit(const AuditEntry& entry);
+  std::vector<AuditEntry> ListAudit(const Scope& scope, int limit,
+                                    std::optional<std::int64_t> before_seq);
   std::map<std::string, std::int64_t> CountByState();
 
   // Worker side. Claims the oldest queued job for `owner` with a lease.
@@ -113,7 +177,8 @@ class Store {
   // Back to queued without counting a failed attempt (graceful shutdown).
   bool Requeue(const std::string& id, const std::string& owner);
 
-  CancelOutcome RequestCancel(const std::string& id);
+  CancelOutcome RequestCancel(const std::string& id, const Scope& scope,
+                              const std::optional<std::string>& owner, const std::string& actor);
   // Jobs whose lease expired go back to queued, or fail as worker_lost after max_attempts.
   // Returns how many were requeued and failed.
   std::pair<int, int> RecoverExpired(int max_attempts);
@@ -152,6 +217,30 @@ class Store {
   std::condition_variable read_cv_;
   std::vector<std::unique_ptr<Connection>> idle_readers_;
 };
+
+template <typename F>
+auto Store::Read(F&& f) {
+  std::unique_ptr<Connection> db;
+  {
+    std::unique_lock lock(read_mutex_);
+    read_cv_.wait(lock, [this] { return !idle_readers_.empty(); });
+    db = std::move(idle_readers_.back());
+    idle_readers_.pop_back();
+  }
+  struct Return {
+    Store* store;
+    std::unique_ptr<Connection>& db;
+    ~Return() {
+      {
+        std::lock_guard lock(store->read_mutex_);
+        store->idle_readers_.push_back(std::move(db));
+      }
+      store->read_cv_.notify_one();
+    }
+  } give_back{this, db};
+  // A read is one implicit transaction: a consistent snapshot of the WAL.
+  return f(*db);
+}
 
 // Wall-clock helpers shared by the store and the service.
 double UnixNow();

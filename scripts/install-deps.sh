@@ -3,7 +3,7 @@
 # Idempotent: installs only the packages that are missing. Run as root on Debian 12.
 set -euo pipefail
 packages=(build-essential cmake pkg-config git curl python3
-          libeigen3-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev sqlite3
+          libeigen3-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libsqlite3-dev sqlite3
           libgtest-dev libgmock-dev libbenchmark-dev wrk)
 missing=()
 for p in "${packages[@]}"; do

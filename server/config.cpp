@@ -1,5 +1,8 @@
 #include "server/config.hpp"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
 #include <fstream>
 #include <functional>
 #include <map>
@@ -55,6 +58,33 @@ const std::map<std::string, std::pair<Setter, std::string>>& Options() {
       {"shutdown-grace-s",
        {[](Config& c, const std::string& v) { c.shutdown_grace_s = ToDouble(v); },
         "on SIGTERM, how long running jobs may finish before they are requeued (10)"}},
+      {"auth",
+       {[](Config& c, const std::string& v) {
+          if (v != "required" && v != "off") throw std::invalid_argument(v);
+          c.api.auth_required = v == "required";
+        },
+        "required (Authorization: Bearer <token> on every route but /healthz) or off (only on "
+        "loopback) (off)"}},
+      {"auth-cache-s",
+       {[](Config& c, const std::string& v) { c.api.auth_cache_s = ToDouble(v); },
+        "a verified token is re-read from the database after this long; a revocation takes "
+        "effect within it (1)"}},
+      {"metrics-open",
+       {[](Config& c, const std::string& v) {
+          if (v != "true" && v != "false") throw std::invalid_argument(v);
+          c.api.metrics_open = v == "true";
+        },
+        "with --auth required: serve /metrics without a token (false)"}},
+      {"submit-rate-per-s",
+       {[](Config& c, const std::string& v) { c.api.submit_rate_per_s = ToDouble(v); },
+        "submissions per second per token; 0 = unlimited (10)"}},
+      {"submit-burst",
+       {[](Config& c, const std::string& v) { c.api.submit_burst = ToDouble(v); },
+        "submissions a token may make at once before the rate applies (100)"}},
+      {"tls-cert",
+       {[](Config& c, const std::string& v) { c.api.tls_cert = v; },
+        "PEM certificate (chain): serve HTTPS in-process (with --tls-key)"}},
+      {"tls-key", {[](Config& c, const std::string& v) { c.api.tls_key = v; }, "PEM private key"}},
       {"synchronous",
        {[](Config& c, const std::string& v) {
           if (v != "full" && v != "normal") throw std::invalid_argument(v);
@@ -132,8 +162,29 @@ std::string ParseServeArgs(const std::vector<std::string>& args, Config& config)
   if (config.service.max_attempts < 1) return "max-attempts must be >= 1";
   if (config.service.max_timeout_s <= 0) return "max-timeout-s must be > 0";
   if (config.api.http_threads < 1) return "http-threads must be >= 1";
+  if (config.api.auth_cache_s < 0) return "auth-cache-s must be >= 0";
+  if (config.api.submit_rate_per_s < 0 || config.api.submit_burst < 1) {
+    return "submit-rate-per-s must be >= 0 and submit-burst >= 1";
+  }
+  if (config.api.tls_cert.empty() != config.api.tls_key.empty()) {
+    return "--tls-cert and --tls-key go together";
+  }
+  if (!config.api.auth_required && !IsLoopback(config.host)) {
+    return "refusing to serve " + config.host +
+           " without authentication: anyone who can reach it could read and cancel every "
+           "job. --auth off is allowed only on loopback (127.0.0.1, ::1, localhost); use --auth "
+           "required and create tokens with `cablessail token create`";
+  }
   config.service.heartbeat_s = std::min(0.5, config.service.lease_s / 4);
   return "";
+}
+
+bool IsLoopback(const std::string& host) {
+  in_addr v4{};
+  in6_addr v6{};
+  if (inet_pton(AF_INET, host.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  if (inet_pton(AF_INET6, host.c_str(), &v6) == 1) return IN6_IS_ADDR_LOOPBACK(&v6);
+  return host == "localhost";
 }
 
 }  // namespace cablessail::server

@@ -23,5 +23,7 @@ struct Config {
 // Parses `serve` arguments. Returns an error message, empty on success.
 std::string ParseServeArgs(const std::vector<std::string>& args, Config& config);
 std::string ServeUsage();
+// 127.0.0.0/8, ::1 and localhost: the only addresses --auth off may bind.
+bool IsLoopback(const std::string& host);
 
 }  // namespace cablessail::server

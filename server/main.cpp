@@ -11,6 +11,7 @@
 
 #include "api/http_api.hpp"
 #include "jobs/request.hpp"
+#include "server/admin.hpp"
 #include "server/config.hpp"
 
 namespace {
@@ -20,6 +21,8 @@ using namespace cablessail;
 constexpr const char* kUsage =
     "usage: cablessail serve [options]   serve the HTTP API (see: cablessail serve --help)\n"
     "       cablessail run FILE|-        run one job request in-process; result JSON on stdout\n"
+    "       cablessail token create|list|revoke ...   API tokens (see: cablessail token)\n"
+    "       cablessail purge --older-than 90d [--keep-tagged] [--project P] [--dry-run]\n"
     "       cablessail version\n";
 
 int Serve(const std::vector<std::string>& args) {
@@ -56,9 +59,11 @@ int Serve(const std::vector<std::string>& args) {
       std::cerr << "cablessail: signal " << sig << ", shutting down\n";
       http.Stop();
     });
-    std::cout << "cablessail " << jobs::EngineVersion() << " listening on http://" << config.host
+    std::cout << "cablessail " << jobs::EngineVersion() << " listening on "
+              << (config.api.tls_cert.empty() ? "http://" : "https://") << config.host
               << ":" << port << " (db " << config.db_path << ", " << service.worker_count()
-              << " workers)" << std::endl;
+              << " workers, auth " << (config.api.auth_required ? "required" : "off") << ")"
+              << std::endl;
     http.Listen();
     // Stop accepting first, then let running jobs finish within the grace period.
     service.Stop(config.shutdown_grace_s);
@@ -140,6 +145,8 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (command == "serve") return Serve(args);
   if (command == "run") return Run(args);
+  if (command == "token") return cablessail::server::TokenCommand(args);
+  if (command == "purge") return cablessail::server::PurgeCommand(args);
   if (command == "version" || command == "--version") {
     std::cout << "cablessail " << cablessail::jobs::EngineVersion() << "\n";
     return 0;

@@ -53,7 +53,7 @@ class ServiceTest : public ::testing::Test {
   std::string Submit(JobService& service, int steps, double step_ms = 10,
                      const std::string& kind = "slow") {
     auto out = service.Submit({{"kind", kind}, {"spec", {{"steps", steps}, {"step_ms", step_ms}}}},
-                              std::nullopt);
+                              std::nullopt, Principal::Local());
     return std::get<SubmitResult>(out).job.id;
   }
 
@@ -61,7 +61,7 @@ class ServiceTest : public ::testing::Test {
                     std::chrono::milliseconds limit = 5000ms) {
     const auto until = std::chrono::steady_clock::now() + limit;
     for (;;) {
-      auto job = service.Get(id);
+      auto job = service.Get(id, Principal::Local());
       if (job->state == state || std::chrono::steady_clock::now() > until) return *job;
       std::this_thread::sleep_for(5ms);
     }
@@ -81,7 +81,7 @@ TEST_F(ServiceTest, RunsJobsToSuccessWithProgress) {
   EXPECT_EQ(job.state, "succeeded");
   EXPECT_EQ(job.progress, 1.0);
   EXPECT_EQ(job.attempt, 1);
-  const auto result = json::parse(*service->Result(id));
+  const auto result = json::parse(*service->Result(id, Principal::Local()));
   EXPECT_EQ(result["steps"], 3);
   EXPECT_EQ(result["spec_hash"], job.spec_hash);
   EXPECT_TRUE(result["wall_time_s"].get<double>() >= 0.03);
@@ -93,11 +93,11 @@ TEST_F(ServiceTest, CancelsARunningJobWithinASecond) {
   const auto id = Submit(*service, 1000, 5);  // would take 5 s
   ASSERT_EQ(WaitFor(*service, id, "running").state, "running");
   const auto asked = std::chrono::steady_clock::now();
-  EXPECT_EQ(service->Cancel(id), CancelOutcome::kRequested);
+  EXPECT_EQ(service->Cancel(id, Principal::Local()), CancelOutcome::kRequested);
   const auto job = WaitFor(*service, id, "cancelled");
   EXPECT_EQ(job.state, "cancelled");
   EXPECT_LT(std::chrono::steady_clock::now() - asked, 1s);
-  EXPECT_FALSE(service->Result(id));
+  EXPECT_FALSE(service->Result(id, Principal::Local()));
 }
 
 TEST_F(ServiceTest, FailsAJobThatOutrunsItsTimeout) {
@@ -119,7 +119,7 @@ TEST_F(ServiceTest, ShutdownRequeuesWhatDidNotFinishAndARestartCompletesIt) {
     id = Submit(*service, 40, 10);  // 0.4 s, inside the timeout
     ASSERT_EQ(WaitFor(*service, id, "running").state, "running");
     service->Stop(0.0);  // no grace: stop it now
-    const auto job = *service->Get(id);
+    const auto job = *service->Get(id, Principal::Local());
     EXPECT_EQ(job.state, "queued");
     EXPECT_EQ(job.attempt, 0) << "a shutdown is not a failed attempt";
   }
@@ -136,7 +136,7 @@ TEST_F(ServiceTest, GracePeriodLetsRunningJobsFinish) {
   const auto id = Submit(*service, 10, 10);
   ASSERT_EQ(WaitFor(*service, id, "running").state, "running");
   service->Stop(5.0);
-  EXPECT_EQ(service->Get(id)->state, "succeeded");
+  EXPECT_EQ(service->Get(id, Principal::Local())->state, "succeeded");
 }
 
 TEST_F(ServiceTest, AJobOfALostWorkerIsRetriedAfterItsLease) {
@@ -152,7 +152,7 @@ TEST_F(ServiceTest, AJobOfALostWorkerIsRetriedAfterItsLease) {
 
 TEST_F(ServiceTest, RejectsAnInvalidSpecBeforeQueueing) {
   auto service = MakeService(0);
-  auto out = service->Submit({{"kind", "slow"}, {"spec", {{"steps", 0}}}}, std::nullopt);
+  auto out = service->Submit({{"kind", "slow"}, {"spec", {{"steps", 0}}}}, std::nullopt, Principal::Local());
   ASSERT_TRUE(std::holds_alternative<Problem>(out));
   const auto& p = std::get<Problem>(out);
   EXPECT_EQ(HttpStatus(p.code), 422);

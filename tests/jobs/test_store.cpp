@@ -31,12 +31,12 @@ TEST_F(StoreTest, MigratesAndReopens) {
   std::string id;
   {
     Store store(path);
-    EXPECT_EQ(store.schema_version(), 1);
+    EXPECT_EQ(store.schema_version(), 2);
     id = store.Insert(MakeJob()).job.id;
   }
   Store again(path);
-  EXPECT_EQ(again.schema_version(), 1);
-  const auto job = again.Get(id);
+  EXPECT_EQ(again.schema_version(), 2);
+  const auto job = again.Get(id, Scope::All());
   ASSERT_TRUE(job);
   EXPECT_EQ(job->state, "queued");
   EXPECT_EQ(job->attempt, 0);
@@ -65,9 +65,9 @@ TEST_F(StoreTest, ClaimRunsOldestFirstAndCompletesOnce) {
   EXPECT_FALSE(store.Complete(a.id, "someone-else", "{}")) << "a worker without the lease";
   EXPECT_TRUE(store.Complete(a.id, "w1", R"({"ok":true})"));
   EXPECT_FALSE(store.Complete(a.id, "w1", R"({"ok":2})")) << "finished jobs are final";
-  EXPECT_EQ(*store.GetResult(a.id), R"({"ok":true})");
-  EXPECT_EQ(store.Get(a.id)->state, "succeeded");
-  EXPECT_EQ(store.Get(a.id)->progress, 1.0);
+  EXPECT_EQ(*store.GetResult(a.id, Scope::All()), R"({"ok":true})");
+  EXPECT_EQ(store.Get(a.id, Scope::All())->state, "succeeded");
+  EXPECT_EQ(store.Get(a.id, Scope::All())->progress, 1.0);
   EXPECT_EQ(store.ClaimNext("w1", 10)->id, b.id);
   EXPECT_FALSE(store.ClaimNext("w1", 10)) << "queue empty";
 }
@@ -79,12 +79,12 @@ TEST_F(StoreTest, ExpiredLeasesRequeueThenFailAsWorkerLost) {
   auto [requeued, failed] = store.RecoverExpired(2);
   EXPECT_EQ(requeued, 1);
   EXPECT_EQ(failed, 0);
-  EXPECT_EQ(store.Get(job.id)->state, "queued");
+  EXPECT_EQ(store.Get(job.id, Scope::All())->state, "queued");
   ASSERT_TRUE(store.ClaimNext("dead-again", -1.0));
-  EXPECT_EQ(store.Get(job.id)->attempt, 2);
+  EXPECT_EQ(store.Get(job.id, Scope::All())->attempt, 2);
   std::tie(requeued, failed) = store.RecoverExpired(2);
   EXPECT_EQ(failed, 1);
-  const auto lost = store.Get(job.id);
+  const auto lost = store.Get(job.id, Scope::All());
   EXPECT_EQ(lost->state, "failed");
   ASSERT_TRUE(lost->error);
   EXPECT_NE(lost->error->find("worker_lost"), std::string::npos);
@@ -92,7 +92,7 @@ TEST_F(StoreTest, ExpiredLeasesRequeueThenFailAsWorkerLost) {
   const auto live = store.Insert(MakeJob(R"({"n":3})")).job;
   ASSERT_TRUE(store.ClaimNext("alive", 60));
   EXPECT_EQ(store.RecoverExpired(2).first, 0);
-  EXPECT_EQ(store.Get(live.id)->state, "running");
+  EXPECT_EQ(store.Get(live.id, Scope::All())->state, "running");
 }
 
 TEST_F(StoreTest, HeartbeatRenewsLeaseAndReportsCancel) {
@@ -100,17 +100,17 @@ TEST_F(StoreTest, HeartbeatRenewsLeaseAndReportsCancel) {
   const auto job = store.Insert(MakeJob()).job;
   store.ClaimNext("w", 0.2);
   EXPECT_TRUE(store.Heartbeat("w", {{job.id, 0.5}}, 60).empty());
-  EXPECT_EQ(store.Get(job.id)->progress, 0.5);
+  EXPECT_EQ(store.Get(job.id, Scope::All())->progress, 0.5);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(store.RecoverExpired(3).first, 0) << "the heartbeat extended the lease";
-  EXPECT_EQ(store.RequestCancel(job.id), CancelOutcome::kRequested);
+  EXPECT_EQ(store.RequestCancel(job.id, Scope::All(), std::nullopt, "test"), CancelOutcome::kRequested);
   EXPECT_EQ(store.Heartbeat("w", {{job.id, 0.6}}, 60), std::vector<std::string>{job.id});
   EXPECT_TRUE(store.FinishCancelled(job.id, "w"));
-  EXPECT_EQ(store.RequestCancel(job.id), CancelOutcome::kFinished);
-  EXPECT_EQ(store.RequestCancel("nope"), CancelOutcome::kNotFound);
+  EXPECT_EQ(store.RequestCancel(job.id, Scope::All(), std::nullopt, "test"), CancelOutcome::kFinished);
+  EXPECT_EQ(store.RequestCancel("nope", Scope::All(), std::nullopt, "test"), CancelOutcome::kNotFound);
   const auto queued = store.Insert(MakeJob(R"({"n":9})")).job;
-  EXPECT_EQ(store.RequestCancel(queued.id), CancelOutcome::kCancelled);
-  EXPECT_EQ(store.Get(queued.id)->state, "cancelled");
+  EXPECT_EQ(store.RequestCancel(queued.id, Scope::All(), std::nullopt, "test"), CancelOutcome::kCancelled);
+  EXPECT_EQ(store.Get(queued.id, Scope::All())->state, "cancelled");
   EXPECT_FALSE(store.ClaimNext("w", 10)) << "a cancelled job is never claimed";
 }
 
@@ -145,7 +145,7 @@ TEST_F(StoreTest, ListsNewestFirstWithFiltersAndCursor) {
   page = store.List(filter);
   EXPECT_EQ(page[0].id, ids[14]);
   filter = {};
-  filter.tag = "odd";
+  filter.tags = {"odd"};
   filter.limit = 100;
   EXPECT_EQ(store.List(filter).size(), 12u);
   filter.state = "running";

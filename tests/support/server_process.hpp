@@ -16,12 +16,18 @@ namespace cablessail::testing {
 
 class ServerProcess {
  public:
-  ServerProcess(const std::string& db_path, std::vector<std::string> extra_args = {}) {
+  // stderr_path: where the server's stderr goes (inherited when empty).
+  ServerProcess(const std::string& db_path, std::vector<std::string> extra_args = {},
+                const std::string& stderr_path = "") {
     int out[2];
     if (pipe(out) != 0) throw std::runtime_error("pipe");
     pid_ = fork();
     if (pid_ == 0) {
       dup2(out[1], STDOUT_FILENO);
+      if (!stderr_path.empty()) {
+        FILE* err = fopen(stderr_path.c_str(), "w");
+        if (err) dup2(fileno(err), STDERR_FILENO);
+      }
       close(out[0]);
       close(out[1]);
       std::vector<std::string> args = {CABLESSAIL_BINARY, "serve", "--db", db_path, "--port", "0"};
@@ -42,8 +48,9 @@ class ServerProcess {
       throw std::runtime_error("server did not start");
     }
     const std::string text = line;
-    const auto colon = text.find(':', text.find("http://") + 7);
+    const auto colon = text.find(':', text.find("://") + 3);
     port_ = std::stoi(text.substr(colon + 1));
+    first_line_ = text;
     stdout_ = f;
   }
   ~ServerProcess() {
@@ -54,6 +61,7 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   int port() const { return port_; }
+  const std::string& first_line() const { return first_line_; }
   pid_t pid() const { return pid_; }
   httplib::Client Client() const {
     httplib::Client c("127.0.0.1", port_);
@@ -78,6 +86,7 @@ class ServerProcess {
   }
   pid_t pid_ = -1;
   int port_ = 0;
+  std::string first_line_;
   FILE* stdout_ = nullptr;
 };
 

@@ -1,0 +1,285 @@
+#include "api/list_query.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include "jobs/auth.hpp"
+
+namespace cablessail::api {
+namespace {
+
+bool AllOf(const std::string& s, int (*pred)(int)) {
+  return std::all_of(s.begin(), s.end(), [&](char c) { return pred(static_cast<unsigned char>(c)); });
+}
+
+// RFC 3339 date or UTC date-time → the store's "YYYY-MM-DDTHH:MM:SS.mmmZ" (text order = time
+// order). `end_of_day`: a bare date as an upper bound means its last millisecond.
+std::optional<std::string> NormalizeTime(const std::string& v, bool end_of_day) {
+  const auto digits = [&](size_t at, size_t n) {
+    return v.size() >= at + n && AllOf(v.substr(at, n), isdigit);
+  };
+  if (!digits(0, 4) || v.size() < 10 || v[4] != '-' || !digits(5, 2) || v[7] != '-' ||
+      !digits(8, 2)) {
+    return std::nullopt;
+  }
+  const int month = std::stoi(v.substr(5, 2)), day = std::stoi(v.substr(8, 2));
+  if (month < 1 || month > 12 || day < 1 || day > 31) return std::nullopt;
+  if (v.size() == 10) return v + (end_of_day ? "T23:59:59.999Z" : "T00:00:00.000Z");
+  if (v.size() < 20 || (v[10] != 'T' && v[10] != 't') || !digits(11, 2) || v[13] != ':' ||
+      !digits(14, 2) || v[16] != ':' || !digits(17, 2) || (v.back() != 'Z' && v.back() != 'z')) {
+    return std::nullopt;
+  }
+  if (std::stoi(v.substr(11, 2)) > 23 || std::stoi(v.substr(14, 2)) > 59 ||
+      std::stoi(v.substr(17, 2)) > 60) {
+    return std::nullopt;
+  }
+  std::string ms = "000";
+  if (v.size() > 20) {
+    if (v[19] != '.' || !digits(20, v.size() - 21) || v.size() == 21) return std::nullopt;
+    const std::string frac = v.substr(20, v.size() - 21);
+    for (size_t i = 0; i < 3 && i < frac.size(); ++i) ms[i] = frac[i];
+  }
+  return v.substr(0, 10) + "T" + v.substr(11, 8) + "." + ms + "Z";
+}
+
+// "<pointer><op><value>" with op one of = != < <= > >=.
+bool ParseWhere(const std::string& text, jobs::FieldFilter& f, std::string& error) {
+  const size_t at = text.find_first_of("=!<>");
+  if (at == std::string::npos) {
+    error = "must be <JSON pointer><op><value> with op one of = != < <= > >=";
+    return false;
+  }
+  std::string document;
+  const auto path = PointerToJsonPath(text.substr(0, at), document, error);
+  if (!path) return false;
+  f.on_result = document == "result";
+  f.path = *path;
+  std::string rest = text.substr(at);
+  for (const char* op : {"<=", ">=", "!=", "=", "<", ">"}) {
+    if (rest.rfind(op, 0) == 0) {
+      f.op = op;
+      rest = rest.substr(std::strlen(op));
+      break;
+    }
+  }
+  if (f.op.empty()) {
+    error = "must be <JSON pointer><op><value> with op one of = != < <= > >=";
+    return false;
+  }
+  if (rest == "null") {
+    if (f.op != "=" && f.op != "!=") {
+      error = "null compares only with = or !=";
+      return false;
+    }
+    f.value = std::monostate{};
+    return true;
+  }
+  if (rest == "true" || rest == "false") {
+    f.value = rest == "true" ? 1.0 : 0.0;  // json_extract gives 1/0 for booleans
+    return true;
+  }
+  if (rest.size() >= 2 && rest.front() == '"' && rest.back() == '"') {
+    f.value = rest.substr(1, rest.size() - 2);
+    return true;
+  }
+  char* end = nullptr;
+  const double number = std::strtod(rest.c_str(), &end);
+  if (!rest.empty() && end == rest.c_str() + rest.size() && std::isfinite(number) &&
+      !std::isspace(static_cast<unsigned char>(rest[0]))) {
+    f.value = number;
+  } else if (f.op != "=" && f.op != "!=") {
+    error = "< <= > >= compare numbers (or a \"quoted\" string); '" + rest + "' is neither";
+    return false;
+  } else {
+    f.value = rest;
+  }
+  return true;
+}
+
+std::optional<std::string> Base64UrlDecode(const std::string& in) {
+  static constexpr char kB64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+  std::string out;
+  int val = 0, bits = -8;
+  for (char c : in) {
+    const char* p = std::strchr(kB64, c);
+    if (p == nullptr || c == '\0') return std::nullopt;
+    val = ((val << 6) + static_cast<int>(p - kB64)) & 0xFFFFFF;
+    bits += 6;
+    if (bits >= 0) {
+      out.push_back(static_cast<char>((val >> bits) & 0xFF));
+      bits -= 8;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<std::string> PointerToJsonPath(const std::string& pointer, std::string& document,
+                                             std::string& error) {
+  if (pointer.rfind("/spec/", 0) == 0) {
+    document = "spec";
+  } else if (pointer.rfind("/result/", 0) == 0) {
+    document = "result";
+  } else {
+    error = "the JSON pointer must start with /spec/ or /result/";
+    return std::nullopt;
+  }
+  std::string path = "$";
+  size_t start = document.size() + 2;
+  int depth = 0;
+  while (start <= pointer.size()) {
+    const size_t slash = pointer.find('/', start);
+    const std::string token =
+        pointer.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+    if (token.empty() || token.size() > 64 ||
+        !std::all_of(token.begin(), token.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+        })) {
+      error = "each JSON pointer segment must be 1 to 64 of letters, digits, _ and -";
+      return std::nullopt;
+    }
+    if (++depth > 16) {
+      error = "the JSON pointer is deeper than 16 segments";
+      return std::nullopt;
+    }
+    path += AllOf(token, isdigit) && token.size() < 10 ? "[" + token + "]" : ".\"" + token + "\"";
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
+  return path;
+}
+
+engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRegistry& kinds,
+                                   jobs::ListFilter& filter, bool& summary) {
+  static const std::set<std::string> kStates = {"queued", "running", "succeeded", "failed",
+                                                "cancelled"};
+  static const std::set<std::string> kSingle = {
+      "state",          "kind",           "name",        "created_by",      "project",
+      "spec_hash",      "created_after",  "created_before", "finished_after", "finished_before",
+      "order_by",       "view",           "limit",       "cursor"};
+  static const std::set<std::string> kMulti = {"tag", "where"};
+  engine::FieldErrors errors;
+  const auto bad = [&](const std::string& name, std::string message) {
+    errors.push_back({"/query/" + name, std::move(message)});
+  };
+  std::map<std::string, std::string> single;
+  for (const auto& [name, value] : params) {
+    if (kMulti.count(name)) continue;
+    if (!kSingle.count(name)) {
+      bad(name, "is not a known parameter");
+    } else if (!single.emplace(name, value).second && single[name] != value) {
+      bad(name, "may be given only once");
+    }
+  }
+  const auto get = [&](const char* name) -> std::optional<std::string> {
+    const auto it = single.find(name);
+    return it == single.end() ? std::nullopt : std::optional<std::string>(it->second);
+  };
+  if ((filter.state = get("state")) && !kStates.count(*filter.state)) {
+    bad("state", "must be one of queued, running, succeeded, failed, cancelled");
+  }
+  if ((filter.kind = get("kind")) && !kinds.Find(*filter.kind)) bad("kind", "is not a known kind");
+  if ((filter.name_contains = get("name")) &&
+      (filter.name_contains->empty() || filter.name_contains->size() > 200)) {
+    bad("name", "must be 1 to 200 characters");
+  }
+  for (const char* who : {"created_by", "project"}) {
+    auto v = get(who);
+    if (v && !jobs::IsValidName(*v)) bad(who, "must be 1 to 64 of letters, digits, _ . -");
+    (std::string(who) == "project" ? filter.project : filter.created_by) = v;
+  }
+  if ((filter.spec_hash = get("spec_hash")) &&
+      (filter.spec_hash->size() != 64 || !AllOf(*filter.spec_hash, isxdigit))) {
+    bad("spec_hash", "must be 64 hex digits");
+  }
+  const std::pair<const char*, std::optional<std::string>*> times[] = {
+      {"created_after", &filter.created_from},
+      {"created_before", &filter.created_to},
+      {"finished_after", &filter.finished_from},
+      {"finished_before", &filter.finished_to}};
+  for (const auto& [name, slot] : times) {
+    if (auto v = get(name)) {
+      *slot = NormalizeTime(*v, std::strstr(name, "before") != nullptr);
+      if (!*slot) bad(name, "must be an RFC 3339 date or UTC date-time (2026-12-16T15:00:00Z)");
+    }
+  }
+  int n_tags = 0, n_where = 0;
+  for (const auto& [name, value] : params) {
+    if (name == "tag") {
+      if (++n_tags > 32) {
+        bad("tag", "at most 32 tags");
+        break;
+      }
+      if (value.empty() || value.size() > 64) bad("tag", "must be 1 to 64 characters");
+      filter.tags.push_back(value);
+    } else if (name == "where") {
+      if (++n_where > 16) {
+        bad("where", "at most 16 filters");
+        break;
+      }
+      jobs::FieldFilter f;
+      std::string error;
+      if (!ParseWhere(value, f, error)) {
+        bad("where", error);
+      } else {
+        filter.where.push_back(std::move(f));
+      }
+    }
+  }
+  if (auto order = get("order_by")) {
+    filter.descending = !order->empty() && (*order)[0] == '-';
+    const std::string key = filter.descending ? order->substr(1) : *order;
+    if (key == "created_at" || key == "started_at" || key == "finished_at") {
+      if (!(key == "created_at" && filter.descending)) filter.order_column = key;
+    } else if (key.rfind("/result/", 0) == 0) {
+      std::string document, error;
+      filter.order_result_path = PointerToJsonPath(key, document, error);
+      if (!filter.order_result_path) bad("order_by", error);
+    } else {
+      bad("order_by",
+          "must be created_at, started_at, finished_at or a /result/ JSON pointer, with - for "
+          "descending");
+    }
+  }
+  if (auto view = get("view")) {
+    summary = *view == "summary";
+    if (*view != "summary" && *view != "full") bad("view", "must be full or summary");
+  }
+  if (auto text = get("limit")) {
+    const bool digits = !text->empty() && text->size() <= 4 && AllOf(*text, isdigit);
+    const int limit = digits ? std::stoi(*text) : 0;
+    if (limit < 1 || limit > 1000) {
+      bad("limit", "must be an integer from 1 to 1000");
+    } else {
+      filter.limit = limit;
+    }
+  }
+  if (auto cursor = get("cursor")) {
+    std::int64_t value = 0;
+    const std::string decoded = Base64UrlDecode(*cursor).value_or("");
+    const bool ok = decoded.size() >= 2 && decoded.size() <= 20 &&
+                    AllOf(decoded.substr(1), isdigit) && (decoded[0] == 's' || decoded[0] == 'o');
+    if (ok) value = std::stoll(decoded.substr(1));
+    const bool keyset = filter.order_column.empty() && !filter.order_result_path;
+    if (!ok || (decoded[0] == 's') != keyset) {
+      bad("cursor", "is not a cursor this server issued for this order");
+    } else if (keyset) {
+      filter.before_seq = value;
+    } else {
+      filter.offset = value;
+    }
+  }
+  return errors;
+}
+
+std::string NextCursor(const jobs::ListFilter& filter, const jobs::JobRecord& last, int limit) {
+  if (filter.order_column.empty() && !filter.order_result_path) {
+    return jobs::Base64Url("s" + std::to_string(last.seq));
+  }
+  return jobs::Base64Url("o" + std::to_string(filter.offset + limit));
+}
+
+}  // namespace cablessail::api
