@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <set>
+#include <string_view>
 
 #include "jobs/auth.hpp"
 
@@ -56,11 +57,25 @@ bool ParseWhere(const std::string& text, jobs::FieldFilter& f, std::string& erro
   if (!path) return false;
   f.on_result = document == "result";
   f.path = *path;
+  const std::string pointer = text.substr(0, at);
+  bool indexable = f.on_result;
+  for (size_t i = 1; indexable && i <= pointer.size(); ++i) {
+    const char c = i < pointer.size() ? pointer[i] : '/';
+    const bool first = pointer[i - 1] == '/';
+    if (c == '/') {
+      indexable = !first;  // no empty segment
+    } else if (first) {
+      indexable = std::isalpha(static_cast<unsigned char>(c)) || c == '_';
+    } else {
+      indexable = std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+    }
+  }
+  if (indexable) f.index_pointer = pointer.substr(std::string("/result").size());
   std::string rest = text.substr(at);
-  for (const char* op : {"<=", ">=", "!=", "=", "<", ">"}) {
-    if (rest.rfind(op, 0) == 0) {
-      f.op = op;
-      rest = rest.substr(std::strlen(op));
+  for (const std::string_view op : {"<=", ">=", "!=", "=", "<", ">"}) {
+    if (std::string_view(rest).substr(0, op.size()) == op) {
+      f.op = std::string(op);
+      rest.erase(0, op.size());
       break;
     }
   }
@@ -276,10 +291,10 @@ engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRe
 }
 
 std::string NextCursor(const jobs::ListFilter& filter, const jobs::JobRecord& last, int limit) {
-  if (filter.order_column.empty() && !filter.order_result_path) {
-    return jobs::Base64Url("s" + std::to_string(last.seq));
-  }
-  return jobs::Base64Url("o" + std::to_string(filter.offset + limit));
+  // GCC 12 warns (-Wrestrict, falsely) on "s" + std::to_string(...); build it by appending.
+  std::string text(1, filter.order_column.empty() && !filter.order_result_path ? 's' : 'o');
+  text += std::to_string(text[0] == 's' ? last.seq : filter.offset + limit);
+  return jobs::Base64Url(text);
 }
 
 }  // namespace cablessail::api

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <ctime>
 #include <nlohmann/json.hpp>
+#include <algorithm>
 #include <random>
 #include <set>
 #include <tuple>
@@ -79,6 +80,21 @@ CREATE TABLE audit (
   detail TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX audit_by_project ON audit(project, seq);
+-- Numeric (and boolean as 1/0) result leaves reached through object keys only, by JSON pointer:
+-- the index behind typed result filters (where=/result/x<90) so they need not parse every result.
+CREATE TABLE result_numbers (
+  pointer TEXT NOT NULL,
+  value REAL NOT NULL,
+  job_seq INTEGER NOT NULL REFERENCES jobs(seq),
+  PRIMARY KEY (pointer, value, job_seq)
+) WITHOUT ROWID;
+CREATE INDEX result_numbers_by_job ON result_numbers(job_seq);
+INSERT OR IGNORE INTO result_numbers (pointer, value, job_seq)
+  SELECT '/' || replace(replace(substr(t.fullkey, 3), '"', ''), '.', '/'),
+         CASE t.type WHEN 'true' THEN 1 WHEN 'false' THEN 0 ELSE t.value END, r.job_seq
+  FROM results r, json_tree(r.result) t
+  WHERE t.type IN ('integer', 'real', 'true', 'false') AND t.fullkey GLOB '$.[A-Za-z_"]*'
+    AND NOT t.fullkey GLOB '*[^A-Za-z0-9_."$]*';
 )SQL",
 };
 
@@ -452,6 +468,41 @@ bool RequeueIn(Connection& db, const std::string& id, const std::string& owner) 
   return db.Changes() == 1;
 }
 
+// Object-key segments only ([A-Za-z_][A-Za-z0-9_]*): the leaves the result_numbers index holds.
+bool IsIndexableKey(const std::string& key) {
+  if (key.empty() || std::isdigit(static_cast<unsigned char>(key[0]))) return false;
+  return std::all_of(key.begin(), key.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
+}
+
+void CollectNumbers(const nlohmann::json& v, const std::string& pointer,
+                    std::vector<std::pair<std::string, double>>& out) {
+  if (v.is_object()) {
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      if (IsIndexableKey(it.key())) CollectNumbers(it.value(), pointer + "/" + it.key(), out);
+    }
+  } else if (v.is_number()) {
+    out.emplace_back(pointer, v.get<double>());
+  } else if (v.is_boolean()) {
+    out.emplace_back(pointer, v.get<bool>() ? 1.0 : 0.0);
+  }
+}
+
+void IndexResultNumbers(Connection& db, std::int64_t rowid, const std::string& result) {
+  std::vector<std::pair<std::string, double>> numbers;
+  CollectNumbers(nlohmann::json::parse(result), "", numbers);
+  for (const auto& [pointer, value] : numbers) {
+    db.Prepare(
+          "INSERT OR IGNORE INTO result_numbers (pointer, value, job_seq) SELECT ?1, ?2, job_seq "
+          "FROM results WHERE rowid = ?3")
+        .Bind(1, pointer)
+        .Bind(2, value)
+        .Bind(3, rowid)
+        .Run();
+  }
+}
+
 bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) {
   if (f.state == "queued") return RequeueIn(db, f.id, owner);
   if (!Finish(db, f.id, owner, f.state, f.error)) return false;
@@ -459,6 +510,7 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
     auto s =
         db.Prepare("INSERT INTO results (job_seq, result) SELECT seq, ?1 FROM jobs WHERE id = ?2");
     s.Bind(1, *f.result).Bind(2, f.id).Run();
+    IndexResultNumbers(db, sqlite3_last_insert_rowid(db.raw()), *f.result);
   }
   return true;
 }
@@ -557,6 +609,11 @@ namespace {
 void AddFieldFilter(Sql& sql, const FieldFilter& f) {
   static const std::set<std::string> kOps = {"=", "!=", "<", "<=", ">", ">="};
   if (!kOps.count(f.op)) throw SqliteError("unknown operator " + f.op);
+  if (f.on_result && !f.index_pointer.empty() && std::holds_alternative<double>(f.value)) {
+    sql.Add(" AND seq IN (SELECT job_seq FROM result_numbers WHERE pointer = ?", f.index_pointer);
+    sql.Add(" AND value " + f.op + " ?)", std::get<double>(f.value));
+    return;
+  }
   sql.Add(f.on_result ? " AND json_extract(r.result, ?)" : " AND json_extract(spec, ?)", f.path);
   if (std::holds_alternative<std::monostate>(f.value)) {
     sql.Add(f.op == "!=" ? " IS NOT NULL" : " IS NULL");
@@ -681,6 +738,7 @@ std::vector<std::string> Store::Purge(const PurgeOptions& o) {
       ids.push_back(id);
       ++per_project[project];
       if (o.dry_run) continue;
+      db.Prepare("DELETE FROM result_numbers WHERE job_seq = ?1").Bind(1, seq).Run();
       db.Prepare("DELETE FROM results WHERE job_seq = ?1").Bind(1, seq).Run();
       db.Prepare("DELETE FROM job_tags WHERE job_seq = ?1").Bind(1, seq).Run();
       db.Prepare("DELETE FROM jobs WHERE seq = ?1").Bind(1, seq).Run();

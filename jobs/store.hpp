@@ -64,6 +64,9 @@ struct InsertOutcome {
 struct FieldFilter {
   bool on_result = false;
   std::string path;  // SQLite JSON path ("$.a.b[0]"), bound as a parameter
+  // The result pointer ("/a/b") when every segment is an object key the result_numbers index
+  // holds; then a numeric filter reads the index instead of parsing results.
+  std::string index_pointer;
   std::string op;    // = != < <= > >=
   std::variant<std::monostate, double, std::string> value;  // monostate: JSON null
 };

@@ -200,7 +200,7 @@ TEST_F(ApiTest, DiscoveryEndpoints) {
   auto c = server.Client();
   auto health = Body(c.Get("/healthz"));
   EXPECT_EQ(health["status"], "ok");
-  EXPECT_EQ(health["schema_version"], 1);
+  EXPECT_EQ(health["schema_version"], 2);
   const auto kinds = Body(c.Get("/v1/kinds"));
   std::set<std::string> names;
   for (const auto& k : kinds["items"]) names.insert(k["name"]);
