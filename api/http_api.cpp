@@ -11,6 +11,8 @@
 
 #include "api/list_query.hpp"
 #include "jobs/compare.hpp"
+#include "api/sweep_json.hpp"
+#include "jobs/canonical.hpp"
 #include "jobs/presets.hpp"
 #include "jobs/request.hpp"
 #include "jobs/schema.hpp"
@@ -324,15 +326,7 @@ struct HttpApi::Impl {
       auto body = ReadJsonBody(req, res);
       if (!body) return;
       std::optional<std::string> key;
-      if (req.has_header("Idempotency-Key")) {
-        key = req.get_header_value("Idempotency-Key");
-        if (key->empty() || key->size() > 200) {
-          SendProblem(
-              res, MakeProblem(Code::kUnprocessable, "Idempotency-Key must be 1 to 200 characters",
-                               {{"/headers/Idempotency-Key", "must be 1 to 200 characters"}}));
-          return;
-        }
-      }
+      if (!ReadIdempotencyKey(req, res, key)) return;
       auto outcome = service.Submit(*body, key, who);
       if (auto* problem = std::get_if<Problem>(&outcome)) {
         SendProblem(res, *problem);
@@ -430,6 +424,176 @@ struct HttpApi::Impl {
     });
     Add("GET", "/openapi.json", Access::kOpen,
         [this](auto&, auto& res, auto&, auto&) { SendJson(res, 200, openapi); });
+    AddSweepRoutes();
+  }
+
+  // Optional Idempotency-Key header; false when it was invalid (and answered).
+  bool ReadIdempotencyKey(const httplib::Request& req, httplib::Response& res,
+                          std::optional<std::string>& key) {
+    if (!req.has_header("Idempotency-Key")) return true;
+    key = req.get_header_value("Idempotency-Key");
+    if (key->empty() || key->size() > 200) {
+      SendProblem(res,
+                  MakeProblem(Code::kUnprocessable, "Idempotency-Key must be 1 to 200 characters",
+                              {{"/headers/Idempotency-Key", "must be 1 to 200 characters"}}));
+      return false;
+    }
+    return true;
+  }
+
+  void SendSweep(const httplib::Request& req, httplib::Response& res, int status,
+                 const jobs::SweepRecord& sweep) {
+    const auto definition = jobs::SweepDefinition::FromJson(json::parse(sweep.definition));
+    const std::string body = SweepToJson(sweep, service.SweepParallelism(definition)).dump();
+    const std::string etag = "W/\"" + jobs::Sha256Hex(body).substr(0, 32) + "\"";
+    res.set_header("ETag", etag);
+    if (sweep.counts.queued + sweep.counts.running > 0) res.set_header("Retry-After", "1");
+    if (status == 200 && req.get_header_value("If-None-Match") == etag) {
+      res.status = 304;
+      return;
+    }
+    res.status = status;
+    res.set_content(body, kJson);
+  }
+
+  void NotFoundSweep(httplib::Response& res, const std::string& id) {
+    SendProblem(res, MakeProblem(Code::kNotFound, "no sweep " + id));
+  }
+
+  void SendSweepTable(const httplib::Request& req, httplib::Response& res, const std::string& id,
+                      bool csv) {
+    const auto table = service.SweepTable(id);
+    if (!table) return NotFoundSweep(res, id);
+    res.status = 200;
+    if (csv || req.get_header_value("Accept").find("text/csv") != std::string::npos) {
+      res.set_header("Content-Disposition", "attachment; filename=\"" + id + ".csv\"");
+      res.set_content(jobs::SweepTableCsv(table->definition, table->rows), "text/csv");
+    } else {
+      res.set_content(jobs::SweepTableJson(table->definition, table->rows), kJson);
+    }
+  }
+
+  void AddSweepRoutes() {
+    Add("POST", "/v1/sweeps", Access::kWriter, [this](auto& req, auto& res, auto&, auto&) {
+      auto body = ReadJsonBody(req, res);
+      std::optional<std::string> key;
+      if (!body || !ReadIdempotencyKey(req, res, key)) return;
+      auto outcome = service.SubmitSweep(*body, key);
+      if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
+      const auto& submitted = std::get<jobs::SweepSubmitResult>(outcome);
+      res.set_header("Location", "/v1/sweeps/" + submitted.sweep.id);
+      SendSweep(req, res, submitted.created ? 202 : 200, submitted.sweep);
+    });
+    Add("GET", "/v1/sweeps", Access::kReader, [this](auto& req, auto& res, auto&, auto&) { ListSweeps(req, res); });
+    Add("GET", "/v1/sweeps/{id}", Access::kReader, [this](auto& req, auto& res, auto& m, auto&) {
+      const auto sweep = service.GetSweep(m[0]);
+      if (!sweep) return NotFoundSweep(res, m[0]);
+      SendSweep(req, res, 200, *sweep);
+    });
+    Add("GET", "/v1/sweeps/{id}/table", Access::kReader, [this](auto& req, auto& res, auto& m, auto&) { SendSweepTable(req, res, m[0], false); });
+    Add("GET", "/v1/sweeps/{id}/table.csv", Access::kReader, [this](auto& req, auto& res, auto& m, auto&) { SendSweepTable(req, res, m[0], true); });
+    Add("POST", "/v1/sweeps/{id}/cancel", Access::kWriter, [this](auto& req, auto& res, auto& m, auto&) {
+      const auto sweep = service.CancelSweep(m[0]);
+      if (!sweep) return NotFoundSweep(res, m[0]);
+      SendSweep(req, res, 202, *sweep);
+    });
+    Add("POST", "/v1/sweeps/{id}/retry", Access::kWriter, [this](auto& req, auto& res, auto& m, auto&) {
+      const auto sweep = service.RetrySweep(m[0]);
+      if (!sweep) return NotFoundSweep(res, m[0]);
+      SendSweep(req, res, 202, *sweep);
+    });
+    Add("POST", "/v1/sweeps/{id}/extend", Access::kWriter, [this](auto& req, auto& res, auto& m, auto&) {
+      auto body = ReadJsonBody(req, res);
+      if (!body) return;
+      auto outcome = service.ExtendSweep(m[0], *body);
+      if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
+      SendSweep(req, res, 202, std::get<jobs::SweepRecord>(outcome));
+    });
+  }
+
+  // Shared by the job and sweep listings: kind, tag, limit and cursor (and state, checked here).
+  void ParseListFilter(const httplib::Request& req, jobs::ListFilter& filter,
+                       engine::FieldErrors& errors) {
+    static const std::set<std::string> kStates = {"queued", "running", "succeeded", "failed",
+                                                  "cancelled"};
+    if (req.has_param("state")) {
+      filter.state = req.get_param_value("state");
+      if (!kStates.count(*filter.state)) {
+        errors.push_back(
+            {"/query/state", "must be one of queued, running, succeeded, failed, cancelled"});
+      }
+    }
+    if (req.has_param("kind")) {
+      filter.kind = req.get_param_value("kind");
+      if (!service.kinds().Find(*filter.kind))
+        errors.push_back({"/query/kind", "is not a known kind"});
+    }
+    if (req.has_param("tag")) filter.tags = {req.get_param_value("tag")};
+    if (req.has_param("limit")) {
+      const std::string text = req.get_param_value("limit");
+      const bool digits =
+          !text.empty() && text.size() <= 4 && std::all_of(text.begin(), text.end(), [](char c) {
+            return std::isdigit(static_cast<unsigned char>(c));
+          });
+      const int limit = digits ? std::stoi(text) : 0;
+      if (limit < 1 || limit > 1000) {
+        errors.push_back({"/query/limit", "must be an integer from 1 to 1000"});
+      } else {
+        filter.limit = limit;
+      }
+    }
+    if (req.has_param("cursor")) {
+      filter.before_seq = DecodeSeqCursor(req.get_param_value("cursor"));
+      if (!filter.before_seq) {
+        errors.push_back({"/query/cursor", "is not a cursor this server issued"});
+      }
+    }
+  }
+
+  bool CheckParams(const httplib::Request& req, const std::set<std::string>& known,
+                   engine::FieldErrors& errors) {
+    for (const auto& [name, value] : req.params) {
+      if (!known.count(name)) errors.push_back({"/query/" + name, "is not a known parameter"});
+    }
+    return errors.empty();
+  }
+
+  void ListSweeps(const httplib::Request& req, httplib::Response& res) {
+    engine::FieldErrors errors;
+    CheckParams(req, {"state", "kind", "tag", "limit", "cursor"}, errors);
+    jobs::ListFilter filter;
+    ParseListFilter(req, filter, errors);
+    if (!errors.empty()) {
+      return SendProblem(res,
+                         MakeProblem(Code::kUnprocessable, "invalid query parameters", errors));
+    }
+    // A sweep's state is derived from its children, so the state filter runs over pages here.
+    const int limit = filter.limit;
+    const auto wanted = filter.state;
+    filter.state.reset();
+    filter.limit = wanted ? 200 : limit + 1;
+    std::vector<json> items;
+    std::optional<std::int64_t> last_seq;
+    bool more = false;
+    for (;;) {
+      auto rows = service.ListSweeps(filter);
+      for (const auto& r : rows) {
+        const auto d = jobs::SweepDefinition::FromJson(json::parse(r.definition));
+        json item = SweepToJson(r, service.SweepParallelism(d));
+        if (wanted && item["state"] != *wanted) continue;
+        if (static_cast<int>(items.size()) == limit) {
+          more = true;
+          break;
+        }
+        items.push_back(std::move(item));
+        last_seq = r.seq;
+      }
+      if (more || static_cast<int>(rows.size()) < filter.limit || rows.empty()) break;
+      filter.before_seq = rows.back().seq;
+    }
+    json next =
+        more && last_seq ? json(jobs::Base64Url("s" + std::to_string(*last_seq))) : json(nullptr);
+    SendJson(res, 200, {{"items", items}, {"next_cursor", next}});
   }
 
   void ListJobs(const httplib::Request& req, httplib::Response& res, const Principal& who) {

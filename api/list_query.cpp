@@ -174,7 +174,7 @@ engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRe
   static const std::set<std::string> kSingle = {
       "state",          "kind",           "name",        "created_by",      "project",
       "spec_hash",      "created_after",  "created_before", "finished_after", "finished_before",
-      "order_by",       "view",           "limit",       "cursor"};
+      "order_by",       "view",           "limit",       "cursor",          "sweep"};
   static const std::set<std::string> kMulti = {"tag", "where"};
   engine::FieldErrors errors;
   const auto bad = [&](const std::string& name, std::string message) {
@@ -205,6 +205,9 @@ engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRe
     auto v = get(who);
     if (v && !jobs::IsValidName(*v)) bad(who, "must be 1 to 64 of letters, digits, _ . -");
     (std::string(who) == "project" ? filter.project : filter.created_by) = v;
+  }
+  if ((filter.sweep = get("sweep")) && !jobs::IsValidName(*filter.sweep)) {
+    bad("sweep", "is not a sweep id");
   }
   if ((filter.spec_hash = get("spec_hash")) &&
       (filter.spec_hash->size() != 64 || !AllOf(*filter.spec_hash, isxdigit))) {
@@ -288,6 +291,14 @@ engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRe
     }
   }
   return errors;
+}
+
+std::optional<std::int64_t> DecodeSeqCursor(const std::string& cursor) {
+  const std::string text = Base64UrlDecode(cursor).value_or("");
+  if (text.size() < 2 || text.size() > 19 || text[0] != 's' || !AllOf(text.substr(1), isdigit)) {
+    return std::nullopt;
+  }
+  return std::stoll(text.substr(1));
 }
 
 std::string NextCursor(const jobs::ListFilter& filter, const jobs::JobRecord& last, int limit) {

@@ -20,6 +20,9 @@ engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRe
 std::optional<std::string> PointerToJsonPath(const std::string& pointer, std::string& document,
                                              std::string& error);
 
+// A keyset cursor ("s<seq>", base64url) as the sweep listing issues; nullopt if not one.
+std::optional<std::int64_t> DecodeSeqCursor(const std::string& cursor);
+
 // The opaque cursor of the next page: keyset ("s<seq>") for the default order, else an offset.
 std::string NextCursor(const jobs::ListFilter& filter, const jobs::JobRecord& last_on_page,
                        int page_limit);

@@ -1,6 +1,7 @@
 #include "jobs/store.hpp"
 
 #include "jobs/sql_query.hpp"
+#include "jobs/store_rows.hpp"
 
 #include <chrono>
 #include <ctime>
@@ -52,7 +53,37 @@ CREATE TABLE results (
   result TEXT NOT NULL
 );
 )SQL",
-    // Team server (issue 11): every job belongs to a project and records who created it; API
+    // 2: sweeps. A sweep row keeps its definition; its points are ordinary jobs that name it.
+    R"SQL(
+CREATE TABLE sweeps (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  id TEXT NOT NULL UNIQUE,
+  kind TEXT NOT NULL,
+  name TEXT,
+  tags TEXT NOT NULL DEFAULT '[]',
+  definition TEXT NOT NULL,
+  points INTEGER NOT NULL,
+  max_parallel INTEGER,
+  created_at TEXT NOT NULL,
+  cancel_requested INTEGER NOT NULL DEFAULT 0,
+  idempotency_key TEXT UNIQUE,
+  request_hash TEXT,
+  version INTEGER NOT NULL DEFAULT 1
+);
+CREATE TABLE sweep_tags (
+  tag TEXT NOT NULL,
+  sweep_seq INTEGER NOT NULL REFERENCES sweeps(seq),
+  PRIMARY KEY (tag, sweep_seq)
+) WITHOUT ROWID;
+ALTER TABLE jobs ADD COLUMN sweep_id TEXT;
+ALTER TABLE jobs ADD COLUMN sweep_index INTEGER;
+ALTER TABLE jobs ADD COLUMN sweep_point TEXT;
+ALTER TABLE jobs ADD COLUMN collected TEXT;
+ALTER TABLE jobs ADD COLUMN reused_from TEXT;
+CREATE UNIQUE INDEX jobs_by_sweep ON jobs(sweep_id, sweep_index) WHERE sweep_id IS NOT NULL;
+CREATE INDEX jobs_by_sweep_state ON jobs(sweep_id, state) WHERE sweep_id IS NOT NULL;
+CREATE INDEX jobs_succeeded_by_hash ON jobs(spec_hash, engine_version) WHERE state = 'succeeded';
+    // 3: team server (issue 11): every job belongs to a project and records who created it; API
     // tokens (hashes only) and an audit trail.
     R"SQL(
 ALTER TABLE jobs ADD COLUMN project TEXT NOT NULL DEFAULT 'default';
@@ -98,10 +129,12 @@ INSERT OR IGNORE INTO result_numbers (pointer, value, job_seq)
 )SQL",
 };
 
-constexpr const char* kJobColumns =
+}  // namespace
+
+const char* const kJobColumns =
     "seq, id, kind, state, progress, spec, spec_hash, engine_version, name, tags, created_at, "
     "started_at, finished_at, attempt, error, lease_owner, lease_expires_at, cancel_requested, "
-    "timeout_s, version, project, created_by, note";
+    "timeout_s, version, sweep_id, sweep_index, reused_from, project, created_by, note";
 
 JobRecord ReadJob(const Statement& s) {
   JobRecord r;
@@ -125,9 +158,12 @@ JobRecord ReadJob(const Statement& s) {
   r.cancel_requested = s.Int(17) != 0;
   r.timeout_s = s.Real(18);
   r.version = s.Int(19);
-  r.project = s.Text(20);
-  r.created_by = s.Text(21);
-  r.note = s.OptText(22);
+  r.sweep_id = s.OptText(20);
+  r.sweep_index = s.IsNull(21) ? -1 : static_cast<int>(s.Int(21));
+  r.reused_from = s.OptText(22);
+  r.project = s.Text(23);
+  r.created_by = s.Text(24);
+  r.note = s.OptText(25);
   return r;
 }
 
@@ -140,6 +176,8 @@ std::optional<JobRecord> SelectJob(Connection& db, const std::string& id, const 
   if (!s.Step()) return std::nullopt;
   return ReadJob(s);
 }
+
+namespace {
 
 void AuditIn(Connection& db, const AuditEntry& e) {
   auto s = db.Prepare(
@@ -184,7 +222,9 @@ std::string Rfc3339Now() {
 
 // ULID-like: 48-bit millisecond time + 80 random bits in Crockford base32, so ids sort by
 // creation time and never collide across processes.
-std::string NewJobId() {
+std::string NewJobId() { return NewId('j'); }
+
+std::string NewId(char prefix) {
   static constexpr char kAlphabet[] = "0123456789abcdefghjkmnpqrstvwxyz";
   thread_local std::mt19937_64 rng{std::random_device{}() ^
                                    (static_cast<std::uint64_t>(UnixNow() * 1e6) << 1)};
@@ -192,7 +232,7 @@ std::string NewJobId() {
       static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::milliseconds>(
                                      std::chrono::system_clock::now().time_since_epoch())
                                      .count());
-  std::string id = "j";
+  std::string id(1, prefix);
   for (int shift = 45; shift >= 0; shift -= 5) id.push_back(kAlphabet[(ms >> shift) & 31]);
   const std::uint64_t r1 = rng(), r2 = rng();
   for (int i = 0; i < 8; ++i) id.push_back(kAlphabet[(r1 >> (5 * i)) & 31]);
@@ -243,6 +283,8 @@ Store::~Store() {
   sqlite3_wal_checkpoint_v2(checkpoint_db_->raw(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr,
                             nullptr);
 }
+
+int Store::LatestSchemaVersion() { return static_cast<int>(std::size(kMigrations)); }
 
 void Store::Migrate(Connection& db) {
   auto s = db.Prepare("PRAGMA user_version");
@@ -339,7 +381,7 @@ InsertOutcome Store::Insert(const NewJob& job) {
       s.Bind(1, ScopedKey(job));
       if (s.Step()) {
         outcome.job = ReadJob(s);
-        outcome.status = s.Text(23) == job.request_hash ? InsertOutcome::Status::kExisting
+        outcome.status = s.Text(kJobColumnCount) == job.request_hash ? InsertOutcome::Status::kExisting
                                                         : InsertOutcome::Status::kKeyConflict;
         return;
       }
@@ -378,8 +420,12 @@ std::optional<JobRecord> Store::Get(const std::string& id, const Scope& scope) {
 
 std::optional<std::string> Store::GetResult(const std::string& id, const Scope& scope) {
   return Read([&](Connection& db) -> std::optional<std::string> {
+    // A reused sweep child links to the job that computed its result.
     Sql sql;
-    sql.Add("SELECT r.result FROM results r JOIN jobs j ON j.seq = r.job_seq WHERE j.id = ?", id);
+    sql.Add(
+        "SELECT r.result FROM jobs j JOIN results r ON r.job_seq = COALESCE((SELECT o.seq FROM "
+        "jobs o WHERE o.id = j.reused_from), j.seq) WHERE j.id = ?",
+        id);
     AddScope(sql, scope, "j.project");
     auto s = db.Prepare(sql.text());
     sql.BindAll(s);
@@ -400,13 +446,20 @@ std::map<std::string, std::int64_t> Store::CountByState() {
 
 namespace {
 
+// Sweeps with queued children that already run max_parallel of them: their children wait.
+constexpr const char* kSaturatedSweeps =
+    "SELECT s.id FROM sweeps s WHERE s.max_parallel IS NOT NULL AND EXISTS (SELECT 1 FROM jobs q "
+    "WHERE q.sweep_id = s.id AND q.state = 'queued') AND s.max_parallel <= (SELECT COUNT(*) FROM "
+    "jobs c WHERE c.sweep_id = s.id AND c.state = 'running')";
+
 std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s) {
   std::optional<JobRecord> claimed;
   auto s = db.Prepare(
       std::string("UPDATE jobs SET state = 'running', attempt = attempt + 1, "
                   "started_at = ?1, lease_owner = ?2, lease_expires_at = ?3, "
                   "version = version + 1 WHERE seq = (SELECT seq FROM jobs WHERE state = "
-                  "'queued' ORDER BY seq LIMIT 1) RETURNING ") +
+                  "'queued' AND (sweep_id IS NULL OR sweep_id NOT IN (" +
+                  std::string(kSaturatedSweeps) + ")) ORDER BY seq LIMIT 1) RETURNING ") +
       kJobColumns);
   s.Bind(1, Rfc3339Now()).Bind(2, owner).Bind(3, UnixNow() + lease_s);
   if (s.Step()) claimed = ReadJob(s);
@@ -512,6 +565,10 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
     s.Bind(1, *f.result).Bind(2, f.id).Run();
     IndexResultNumbers(db, sqlite3_last_insert_rowid(db.raw()), *f.result);
   }
+  if (f.collected) {
+    auto s = db.Prepare("UPDATE jobs SET collected = ?1 WHERE id = ?2");
+    s.Bind(1, *f.collected).Bind(2, f.id).Run();
+  }
   return true;
 }
 
@@ -528,22 +585,22 @@ Store::FinishOutcome Store::FinishAndClaim(const Finish* finish, const std::stri
 }
 
 bool Store::Complete(const std::string& id, const std::string& owner, const std::string& result) {
-  const Finish f{id, "succeeded", result, std::nullopt};
+  const Finish f{id, "succeeded", result, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Fail(const std::string& id, const std::string& owner, const std::string& problem) {
-  const Finish f{id, "failed", std::nullopt, problem};
+  const Finish f{id, "failed", std::nullopt, problem, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::FinishCancelled(const std::string& id, const std::string& owner) {
-  const Finish f{id, "cancelled", std::nullopt, std::nullopt};
+  const Finish f{id, "cancelled", std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Requeue(const std::string& id, const std::string& owner) {
-  const Finish f{id, "queued", std::nullopt, std::nullopt};
+  const Finish f{id, "queued", std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
@@ -640,6 +697,7 @@ Sql SearchSql(const ListFilter& f) {
   eq("created_by", f.created_by);
   eq("project", f.project);
   eq("spec_hash", f.spec_hash);
+  eq("sweep_id", f.sweep);
   for (const auto& tag : f.tags) {
     sql.Add(" AND seq IN (SELECT job_seq FROM job_tags WHERE tag = ?)", tag);
   }

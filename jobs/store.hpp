@@ -21,6 +21,7 @@
 
 #include "jobs/auth.hpp"
 #include "jobs/sqlite.hpp"
+#include "jobs/sweep_progress.hpp"
 
 namespace cablessail::jobs {
 
@@ -43,6 +44,11 @@ struct JobRecord {
   std::int64_t version = 0;  // bumped on every change: the ETag's source
   std::string project = "default", created_by = "local";
   std::optional<std::string> note;
+  // Sweep children: the sweep, the point's index; reused_from: the job whose result this one
+  // links to instead of recomputing it (same spec_hash and engine version).
+  std::optional<std::string> sweep_id;
+  int sweep_index = -1;
+  std::optional<std::string> reused_from;
 };
 
 struct NewJob {
@@ -73,7 +79,7 @@ struct FieldFilter {
 
 struct ListFilter {
   Scope scope;
-  std::optional<std::string> state, kind, name_contains, created_by, project, spec_hash;
+  std::optional<std::string> state, kind, name_contains, created_by, project, spec_hash, sweep;
   std::vector<std::string> tags;  // all must match
   // RFC 3339 bounds in the store's own format (YYYY-MM-DDTHH:MM:SS.mmmZ), inclusive.
   std::optional<std::string> created_from, created_to, finished_from, finished_to;
@@ -112,6 +118,53 @@ struct PurgeOptions {
   std::string actor = "cli";
 };
 
+struct NewSweepChild {
+  int index = 0;
+  std::string point;  // JSON array text of the axis values
+  std::string spec, spec_hash;
+  // Reuse: the succeeded job whose result this child links to, and its collected columns.
+  std::optional<std::string> reused_from, collected;
+};
+
+struct NewSweep {
+  std::string kind, definition, engine_version;  // definition: SweepDefinition JSON text
+  std::optional<std::string> name;
+  std::vector<std::string> tags;
+  std::optional<int> max_parallel;
+  int points = 0;
+  double timeout_s = 0.0;
+  std::optional<std::string> idempotency_key;
+  std::string request_hash;
+  std::vector<NewSweepChild> children;
+};
+
+using SweepCounts = SweepProgress;
+
+struct SweepRecord {
+  std::int64_t seq = 0;
+  std::string id, kind, definition, created_at;
+  std::optional<std::string> name;
+  std::string tags = "[]";
+  int points = 0;
+  bool cancel_requested = false;
+  SweepCounts counts;
+};
+
+struct SweepInsertOutcome {
+  enum class Status { kCreated, kExisting, kKeyConflict } status;
+  std::optional<SweepRecord> sweep;
+};
+
+struct SweepTableRow {
+  int index = 0;
+  std::string point, state, job_id;
+  std::optional<std::string> collected, reason;
+};
+
+struct ReusableResult {
+  std::string job_id, result;
+};
+
 struct StoreOptions {
   // "full" syncs the WAL on each group commit (survives power loss); "normal" survives a process
   // crash but not power loss.
@@ -128,6 +181,8 @@ class Store {
   Store& operator=(const Store&) = delete;
 
   int schema_version() const { return schema_version_; }
+  // The version this build migrates every database to (the number of migrations).
+  static int LatestSchemaVersion();
 
   InsertOutcome Insert(const NewJob& job);
   std::optional<JobRecord> Get(const std::string& id, const Scope& scope);
@@ -164,6 +219,7 @@ class Store {
   struct Finish {
     std::string id, state;
     std::optional<std::string> result, error;
+    std::optional<std::string> collected;  // sweep children: the collected columns (JSON array)
   };
   struct FinishOutcome {
     bool finished = false;  // false: the lease was lost, someone else owns the job now
@@ -182,6 +238,24 @@ class Store {
 
   CancelOutcome RequestCancel(const std::string& id, const Scope& scope,
                               const std::optional<std::string>& owner, const std::string& actor);
+
+  // Sweeps (jobs/sweep_store.cpp). A sweep row holds its definition; its points are ordinary jobs.
+  SweepInsertOutcome InsertSweep(const NewSweep& sweep);
+  // Appends `more.children` to a sweep whose point count is still `expected_points` (false: it
+  // changed meanwhile), storing its new definition and point count.
+  bool ExtendSweep(const std::string& id, int expected_points, const NewSweep& more);
+  std::optional<SweepRecord> GetSweep(const std::string& id);
+  // Only the definition JSON text (what a worker needs to collect a child's columns).
+  std::optional<std::string> SweepDefinitionText(const std::string& id);
+  std::vector<SweepRecord> ListSweeps(const ListFilter& filter);
+  std::vector<SweepTableRow> SweepTable(const std::string& id);
+  // Queued children → cancelled, running ones asked to stop (their ids returned).
+  std::vector<std::string> CancelSweep(const std::string& id);
+  // Failed and cancelled children → queued (attempts reset); returns how many.
+  int RetrySweep(const std::string& id);
+  // The latest succeeded job with this hash and engine version (a reusable result), if any.
+  std::optional<ReusableResult> FindReusable(const std::string& spec_hash,
+                                             const std::string& engine_version);
   // Jobs whose lease expired go back to queued, or fail as worker_lost after max_attempts.
   // Returns how many were requeued and failed.
   std::pair<int, int> RecoverExpired(int max_attempts);
@@ -191,7 +265,28 @@ class Store {
   void Write(WriteOp op);
   void WriterLoop();
   template <typename F>
-  auto Read(F&& f);
+  auto Read(F&& f) {
+    std::unique_ptr<Connection> db;
+    {
+      std::unique_lock lock(read_mutex_);
+      read_cv_.wait(lock, [this] { return !idle_readers_.empty(); });
+      db = std::move(idle_readers_.back());
+      idle_readers_.pop_back();
+    }
+    struct Return {
+      Store* store;
+      std::unique_ptr<Connection>& db;
+      ~Return() {
+        {
+          std::lock_guard lock(store->read_mutex_);
+          store->idle_readers_.push_back(std::move(db));
+        }
+        store->read_cv_.notify_one();
+      }
+    } give_back{this, db};
+    // A read is one implicit transaction: a consistent snapshot of the WAL.
+    return f(*db);
+  }
   void Migrate(Connection& db);
 
   std::string path_;
@@ -221,33 +316,12 @@ class Store {
   std::vector<std::unique_ptr<Connection>> idle_readers_;
 };
 
-template <typename F>
-auto Store::Read(F&& f) {
-  std::unique_ptr<Connection> db;
-  {
-    std::unique_lock lock(read_mutex_);
-    read_cv_.wait(lock, [this] { return !idle_readers_.empty(); });
-    db = std::move(idle_readers_.back());
-    idle_readers_.pop_back();
-  }
-  struct Return {
-    Store* store;
-    std::unique_ptr<Connection>& db;
-    ~Return() {
-      {
-        std::lock_guard lock(store->read_mutex_);
-        store->idle_readers_.push_back(std::move(db));
-      }
-      store->read_cv_.notify_one();
-    }
-  } give_back{this, db};
-  // A read is one implicit transaction: a consistent snapshot of the WAL.
-  return f(*db);
-}
 
 // Wall-clock helpers shared by the store and the service.
 double UnixNow();
 std::string Rfc3339Now();
 std::string NewJobId();
+// A time-ordered id with a one-letter prefix ('j' jobs, 's' sweeps).
+std::string NewId(char prefix);
 
 }  // namespace cablessail::jobs
