@@ -83,6 +83,7 @@ ALTER TABLE jobs ADD COLUMN reused_from TEXT;
 CREATE UNIQUE INDEX jobs_by_sweep ON jobs(sweep_id, sweep_index) WHERE sweep_id IS NOT NULL;
 CREATE INDEX jobs_by_sweep_state ON jobs(sweep_id, state) WHERE sweep_id IS NOT NULL;
 CREATE INDEX jobs_succeeded_by_hash ON jobs(spec_hash, engine_version) WHERE state = 'succeeded';
+)SQL",
     // 3: team server (issue 11): every job belongs to a project and records who created it; API
     // tokens (hashes only) and an audit trail.
     R"SQL(
