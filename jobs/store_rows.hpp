@@ -12,8 +12,8 @@ namespace cablessail::jobs {
 
 // SELECT list of a job row, in ReadJob's order.
 extern const char* const kJobColumns;
-constexpr int kJobColumnCount = 24;
+constexpr int kJobColumnCount = 27;
 JobRecord ReadJob(const Statement& s);
-std::optional<JobRecord> SelectJob(Connection& db, const std::string& id);
+std::optional<JobRecord> SelectJob(Connection& db, const std::string& id, const Scope& scope);
 
 }  // namespace cablessail::jobs

@@ -176,12 +176,12 @@ std::vector<SweepRecord> Store::ListSweeps(const ListFilter& f) {
   return Read([&](Connection& db) {
     std::string sql = std::string("SELECT ") + kSweepColumns + " FROM sweeps s WHERE 1=1";
     if (f.kind) sql += " AND s.kind = ?2";
-    if (f.tag) sql += " AND s.seq IN (SELECT sweep_seq FROM sweep_tags WHERE tag = ?3)";
+    if (!f.tags.empty()) sql += " AND s.seq IN (SELECT sweep_seq FROM sweep_tags WHERE tag = ?3)";
     if (f.before_seq) sql += " AND s.seq < ?4";
     sql += " ORDER BY s.seq DESC LIMIT ?5";
     auto s = db.Prepare(sql);
     if (f.kind) s.Bind(2, *f.kind);
-    if (f.tag) s.Bind(3, *f.tag);
+    if (!f.tags.empty()) s.Bind(3, f.tags.front());
     if (f.before_seq) s.Bind(4, *f.before_seq);
     s.Bind(5, static_cast<std::int64_t>(f.limit));
     std::vector<SweepRecord> out;

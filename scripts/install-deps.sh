@@ -5,7 +5,7 @@
 #   install-deps.sh --serve   only what building and serving need (scripts/serve.sh)
 set -euo pipefail
 packages=(build-essential cmake pkg-config curl
-          libeigen3-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev)
+          libeigen3-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libsqlite3-dev)
 if [ "${1:-}" != "--serve" ]; then
   packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
              prometheus)  # for promtool (tests/contract/test_metrics.py)

@@ -13,6 +13,7 @@
 
 #include "api/http_api.hpp"
 #include "jobs/request.hpp"
+#include "server/admin.hpp"
 #include "jobs/sweep.hpp"
 #include "server/client.hpp"
 #include "server/config.hpp"
@@ -28,6 +29,8 @@ constexpr const char* kUsage =
     "                                    (or the sweep's table, JSON or CSV) on stdout\n"
     "       cablessail submit|get|list|result|cancel|watch ...   client of a server (see: "
     "cablessail help)\n"
+    "       cablessail token create|list|revoke ...   API tokens (see: cablessail token)\n"
+    "       cablessail purge --older-than 90d [--keep-tagged] [--project P] [--dry-run]\n"
     "       cablessail version\n";
 
 int Serve(const std::vector<std::string>& args) {
@@ -64,9 +67,11 @@ int Serve(const std::vector<std::string>& args) {
       std::cerr << "cablessail: signal " << sig << ", shutting down\n";
       http.Stop();
     });
-    std::cout << "cablessail " << jobs::EngineVersion() << " listening on http://" << config.host
+    std::cout << "cablessail " << jobs::EngineVersion() << " listening on "
+              << (config.api.tls_cert.empty() ? "http://" : "https://") << config.host
               << ":" << port << " (db " << config.db_path << ", " << service.worker_count()
-              << " workers)" << std::endl;
+              << " workers, auth " << (config.api.auth_required ? "required" : "off") << ")"
+              << std::endl;
     http.Listen();
     // Stop accepting first, then let running jobs finish within the grace period.
     service.Stop(config.shutdown_grace_s);
@@ -189,6 +194,8 @@ int main(int argc, char** argv) {
   if (command == "run") return Run(args);
   if (cablessail::server::IsClientCommand(command))
     return cablessail::server::RunClient(command, args);
+  if (command == "token") return cablessail::server::TokenCommand(args);
+  if (command == "purge") return cablessail::server::PurgeCommand(args);
   if (command == "version" || command == "--version") {
     std::cout << "cablessail " << cablessail::jobs::EngineVersion() << "\n";
     return 0;
