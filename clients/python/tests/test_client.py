@@ -52,7 +52,7 @@ class WithWorkers(unittest.TestCase):
     def test_wait_reports_live_progress(self):
         client = CountingClient(self.server.url)
         spec = {"boom": SC, "model": "ccsub", "samples": 5000, "layers": 3, "nodes": 64,
-                "epochs": 60, "optimizer": "adam", "seed": 1}  # a few seconds of training
+                "epochs": 240, "optimizer": "adam", "seed": 1}  # seconds of training: seen running by 1 s polls
         seen, etas, epochs = [], [], []
 
         def note(job):
@@ -70,8 +70,8 @@ class WithWorkers(unittest.TestCase):
         self.assertTrue(all(e is not None and e >= 0 for e in etas), etas)
         self.assertTrue(epochs, "no live training numbers seen")
         for live in epochs:
-            self.assertEqual(live["epochs"], 60)
-            self.assertTrue(1 <= live["epoch"] <= 60, live)
+            self.assertEqual(live["epochs"], spec["epochs"])
+            self.assertTrue(1 <= live["epoch"] <= spec["epochs"], live)
             self.assertGreater(live["training_loss"], 0)
         self.assertEqual([e["epoch"] for e in epochs], sorted(e["epoch"] for e in epochs))
 
