@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "api/list_query.hpp"
-#include "jobs/compare.hpp"
 #include "api/sweep_json.hpp"
 #include "jobs/canonical.hpp"
+#include "jobs/compare.hpp"
 #include "jobs/presets.hpp"
 #include "jobs/request.hpp"
 #include "jobs/schema.hpp"
@@ -64,9 +64,9 @@ QueryParams RawQuery(const httplib::Request& req) {
     start = amp + 1;
     if (item.empty()) continue;
     const size_t eq = item.find('=');
-    out.emplace(httplib::detail::decode_url(item.substr(0, eq), true),
-                eq == std::string::npos ? ""
-                                        : httplib::detail::decode_url(item.substr(eq + 1), true));
+    out.emplace(
+        httplib::detail::decode_url(item.substr(0, eq), true),
+        eq == std::string::npos ? "" : httplib::detail::decode_url(item.substr(eq + 1), true));
   }
   return out;
 }
@@ -335,11 +335,11 @@ struct HttpApi::Impl {
       if (!who.token_id.empty()) {
         if (const double wait_s = submit_limiter.Take(who.token_id); wait_s > 0) {
           res.set_header("Retry-After", std::to_string(static_cast<int>(std::ceil(wait_s))));
-          return SendProblem(res, MakeProblem(Code::kTooManyRequests,
-                                              "this token submits faster than its limit of " +
-                                                  FormatNumber(options.submit_rate_per_s) +
-                                                  " jobs/s (burst " +
-                                                  FormatNumber(options.submit_burst) + ")"));
+          return SendProblem(
+              res, MakeProblem(Code::kTooManyRequests,
+                               "this token submits faster than its limit of " +
+                                   FormatNumber(options.submit_rate_per_s) + " jobs/s (burst " +
+                                   FormatNumber(options.submit_burst) + ")"));
         }
       }
       auto body = ReadJsonBody(req, res);
@@ -371,46 +371,47 @@ struct HttpApi::Impl {
     });
     Add("GET", "/v1/jobs/{id}/result", Access::kReader,
         [this](auto& req, auto& res, auto& m, auto& who) {
-      const auto job = service.Get(m[0], who);
-      if (!job) return NotFoundJob(res, m[0]);
-      if (job->state != "succeeded") {
-        Problem p = MakeProblem(Code::kConflict, "job " + job->id + " is " + job->state +
-                                                     (IsLive(job->state) ? "; poll it until it "
-                                                                           "has finished"
-                                                                         : "; it has no result"));
-        p.errors.push_back({"/state", "is " + job->state + ", not succeeded"});
-        if (IsLive(job->state)) res.set_header("Retry-After", "1");
-        return SendProblem(res, p);
-      }
-      const auto result = service.Result(job->id, who);
-      if (!result) return SendProblem(res, MakeProblem(Code::kInternal, "result missing"));
-      if (!req.params.empty()) return SendTable(req, res, *result);
-      // A stored result never changes, so its ETag is strong (the hash of its bytes) and the
-      // client may keep it for good (private: a result belongs to a project).
-      const std::string etag = "\"" + jobs::Sha256Hex(*result) + "\"";
-      res.set_header("ETag", etag);
-      res.set_header("Cache-Control", "private, max-age=31536000, immutable");
-      if (req.get_header_value("If-None-Match") == etag) {
-        res.status = 304;
-        return;
-      }
-      res.status = 200;
-      res.set_content(*result, kJson);
-    });
+          const auto job = service.Get(m[0], who);
+          if (!job) return NotFoundJob(res, m[0]);
+          if (job->state != "succeeded") {
+            Problem p =
+                MakeProblem(Code::kConflict, "job " + job->id + " is " + job->state +
+                                                 (IsLive(job->state) ? "; poll it until it "
+                                                                       "has finished"
+                                                                     : "; it has no result"));
+            p.errors.push_back({"/state", "is " + job->state + ", not succeeded"});
+            if (IsLive(job->state)) res.set_header("Retry-After", "1");
+            return SendProblem(res, p);
+          }
+          const auto result = service.Result(job->id, who);
+          if (!result) return SendProblem(res, MakeProblem(Code::kInternal, "result missing"));
+          if (!req.params.empty()) return SendTable(req, res, *result);
+          // A stored result never changes, so its ETag is strong (the hash of its bytes) and the
+          // client may keep it for good (private: a result belongs to a project).
+          const std::string etag = "\"" + jobs::Sha256Hex(*result) + "\"";
+          res.set_header("ETag", etag);
+          res.set_header("Cache-Control", "private, max-age=31536000, immutable");
+          if (req.get_header_value("If-None-Match") == etag) {
+            res.status = 304;
+            return;
+          }
+          res.status = 200;
+          res.set_content(*result, kJson);
+        });
     Add("POST", "/v1/jobs/{id}/cancel", Access::kWriter,
         [this](auto&, auto& res, auto& m, auto& who) {
-      const auto outcome = service.Cancel(m[0], who);
-      if (outcome == jobs::CancelOutcome::kNotFound) return NotFoundJob(res, m[0]);
-      if (outcome == jobs::CancelOutcome::kForbidden) return NotOwner(res, m[0], who);
-      const auto job = service.Get(m[0], who);
-      if (outcome == jobs::CancelOutcome::kFinished) {
-        Problem p = MakeProblem(Code::kConflict,
-                                "job " + job->id + " has already finished (" + job->state + ")");
-        p.errors.push_back({"/state", "is " + job->state});
-        return SendProblem(res, p);
-      }
-      SendJob(res, outcome == jobs::CancelOutcome::kCancelled ? 200 : 202, *job);
-    });
+          const auto outcome = service.Cancel(m[0], who);
+          if (outcome == jobs::CancelOutcome::kNotFound) return NotFoundJob(res, m[0]);
+          if (outcome == jobs::CancelOutcome::kForbidden) return NotOwner(res, m[0], who);
+          const auto job = service.Get(m[0], who);
+          if (outcome == jobs::CancelOutcome::kFinished) {
+            Problem p = MakeProblem(
+                Code::kConflict, "job " + job->id + " has already finished (" + job->state + ")");
+            p.errors.push_back({"/state", "is " + job->state});
+            return SendProblem(res, p);
+          }
+          SendJob(res, outcome == jobs::CancelOutcome::kCancelled ? 200 : 202, *job);
+        });
     AddTeamRoutes();
     Add("GET", "/v1/kinds", Access::kReader, [this](auto&, auto& res, auto&, auto&) {
       json items = json::array();
@@ -502,41 +503,67 @@ struct HttpApi::Impl {
   }
 
   void AddSweepRoutes() {
-    Add("POST", "/v1/sweeps", Access::kWriter, [this](auto& req, auto& res, auto&, auto&) {
-      auto body = ReadJsonBody(req, res);
-      std::optional<std::string> key;
-      if (!body || !ReadIdempotencyKey(req, res, key)) return;
-      auto outcome = service.SubmitSweep(*body, key);
-      if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
-      const auto& submitted = std::get<jobs::SweepSubmitResult>(outcome);
-      res.set_header("Location", "/v1/sweeps/" + submitted.sweep.id);
-      SendSweep(req, res, submitted.created ? 202 : 200, submitted.sweep);
-    });
-    Add("GET", "/v1/sweeps", Access::kReader, [this](auto& req, auto& res, auto&, auto&) { ListSweeps(req, res); });
-    Add("GET", "/v1/sweeps/{id}", Access::kReader, [this](auto& req, auto& res, auto& m, auto&) {
-      const auto sweep = service.GetSweep(m[0]);
-      if (!sweep) return NotFoundSweep(res, m[0]);
-      SendSweep(req, res, 200, *sweep);
-    });
-    Add("GET", "/v1/sweeps/{id}/table", Access::kReader, [this](auto& req, auto& res, auto& m, auto&) { SendSweepTable(req, res, m[0], false); });
-    Add("GET", "/v1/sweeps/{id}/table.csv", Access::kReader, [this](auto& req, auto& res, auto& m, auto&) { SendSweepTable(req, res, m[0], true); });
-    Add("POST", "/v1/sweeps/{id}/cancel", Access::kWriter, [this](auto& req, auto& res, auto& m, auto&) {
-      const auto sweep = service.CancelSweep(m[0]);
-      if (!sweep) return NotFoundSweep(res, m[0]);
-      SendSweep(req, res, 202, *sweep);
-    });
-    Add("POST", "/v1/sweeps/{id}/retry", Access::kWriter, [this](auto& req, auto& res, auto& m, auto&) {
-      const auto sweep = service.RetrySweep(m[0]);
-      if (!sweep) return NotFoundSweep(res, m[0]);
-      SendSweep(req, res, 202, *sweep);
-    });
-    Add("POST", "/v1/sweeps/{id}/extend", Access::kWriter, [this](auto& req, auto& res, auto& m, auto&) {
-      auto body = ReadJsonBody(req, res);
-      if (!body) return;
-      auto outcome = service.ExtendSweep(m[0], *body);
-      if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
-      SendSweep(req, res, 202, std::get<jobs::SweepRecord>(outcome));
-    });
+    // Sweeps are not scoped by project yet (their children are): a server with tokens refuses
+    // them rather than show one project's sweeps to another.
+    const auto Unscoped = [this](auto handler) {
+      return [this, handler](const httplib::Request& req, httplib::Response& res, const Params& m,
+                             const Principal& who) {
+        if (!who.token_id.empty()) {
+          return SendProblem(
+              res, MakeProblem(Code::kForbidden,
+                               "sweeps are not scoped by project yet, so a server with --auth "
+                               "required does not serve them; run them on a loopback server "
+                               "without auth, or with `cablessail run`"));
+        }
+        handler(req, res, m, who);
+      };
+    };
+    Add("POST", "/v1/sweeps", Access::kWriter, Unscoped([this](auto& req, auto& res, auto&, auto&) {
+          auto body = ReadJsonBody(req, res);
+          std::optional<std::string> key;
+          if (!body || !ReadIdempotencyKey(req, res, key)) return;
+          auto outcome = service.SubmitSweep(*body, key);
+          if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
+          const auto& submitted = std::get<jobs::SweepSubmitResult>(outcome);
+          res.set_header("Location", "/v1/sweeps/" + submitted.sweep.id);
+          SendSweep(req, res, submitted.created ? 202 : 200, submitted.sweep);
+        }));
+    Add("GET", "/v1/sweeps", Access::kReader,
+        Unscoped([this](auto& req, auto& res, auto&, auto&) { ListSweeps(req, res); }));
+    Add("GET", "/v1/sweeps/{id}", Access::kReader,
+        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
+          const auto sweep = service.GetSweep(m[0]);
+          if (!sweep) return NotFoundSweep(res, m[0]);
+          SendSweep(req, res, 200, *sweep);
+        }));
+    Add("GET", "/v1/sweeps/{id}/table", Access::kReader,
+        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
+          SendSweepTable(req, res, m[0], false);
+        }));
+    Add("GET", "/v1/sweeps/{id}/table.csv", Access::kReader,
+        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
+          SendSweepTable(req, res, m[0], true);
+        }));
+    Add("POST", "/v1/sweeps/{id}/cancel", Access::kWriter,
+        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
+          const auto sweep = service.CancelSweep(m[0]);
+          if (!sweep) return NotFoundSweep(res, m[0]);
+          SendSweep(req, res, 202, *sweep);
+        }));
+    Add("POST", "/v1/sweeps/{id}/retry", Access::kWriter,
+        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
+          const auto sweep = service.RetrySweep(m[0]);
+          if (!sweep) return NotFoundSweep(res, m[0]);
+          SendSweep(req, res, 202, *sweep);
+        }));
+    Add("POST", "/v1/sweeps/{id}/extend", Access::kWriter,
+        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
+          auto body = ReadJsonBody(req, res);
+          if (!body) return;
+          auto outcome = service.ExtendSweep(m[0], *body);
+          if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
+          SendSweep(req, res, 202, std::get<jobs::SweepRecord>(outcome));
+        }));
   }
 
   // Shared by the job and sweep listings: kind, tag, limit and cursor (and state, checked here).
@@ -668,8 +695,9 @@ struct HttpApi::Impl {
     try {
       table = result.at(json::json_pointer(pointer));
     } catch (const json::exception&) {
-      return SendProblem(res, MakeProblem(Code::kUnprocessable, "no table at " + pointer,
-                                          {{"/query/table", "is not a JSON pointer into the result"}}));
+      return SendProblem(res,
+                         MakeProblem(Code::kUnprocessable, "no table at " + pointer,
+                                     {{"/query/table", "is not a JSON pointer into the result"}}));
     }
     if (req.get_header_value("Accept").find("text/csv") == std::string::npos) {
       return SendJson(res, 200, table);
@@ -693,11 +721,12 @@ struct HttpApi::Impl {
 void HttpApi::Impl::AddTeamRoutes() {
   Add("PATCH", "/v1/jobs/{id}", Access::kWriter,
       [this](auto& req, auto& res, auto& m, auto& who) { PatchJob(req, res, m[0], who); });
-  Add("GET", "/v1/jobs/{id}/request", Access::kReader, [this](auto&, auto& res, auto& m, auto& who) {
-    const auto job = service.Get(m[0], who);
-    if (!job) return NotFoundJob(res, m[0]);
-    SendJson(res, 200, jobs::JobRequestJson(*job));
-  });
+  Add("GET", "/v1/jobs/{id}/request", Access::kReader,
+      [this](auto&, auto& res, auto& m, auto& who) {
+        const auto job = service.Get(m[0], who);
+        if (!job) return NotFoundJob(res, m[0]);
+        SendJson(res, 200, jobs::JobRequestJson(*job));
+      });
   Add("GET", "/v1/compare", Access::kReader,
       [this](auto& req, auto& res, auto&, auto& who) { Compare(req, res, who); });
   Add("GET", "/v1/audit", Access::kAdmin, [this](auto& req, auto& res, auto&, auto& who) {
@@ -749,11 +778,13 @@ void HttpApi::Impl::PatchJob(const httplib::Request& req, httplib::Response& res
       const size_t max = key == "name" ? 200 : 4000;
       if (v.is_null()) {
         (key == "name" ? patch.name : patch.note) = std::optional<std::string>();
-      } else if (!v.is_string() || v.get<std::string>().empty() || v.get<std::string>().size() > max) {
-        errors.push_back({path, "must be null or a string of 1 to " + std::to_string(max) +
-                                    " characters"});
+      } else if (!v.is_string() || v.get<std::string>().empty() ||
+                 v.get<std::string>().size() > max) {
+        errors.push_back(
+            {path, "must be null or a string of 1 to " + std::to_string(max) + " characters"});
       } else {
-        (key == "name" ? patch.name : patch.note) = std::optional<std::string>(v.get<std::string>());
+        (key == "name" ? patch.name : patch.note) =
+            std::optional<std::string>(v.get<std::string>());
       }
     } else if (key == "tags") {
       // The submission envelope's tag rules, so a tag patched in is one a POST would accept.
@@ -775,10 +806,10 @@ void HttpApi::Impl::PatchJob(const httplib::Request& req, httplib::Response& res
     }
   }
   if (!errors.empty()) {
-    return SendProblem(res, MakeProblem(Code::kUnprocessable,
-                                        std::to_string(errors.size()) +
-                                            " field(s) failed validation; see errors",
-                                        errors));
+    return SendProblem(
+        res, MakeProblem(Code::kUnprocessable,
+                         std::to_string(errors.size()) + " field(s) failed validation; see errors",
+                         errors));
   }
   std::optional<std::int64_t> if_version;
   if (req.has_header("If-Match")) {
@@ -800,10 +831,12 @@ void HttpApi::Impl::PatchJob(const httplib::Request& req, httplib::Response& res
   if (out.status == S::kForbidden) return NotOwner(res, id, who);
   if (out.status == S::kPreconditionFailed) {
     res.set_header("ETag", "\"" + id + "." + std::to_string(out.job->version) + "\"");
-    return SendProblem(res, MakeProblem(Code::kPreconditionFailed,
-                                        "job " + id + " changed since the ETag in If-Match; "
-                                        "GET it again and reapply the edit",
-                                        {{"/headers/If-Match", "does not match the current ETag"}}));
+    return SendProblem(res,
+                       MakeProblem(Code::kPreconditionFailed,
+                                   "job " + id +
+                                       " changed since the ETag in If-Match; "
+                                       "GET it again and reapply the edit",
+                                   {{"/headers/If-Match", "does not match the current ETag"}}));
   }
   SendJob(res, 200, *out.job);
 }
@@ -822,8 +855,9 @@ void HttpApi::Impl::Compare(const httplib::Request& req, httplib::Response& res,
   });
   if (req.get_param_value_count("ids") != 1 || ids.size() < 2 || ids.size() > 10 || !valid_ids ||
       req.params.size() != 1) {
-    return SendProblem(res, MakeProblem(Code::kUnprocessable, "invalid query parameters",
-                                        {{"/query/ids", "must be 2 to 10 job ids separated by commas"}}));
+    return SendProblem(
+        res, MakeProblem(Code::kUnprocessable, "invalid query parameters",
+                         {{"/query/ids", "must be 2 to 10 job ids separated by commas"}}));
   }
   std::vector<jobs::JobRecord> jobs_found;
   std::vector<std::optional<json>> results;

@@ -80,7 +80,7 @@ TEST_F(ApiTest, HeadOnEveryGetAndImmutableResultsWithStrongEtags) {
   auto result = c.Get(("/v1/jobs/" + id + "/result").c_str());
   const std::string etag = result->get_header_value("ETag");
   EXPECT_EQ(etag, "\"" + jobs::Sha256Hex(result->body) + "\"") << "strong: no W/ prefix";
-  EXPECT_EQ(result->get_header_value("Cache-Control"), "public, max-age=31536000, immutable");
+  EXPECT_EQ(result->get_header_value("Cache-Control"), "private, max-age=31536000, immutable");
   auto again = c.Get(("/v1/jobs/" + id + "/result").c_str(), {{"If-None-Match", etag}});
   EXPECT_EQ(again->status, 304);
   EXPECT_TRUE(again->body.empty());

@@ -415,6 +415,17 @@ TEST_F(TeamTest, SubmissionsAreRateLimitedPerToken) {
   EXPECT_EQ(Call(c, "GET", "/v1/jobs", a), 200);         // reads are not limited
 }
 
+TEST_F(TeamTest, SweepsAreRefusedWithTokensUntilTheyAreProjectScoped) {
+  const std::string admin = Token("ada", "p1", "admin");
+  ServerProcess server(db, {"--auth", "required"});
+  auto c = server.Client();
+  const std::string sweep = R"({"kind": "poly_fit", "base": {"x": [0, 1, 2], "y": {"a": [1, 2, 3]},
+      "orders": [1]}, "axes": [{"path": "/y/a/2", "values": [3, 4]}]})";
+  EXPECT_EQ(Call(c, "POST", "/v1/sweeps", admin, sweep), 403);
+  EXPECT_EQ(Call(c, "GET", "/v1/sweeps", admin), 403);
+  EXPECT_EQ(Call(c, "GET", "/v1/sweeps", ""), 401);
+}
+
 TEST_F(TeamTest, RefusesToServeANetworkAddressWithoutAuth) {
   const auto cli = RunCli("serve --db " + db + " --host 0.0.0.0 --port 0", true);
   EXPECT_EQ(cli.status, 2);

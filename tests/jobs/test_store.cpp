@@ -102,15 +102,15 @@ TEST_F(StoreTest, HeartbeatStoresLiveProgressOfEachJobAndBumpsTheVersion) {
   const auto b = store.Insert(MakeJob(R"({"n":2})")).job;
   store.ClaimNext("w", 60);
   store.ClaimNext("w", 60);
-  const auto before = store.Get(a.id)->version;
+  const auto before = store.Get(a.id, Scope::All())->version;
   store.Heartbeat("w", {{a.id, 0.1}, {b.id, 0.2}}, 60, {{a.id, R"({"phase":"training"})"}});
-  EXPECT_EQ(store.Get(a.id)->live, R"({"phase":"training"})");
-  EXPECT_FALSE(store.Get(b.id)->live) << "one job's live text never lands on another";
-  EXPECT_GT(store.Get(a.id)->version, before);
-  const auto same = store.Get(a.id)->version;
+  EXPECT_EQ(store.Get(a.id, Scope::All())->live, R"({"phase":"training"})");
+  EXPECT_FALSE(store.Get(b.id, Scope::All())->live) << "one job's live text never lands on another";
+  EXPECT_GT(store.Get(a.id, Scope::All())->version, before);
+  const auto same = store.Get(a.id, Scope::All())->version;
   store.Heartbeat("w", {{a.id, 0.1}}, 60);  // nothing new: live kept, version unchanged
-  EXPECT_EQ(store.Get(a.id)->live, R"({"phase":"training"})");
-  EXPECT_EQ(store.Get(a.id)->version, same);
+  EXPECT_EQ(store.Get(a.id, Scope::All())->live, R"({"phase":"training"})");
+  EXPECT_EQ(store.Get(a.id, Scope::All())->version, same);
 }
 
 TEST_F(StoreTest, HeartbeatRenewsLeaseAndReportsCancel) {
