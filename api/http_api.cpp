@@ -490,8 +490,8 @@ struct HttpApi::Impl {
   }
 
   void SendSweepTable(const httplib::Request& req, httplib::Response& res, const std::string& id,
-                      bool csv) {
-    const auto table = service.SweepTable(id);
+                      bool csv, const Principal& who) {
+    const auto table = service.SweepTable(id, who);
     if (!table) return NotFoundSweep(res, id);
     res.status = 200;
     if (csv || req.get_header_value("Accept").find("text/csv") != std::string::npos) {
@@ -503,66 +503,56 @@ struct HttpApi::Impl {
   }
 
   void AddSweepRoutes() {
-    // Sweeps are not scoped by project yet (their children are): a server with tokens refuses
-    // them rather than show one project's sweeps to another.
-    const auto Unscoped = [this](auto handler) {
-      return [this, handler](const httplib::Request& req, httplib::Response& res, const Params& m,
-                             const Principal& who) {
-        if (!who.token_id.empty()) {
-          return SendProblem(
-              res, MakeProblem(Code::kForbidden,
-                               "sweeps are not scoped by project yet, so a server with --auth "
-                               "required does not serve them; run them on a loopback server "
-                               "without auth, or with `cablessail run`"));
-        }
-        handler(req, res, m, who);
-      };
-    };
-    Add("POST", "/v1/sweeps", Access::kWriter, Unscoped([this](auto& req, auto& res, auto&, auto&) {
-          auto body = ReadJsonBody(req, res);
-          std::optional<std::string> key;
-          if (!body || !ReadIdempotencyKey(req, res, key)) return;
-          auto outcome = service.SubmitSweep(*body, key);
-          if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
-          const auto& submitted = std::get<jobs::SweepSubmitResult>(outcome);
-          res.set_header("Location", "/v1/sweeps/" + submitted.sweep.id);
-          SendSweep(req, res, submitted.created ? 202 : 200, submitted.sweep);
-        }));
+    Add("POST", "/v1/sweeps", Access::kWriter, [this](auto& req, auto& res, auto&, auto& who) {
+      auto body = ReadJsonBody(req, res);
+      std::optional<std::string> key;
+      if (!body || !ReadIdempotencyKey(req, res, key)) return;
+      auto outcome = service.SubmitSweep(*body, key, who);
+      if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
+      const auto& submitted = std::get<jobs::SweepSubmitResult>(outcome);
+      res.set_header("Location", "/v1/sweeps/" + submitted.sweep.id);
+      SendSweep(req, res, submitted.created ? 202 : 200, submitted.sweep);
+    });
     Add("GET", "/v1/sweeps", Access::kReader,
-        Unscoped([this](auto& req, auto& res, auto&, auto&) { ListSweeps(req, res); }));
+        [this](auto& req, auto& res, auto&, auto& who) { ListSweeps(req, res, who); });
     Add("GET", "/v1/sweeps/{id}", Access::kReader,
-        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
-          const auto sweep = service.GetSweep(m[0]);
+        [this](auto& req, auto& res, auto& m, auto& who) {
+          const auto sweep = service.GetSweep(m[0], who);
           if (!sweep) return NotFoundSweep(res, m[0]);
           SendSweep(req, res, 200, *sweep);
-        }));
+        });
     Add("GET", "/v1/sweeps/{id}/table", Access::kReader,
-        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
-          SendSweepTable(req, res, m[0], false);
-        }));
+        [this](auto& req, auto& res, auto& m, auto& who) {
+          SendSweepTable(req, res, m[0], false, who);
+        });
     Add("GET", "/v1/sweeps/{id}/table.csv", Access::kReader,
-        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
-          SendSweepTable(req, res, m[0], true);
-        }));
+        [this](auto& req, auto& res, auto& m, auto& who) {
+          SendSweepTable(req, res, m[0], true, who);
+        });
+    // cancel, retry, extend: one shape (the service checks project and ownership).
+    const auto change = [this](auto call) {
+      return [this, call](const httplib::Request& req, httplib::Response& res, const Params& m,
+                          const Principal& who) {
+        auto outcome = call(req, res, m[0], who);
+        if (!outcome) return;  // answered already (a bad body)
+        if (auto* problem = std::get_if<Problem>(&*outcome)) return SendProblem(res, *problem);
+        SendSweep(req, res, 202, std::get<jobs::SweepRecord>(*outcome));
+      };
+    };
+    using Outcome = std::optional<std::variant<jobs::SweepRecord, Problem>>;
     Add("POST", "/v1/sweeps/{id}/cancel", Access::kWriter,
-        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
-          const auto sweep = service.CancelSweep(m[0]);
-          if (!sweep) return NotFoundSweep(res, m[0]);
-          SendSweep(req, res, 202, *sweep);
+        change([this](auto&, auto&, const std::string& id, auto& who) -> Outcome {
+          return service.CancelSweep(id, who);
         }));
     Add("POST", "/v1/sweeps/{id}/retry", Access::kWriter,
-        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
-          const auto sweep = service.RetrySweep(m[0]);
-          if (!sweep) return NotFoundSweep(res, m[0]);
-          SendSweep(req, res, 202, *sweep);
+        change([this](auto&, auto&, const std::string& id, auto& who) -> Outcome {
+          return service.RetrySweep(id, who);
         }));
     Add("POST", "/v1/sweeps/{id}/extend", Access::kWriter,
-        Unscoped([this](auto& req, auto& res, auto& m, auto&) {
+        change([this](auto& req, auto& res, const std::string& id, auto& who) -> Outcome {
           auto body = ReadJsonBody(req, res);
-          if (!body) return;
-          auto outcome = service.ExtendSweep(m[0], *body);
-          if (auto* problem = std::get_if<Problem>(&outcome)) return SendProblem(res, *problem);
-          SendSweep(req, res, 202, std::get<jobs::SweepRecord>(outcome));
+          if (!body) return std::nullopt;
+          return service.ExtendSweep(id, *body, who);
         }));
   }
 
@@ -613,7 +603,7 @@ struct HttpApi::Impl {
     return errors.empty();
   }
 
-  void ListSweeps(const httplib::Request& req, httplib::Response& res) {
+  void ListSweeps(const httplib::Request& req, httplib::Response& res, const Principal& who) {
     engine::FieldErrors errors;
     CheckParams(req, {"state", "kind", "tag", "limit", "cursor"}, errors);
     jobs::ListFilter filter;
@@ -631,7 +621,7 @@ struct HttpApi::Impl {
     std::optional<std::int64_t> last_seq;
     bool more = false;
     for (;;) {
-      auto rows = service.ListSweeps(filter);
+      auto rows = service.ListSweeps(filter, who);
       for (const auto& r : rows) {
         const auto d = jobs::SweepDefinition::FromJson(json::parse(r.definition));
         json item = SweepToJson(r, service.SweepParallelism(d));

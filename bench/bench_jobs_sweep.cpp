@@ -57,7 +57,7 @@ void BM_SubmitMissionGrid10k(benchmark::State& state) {
       JobService service(store, BuiltinKinds(), options);
       const json request = MissionGrid(100, 100);
       state.ResumeTiming();
-      auto out = service.SubmitSweep(request, std::nullopt);
+      auto out = service.SubmitSweep(request, std::nullopt, Principal::Local());
       state.PauseTiming();
       if (!std::holds_alternative<SweepSubmitResult>(out)) state.SkipWithError("rejected");
     }
@@ -77,7 +77,7 @@ struct FinishedSweep {
     ServiceOptions options;
     options.workers = 0;
     service = std::make_unique<JobService>(*store, BuiltinKinds(), options);
-    auto out = service->SubmitSweep(MissionGrid(100, 100), std::nullopt);
+    auto out = service->SubmitSweep(MissionGrid(100, 100), std::nullopt, Principal::Local());
     id = std::get<SweepSubmitResult>(out).sweep.id;
     Connection db_write(db.path(), false);
     db_write.Exec(
@@ -91,7 +91,7 @@ void BM_Table10kJson(benchmark::State& state) {
   FinishedSweep sweep;
   size_t bytes = 0;
   for (auto _ : state) {
-    const auto table = sweep.service->SweepTable(sweep.id);
+    const auto table = sweep.service->SweepTable(sweep.id, Principal::Local());
     const std::string body = SweepTableJson(table->definition, table->rows);
     bytes = body.size();
     benchmark::DoNotOptimize(body.data());
@@ -103,7 +103,7 @@ BENCHMARK(BM_Table10kJson)->Unit(benchmark::kMillisecond);
 void BM_Table10kCsv(benchmark::State& state) {
   FinishedSweep sweep;
   for (auto _ : state) {
-    const auto table = sweep.service->SweepTable(sweep.id);
+    const auto table = sweep.service->SweepTable(sweep.id, Principal::Local());
     const std::string body = SweepTableCsv(table->definition, table->rows);
     benchmark::DoNotOptimize(body.data());
   }
@@ -117,7 +117,7 @@ void BM_Cancel10k(benchmark::State& state) {
     Connection w(sweep->db.path(), false);
     w.Exec("UPDATE jobs SET state = 'queued', collected = NULL");
     state.ResumeTiming();
-    sweep->service->CancelSweep(sweep->id);
+    sweep->service->CancelSweep(sweep->id, Principal::Local());
     state.PauseTiming();
     sweep.reset();
     state.ResumeTiming();
@@ -148,10 +148,10 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
     JobService service(store, BuiltinKinds(), options);
     service.Start();
     state.ResumeTiming();
-    const auto out = service.SubmitSweep(MissionMargins(n), std::nullopt);
+    const auto out = service.SubmitSweep(MissionMargins(n), std::nullopt, Principal::Local());
     const std::string id = std::get<SweepSubmitResult>(out).sweep.id;
     for (;;) {
-      const auto s = service.GetSweep(id);
+      const auto s = service.GetSweep(id, Principal::Local());
       if (s->counts.succeeded + s->counts.failed == n) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }

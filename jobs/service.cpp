@@ -189,7 +189,8 @@ void JobService::SignalWork() {
   wake_.notify_all();
 }
 
-std::vector<NewSweepChild> JobService::ToNewChildren(PreparedSweep& prepared) {
+std::vector<NewSweepChild> JobService::ToNewChildren(PreparedSweep& prepared,
+                                                     const std::string& project) {
   std::vector<NewSweepChild> children;
   children.reserve(prepared.children.size());
   for (auto& c : prepared.children) {
@@ -197,14 +198,15 @@ std::vector<NewSweepChild> JobService::ToNewChildren(PreparedSweep& prepared) {
                         std::nullopt, std::nullopt});
   }
   prepared.children.clear();
-  if (prepared.definition.reuse) LinkReusable(prepared.definition, children);
+  if (prepared.definition.reuse) LinkReusable(prepared.definition, project, children);
   return children;
 }
 
-void JobService::LinkReusable(const SweepDefinition& d, std::vector<NewSweepChild>& children) {
+void JobService::LinkReusable(const SweepDefinition& d, const std::string& project,
+                              std::vector<NewSweepChild>& children) {
   const std::string version = EngineVersion();
   for (auto& c : children) {
-    auto found = store_.FindReusable(c.spec_hash, version);
+    auto found = store_.FindReusable(c.spec_hash, version, project);
     if (!found) continue;
     c.reused_from = found->job_id;
     c.collected = CollectValues(json::parse(found->result), d.collect).dump();
@@ -212,7 +214,7 @@ void JobService::LinkReusable(const SweepDefinition& d, std::vector<NewSweepChil
 }
 
 std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
-    const json& body, const std::optional<std::string>& idempotency_key) {
+    const json& body, const std::optional<std::string>& idempotency_key, const Principal& who) {
   auto parsed = ParseSweepRequest(body, kinds_, SweepLimits{options_.max_sweep_points});
   if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
   auto& prepared = std::get<PreparedSweep>(parsed);
@@ -227,7 +229,9 @@ std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
   sweep.timeout_s = std::min(prepared.timeout_s, options_.max_timeout_s);
   sweep.idempotency_key = idempotency_key;
   sweep.request_hash = prepared.request_hash;
-  sweep.children = ToNewChildren(prepared);
+  sweep.project = who.home_project();
+  sweep.created_by = who.user;
+  sweep.children = ToNewChildren(prepared, sweep.project);
   const size_t points = sweep.children.size();
   auto outcome = store_.InsertSweep(sweep);
   sweep.children = {};
@@ -244,10 +248,10 @@ std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
   return SweepSubmitResult{std::move(*outcome.sweep), created};
 }
 
-std::optional<SweepTableData> JobService::SweepTable(const std::string& id) {
-  const auto text = store_.SweepDefinitionText(id);
-  if (!text) return std::nullopt;
-  SweepTableData data{SweepDefinition::FromJson(json::parse(*text)), {}};
+std::optional<SweepTableData> JobService::SweepTable(const std::string& id, const Principal& who) {
+  const auto sweep = store_.GetSweep(id, who.scope());
+  if (!sweep) return std::nullopt;
+  SweepTableData data{SweepDefinition::FromJson(json::parse(sweep->definition)), {}};
   for (auto& r : store_.SweepTable(id)) {
     data.rows.push_back({r.index, std::move(r.point), std::move(r.state), std::move(r.job_id),
                          std::move(r.collected), std::move(r.reason)});
@@ -255,8 +259,22 @@ std::optional<SweepTableData> JobService::SweepTable(const std::string& id) {
   return data;
 }
 
-std::optional<SweepRecord> JobService::CancelSweep(const std::string& id) {
-  if (!store_.SweepDefinitionText(id)) return std::nullopt;
+std::variant<SweepRecord, Problem> JobService::SweepToChange(const std::string& id,
+                                                             const Principal& who) {
+  auto sweep = store_.GetSweep(id, who.scope());
+  if (!sweep) return MakeProblem(Code::kNotFound, "no sweep " + id);
+  const auto owner = who.owner_restriction();
+  if (owner && *owner != sweep->created_by) {
+    return MakeProblem(Code::kForbidden, "sweep " + id + " was created by " + sweep->created_by +
+                                             "; a writer may change only its own sweeps");
+  }
+  return *sweep;
+}
+
+std::variant<SweepRecord, Problem> JobService::CancelSweep(const std::string& id,
+                                                           const Principal& who) {
+  auto allowed = SweepToChange(id, who);
+  if (std::holds_alternative<Problem>(allowed)) return allowed;
   const auto running = store_.CancelSweep(id);
   {
     std::lock_guard lock(mutex_);
@@ -264,20 +282,23 @@ std::optional<SweepRecord> JobService::CancelSweep(const std::string& id) {
       if (auto it = running_.find(job_id); it != running_.end()) it->second->cancel = true;
     }
   }
-  return store_.GetSweep(id);
+  return *store_.GetSweep(id, who.scope());
 }
 
-std::optional<SweepRecord> JobService::RetrySweep(const std::string& id) {
-  if (!store_.SweepDefinitionText(id)) return std::nullopt;
+std::variant<SweepRecord, Problem> JobService::RetrySweep(const std::string& id,
+                                                          const Principal& who) {
+  auto allowed = SweepToChange(id, who);
+  if (std::holds_alternative<Problem>(allowed)) return allowed;
   if (store_.RetrySweep(id) > 0) SignalWork();
-  return store_.GetSweep(id);
+  return *store_.GetSweep(id, who.scope());
 }
 
-std::variant<SweepRecord, Problem> JobService::ExtendSweep(const std::string& id,
-                                                           const json& body) {
-  const auto record = store_.GetSweep(id);
-  if (!record) return MakeProblem(Code::kNotFound, "no sweep " + id);
-  const auto current = SweepDefinition::FromJson(json::parse(record->definition));
+std::variant<SweepRecord, Problem> JobService::ExtendSweep(const std::string& id, const json& body,
+                                                           const Principal& who) {
+  auto allowed = SweepToChange(id, who);
+  if (auto* problem = std::get_if<Problem>(&allowed)) return *problem;
+  const auto& record = std::get<SweepRecord>(allowed);
+  const auto current = SweepDefinition::FromJson(json::parse(record.definition));
   auto parsed = jobs::ExtendSweep(current, body, kinds_, SweepLimits{options_.max_sweep_points});
   if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
   auto& prepared = std::get<PreparedSweep>(parsed);
@@ -286,13 +307,15 @@ std::variant<SweepRecord, Problem> JobService::ExtendSweep(const std::string& id
   more.engine_version = EngineVersion();
   more.points = prepared.definition.PointCount();
   more.timeout_s = std::min(prepared.timeout_s, options_.max_timeout_s);
-  more.children = ToNewChildren(prepared);
-  if (!store_.ExtendSweep(id, record->points, more)) {
+  more.project = record.project;
+  more.created_by = record.created_by;
+  more.children = ToNewChildren(prepared, record.project);
+  if (!store_.ExtendSweep(id, record.points, more)) {
     return MakeProblem(Code::kConflict,
                        "sweep " + id + " was extended meanwhile; read it and retry");
   }
   SignalWork();
-  return *store_.GetSweep(id);
+  return *store_.GetSweep(id, who.scope());
 }
 
 int JobService::SweepParallelism(const SweepDefinition& d) const {

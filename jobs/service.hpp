@@ -86,16 +86,22 @@ class JobService {
     return store_.Update(id, who.scope(), patch, if_version, who.owner_restriction(), who.user);
   }
 
-  // Sweeps: validated and expanded whole before anything is stored; children are jobs.
+  // Sweeps: validated and expanded whole before anything is stored; children are jobs. A sweep
+  // and its children belong to the submitter's project; outside it a sweep is not found, and a
+  // writer may cancel, retry or extend only the sweeps it created.
   std::variant<SweepSubmitResult, Problem> SubmitSweep(
-      const json& body, const std::optional<std::string>& idempotency_key);
-  std::optional<SweepRecord> GetSweep(const std::string& id) { return store_.GetSweep(id); }
-  std::vector<SweepRecord> ListSweeps(const ListFilter& f) { return store_.ListSweeps(f); }
-  std::optional<SweepTableData> SweepTable(const std::string& id);
-  // nullopt: no such sweep.
-  std::optional<SweepRecord> CancelSweep(const std::string& id);
-  std::optional<SweepRecord> RetrySweep(const std::string& id);
-  std::variant<SweepRecord, Problem> ExtendSweep(const std::string& id, const json& body);
+      const json& body, const std::optional<std::string>& idempotency_key, const Principal& who);
+  std::optional<SweepRecord> GetSweep(const std::string& id, const Principal& who) {
+    return store_.GetSweep(id, who.scope());
+  }
+  std::vector<SweepRecord> ListSweeps(const ListFilter& f, const Principal& who) {
+    return store_.ListSweeps(f, who.scope());
+  }
+  std::optional<SweepTableData> SweepTable(const std::string& id, const Principal& who);
+  std::variant<SweepRecord, Problem> CancelSweep(const std::string& id, const Principal& who);
+  std::variant<SweepRecord, Problem> RetrySweep(const std::string& id, const Principal& who);
+  std::variant<SweepRecord, Problem> ExtendSweep(const std::string& id, const json& body,
+                                                 const Principal& who);
   // How many children of a sweep can run at once here (workers, capped by max_parallel).
   int SweepParallelism(const SweepDefinition& d) const;
 
@@ -113,8 +119,12 @@ class JobService {
   };
   void WorkerLoop();
   // Sweep children reuse identical succeeded work: links it and collects its columns.
-  void LinkReusable(const SweepDefinition& d, std::vector<NewSweepChild>& children);
-  std::vector<NewSweepChild> ToNewChildren(PreparedSweep& prepared);  // moves the specs out
+  void LinkReusable(const SweepDefinition& d, const std::string& project,
+                    std::vector<NewSweepChild>& children);
+  // Moves the specs out; reuse looks only in `project`.
+  std::vector<NewSweepChild> ToNewChildren(PreparedSweep& prepared, const std::string& project);
+  // The sweep if `who` may change it: not found outside its project, 403 for another's sweep.
+  std::variant<SweepRecord, Problem> SweepToChange(const std::string& id, const Principal& who);
   void SignalWork();
   // The collected columns of a sweep child's result (nullopt for plain jobs).
   std::optional<std::string> Collect(const JobRecord& job, const json& result);

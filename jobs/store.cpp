@@ -3,10 +3,10 @@
 #include "jobs/sql_query.hpp"
 #include "jobs/store_rows.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <nlohmann/json.hpp>
-#include <algorithm>
 #include <random>
 #include <set>
 #include <tuple>
@@ -129,6 +129,12 @@ INSERT OR IGNORE INTO result_numbers (pointer, value, job_seq)
   FROM results r, json_tree(r.result) t
   WHERE t.type IN ('integer', 'real', 'true', 'false') AND t.fullkey GLOB '$.[A-Za-z_"]*'
     AND NOT t.fullkey GLOB '*[^A-Za-z0-9_."$]*';
+)SQL",
+    // 5: sweeps belong to a project and record who created them, like jobs.
+    R"SQL(
+ALTER TABLE sweeps ADD COLUMN project TEXT NOT NULL DEFAULT 'default';
+ALTER TABLE sweeps ADD COLUMN created_by TEXT NOT NULL DEFAULT 'local';
+CREATE INDEX sweeps_by_project ON sweeps(project, seq);
 )SQL",
 };
 
@@ -385,8 +391,9 @@ InsertOutcome Store::Insert(const NewJob& job) {
       s.Bind(1, ScopedKey(job));
       if (s.Step()) {
         outcome.job = ReadJob(s);
-        outcome.status = s.Text(kJobColumnCount) == job.request_hash ? InsertOutcome::Status::kExisting
-                                                        : InsertOutcome::Status::kKeyConflict;
+        outcome.status = s.Text(kJobColumnCount) == job.request_hash
+                             ? InsertOutcome::Status::kExisting
+                             : InsertOutcome::Status::kKeyConflict;
         return;
       }
     }
@@ -690,9 +697,9 @@ void AddFieldFilter(Sql& sql, const FieldFilter& f) {
 }
 
 Sql SearchSql(const ListFilter& f) {
-  const bool result_join = f.order_result_path ||
-                           std::any_of(f.where.begin(), f.where.end(),
-                                       [](const FieldFilter& w) { return w.on_result; });
+  const bool result_join =
+      f.order_result_path ||
+      std::any_of(f.where.begin(), f.where.end(), [](const FieldFilter& w) { return w.on_result; });
   Sql sql(std::string("SELECT ") + kJobColumns + " FROM jobs");
   if (result_join) sql.Add(" LEFT JOIN results r ON r.job_seq = jobs.seq");
   sql.Add(" WHERE 1=1");
@@ -764,11 +771,17 @@ PatchOutcome Store::Update(const std::string& id, const Scope& scope, const JobP
     }
     nlohmann::json changed = nlohmann::json::array();
     if (patch.name) {
-      db.Prepare("UPDATE jobs SET name = ?1 WHERE seq = ?2").Bind(1, *patch.name).Bind(2, job->seq).Run();
+      db.Prepare("UPDATE jobs SET name = ?1 WHERE seq = ?2")
+          .Bind(1, *patch.name)
+          .Bind(2, job->seq)
+          .Run();
       changed.push_back("name");
     }
     if (patch.note) {
-      db.Prepare("UPDATE jobs SET note = ?1 WHERE seq = ?2").Bind(1, *patch.note).Bind(2, job->seq).Run();
+      db.Prepare("UPDATE jobs SET note = ?1 WHERE seq = ?2")
+          .Bind(1, *patch.note)
+          .Bind(2, job->seq)
+          .Run();
       changed.push_back("note");
     }
     if (patch.tags) {
@@ -790,8 +803,7 @@ PatchOutcome Store::Update(const std::string& id, const Scope& scope, const JobP
 std::vector<std::string> Store::Purge(const PurgeOptions& o) {
   std::vector<std::string> ids;
   Write([&](Connection& db) {
-    Sql sql(
-        "SELECT seq, id, project FROM jobs WHERE state IN ('succeeded','failed','cancelled')");
+    Sql sql("SELECT seq, id, project FROM jobs WHERE state IN ('succeeded','failed','cancelled')");
     sql.Add(" AND finished_at < ?", o.finished_before);
     if (o.keep_tagged) sql.Add(" AND tags = '[]' AND note IS NULL");
     AddScope(sql, o.scope);
@@ -811,8 +823,9 @@ std::vector<std::string> Store::Purge(const PurgeOptions& o) {
     }
     if (o.dry_run) return;
     for (const auto& [project, n] : per_project) {
-      AuditIn(db, {0, "", o.actor, project, "purge", std::to_string(n) + " job(s)",
-                   "finished before " + o.finished_before + (o.keep_tagged ? ", kept tagged" : "")});
+      AuditIn(db,
+              {0, "", o.actor, project, "purge", std::to_string(n) + " job(s)",
+               "finished before " + o.finished_before + (o.keep_tagged ? ", kept tagged" : "")});
     }
   });
   return ids;

@@ -74,7 +74,7 @@ struct FieldFilter {
   // The result pointer ("/a/b") when every segment is an object key the result_numbers index
   // holds; then a numeric filter reads the index instead of parsing results.
   std::string index_pointer;
-  std::string op;    // = != < <= > >=
+  std::string op;                                           // = != < <= > >=
   std::variant<std::monostate, double, std::string> value;  // monostate: JSON null
 };
 
@@ -128,7 +128,8 @@ struct NewSweepChild {
 };
 
 struct NewSweep {
-  std::string kind, definition, engine_version;  // definition: SweepDefinition JSON text
+  std::string kind, definition, engine_version;           // definition: SweepDefinition JSON text
+  std::string project = "default", created_by = "local";  // the sweep's and its children's
   std::optional<std::string> name;
   std::vector<std::string> tags;
   std::optional<int> max_parallel;
@@ -148,6 +149,7 @@ struct SweepRecord {
   std::string tags = "[]";
   int points = 0;
   bool cancel_requested = false;
+  std::string project = "default", created_by = "local";
   SweepCounts counts;
 };
 
@@ -192,8 +194,8 @@ class Store {
   std::optional<std::string> GetResult(const std::string& id, const Scope& scope);
   // owner: when set, only a job created by that user may change (else kForbidden).
   PatchOutcome Update(const std::string& id, const Scope& scope, const JobPatch& patch,
-                      std::optional<std::int64_t> if_version, const std::optional<std::string>& owner,
-                      const std::string& actor);
+                      std::optional<std::int64_t> if_version,
+                      const std::optional<std::string>& owner, const std::string& actor);
   // Deletes finished jobs (and their results) finished before the cutoff; returns their ids.
   std::vector<std::string> Purge(const PurgeOptions& options);
 
@@ -247,18 +249,21 @@ class Store {
   // Appends `more.children` to a sweep whose point count is still `expected_points` (false: it
   // changed meanwhile), storing its new definition and point count.
   bool ExtendSweep(const std::string& id, int expected_points, const NewSweep& more);
-  std::optional<SweepRecord> GetSweep(const std::string& id);
+  // Sweeps outside `scope` are not found (as jobs are).
+  std::optional<SweepRecord> GetSweep(const std::string& id, const Scope& scope);
   // Only the definition JSON text (what a worker needs to collect a child's columns).
   std::optional<std::string> SweepDefinitionText(const std::string& id);
-  std::vector<SweepRecord> ListSweeps(const ListFilter& filter);
+  std::vector<SweepRecord> ListSweeps(const ListFilter& filter, const Scope& scope);
   std::vector<SweepTableRow> SweepTable(const std::string& id);
   // Queued children → cancelled, running ones asked to stop (their ids returned).
   std::vector<std::string> CancelSweep(const std::string& id);
   // Failed and cancelled children → queued (attempts reset); returns how many.
   int RetrySweep(const std::string& id);
   // The latest succeeded job with this hash and engine version (a reusable result), if any.
+  // (in `project` only: a result is never linked across projects)
   std::optional<ReusableResult> FindReusable(const std::string& spec_hash,
-                                             const std::string& engine_version);
+                                             const std::string& engine_version,
+                                             const std::string& project);
   // Jobs whose lease expired go back to queued, or fail as worker_lost after max_attempts.
   // Returns how many were requeued and failed.
   std::pair<int, int> RecoverExpired(int max_attempts);
@@ -318,7 +323,6 @@ class Store {
   std::condition_variable read_cv_;
   std::vector<std::unique_ptr<Connection>> idle_readers_;
 };
-
 
 // Wall-clock helpers shared by the store and the service.
 double UnixNow();

@@ -11,7 +11,7 @@ namespace {
 
 constexpr const char* kSweepColumns =
     "s.seq, s.id, s.kind, s.definition, s.created_at, s.name, s.tags, s.points, "
-    "s.cancel_requested";
+    "s.cancel_requested, s.project, s.created_by";
 
 SweepRecord ReadSweepRow(const Statement& s) {
   SweepRecord r;
@@ -24,6 +24,8 @@ SweepRecord ReadSweepRow(const Statement& s) {
   r.tags = s.Text(6);
   r.points = static_cast<int>(s.Int(7));
   r.cancel_requested = s.Int(8) != 0;
+  r.project = s.Text(9);
+  r.created_by = s.Text(10);
   return r;
 }
 
@@ -62,24 +64,26 @@ SweepCounts CountChildren(Connection& db, const std::string& id) {
   return c;
 }
 
-std::optional<SweepRecord> SelectSweep(Connection& db, const std::string& id) {
-  auto s = db.Prepare(std::string("SELECT ") + kSweepColumns + " FROM sweeps s WHERE s.id = ?1");
-  s.Bind(1, id);
+std::optional<SweepRecord> SelectSweep(Connection& db, const std::string& id, const Scope& scope) {
+  auto s = db.Prepare(std::string("SELECT ") + kSweepColumns +
+                      " FROM sweeps s WHERE s.id = ?1 AND (?2 IS NULL OR s.project = ?2)");
+  s.Bind(1, id).Bind(2, scope.project);
   if (!s.Step()) return std::nullopt;
   SweepRecord r = ReadSweepRow(s);
   r.counts = CountChildren(db, id);
   return r;
 }
 
-void InsertChildren(Connection& db, const std::string& sweep_id, const std::string& kind,
-                    const std::string& engine_version, double timeout_s,
-                    const std::vector<NewSweepChild>& children) {
+void InsertChildren(Connection& db, const std::string& sweep_id, const NewSweep& sweep,
+                    const std::string& kind) {
+  const auto& children = sweep.children;
   static constexpr const char* kInsert =
       "INSERT INTO jobs (id, kind, state, spec, spec_hash, engine_version, created_at, timeout_s, "
       "sweep_id, sweep_index, sweep_point, reused_from, collected, progress, started_at, "
-      "finished_at) VALUES (?1, ?2, CASE WHEN ?11 IS NULL THEN 'queued' ELSE 'succeeded' END, ?3, "
-      "?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, CASE WHEN ?11 IS NULL THEN 0 ELSE 1 END, "
-      "CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END, CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END)";
+      "finished_at, project, created_by) VALUES (?1, ?2, CASE WHEN ?11 IS NULL THEN 'queued' "
+      "ELSE 'succeeded' END, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, CASE WHEN ?11 IS NULL "
+      "THEN 0 ELSE 1 END, CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END, CASE WHEN ?11 IS NULL THEN "
+      "NULL ELSE ?6 END, ?13, ?14)";
   const std::string now = Rfc3339Now();
   for (const auto& c : children) {
     auto s = db.Prepare(kInsert);  // cached: reset and cleared for each row
@@ -87,14 +91,16 @@ void InsertChildren(Connection& db, const std::string& sweep_id, const std::stri
         .Bind(2, kind)
         .Bind(3, c.spec)
         .Bind(4, c.spec_hash)
-        .Bind(5, engine_version)
+        .Bind(5, sweep.engine_version)
         .Bind(6, now)
-        .Bind(7, timeout_s)
+        .Bind(7, sweep.timeout_s)
         .Bind(8, sweep_id)
         .Bind(9, c.index)
         .Bind(10, c.point)
         .Bind(11, c.reused_from)
-        .Bind(12, c.collected);
+        .Bind(12, c.collected)
+        .Bind(13, sweep.project)
+        .Bind(14, sweep.created_by);
     s.Run();
   }
 }
@@ -105,20 +111,24 @@ SweepInsertOutcome Store::InsertSweep(const NewSweep& sweep) {
   SweepInsertOutcome outcome{SweepInsertOutcome::Status::kCreated, std::nullopt};
   Write([&](Connection& db) {
     if (sweep.idempotency_key) {
-      auto s = db.Prepare("SELECT id, request_hash FROM sweeps WHERE idempotency_key = ?1");
+      auto s =
+          db.Prepare("SELECT id, request_hash, project FROM sweeps WHERE idempotency_key = ?1");
       s.Bind(1, *sweep.idempotency_key);
       if (s.Step()) {
-        outcome.status = s.Text(1) == sweep.request_hash ? SweepInsertOutcome::Status::kExisting
-                                                         : SweepInsertOutcome::Status::kKeyConflict;
+        // A key another project used is a conflict, never a look at that project's sweep.
+        const bool same = s.Text(1) == sweep.request_hash && s.Text(2) == sweep.project;
+        outcome.status = same ? SweepInsertOutcome::Status::kExisting
+                              : SweepInsertOutcome::Status::kKeyConflict;
         const std::string existing = s.Text(0);
-        outcome.sweep = SelectSweep(db, existing);
+        if (same) outcome.sweep = SelectSweep(db, existing, Scope::All());
         return;
       }
     }
     const std::string id = NewId('s');
     auto s = db.Prepare(
         "INSERT INTO sweeps (id, kind, name, tags, definition, points, max_parallel, created_at, "
-        "idempotency_key, request_hash) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
+        "idempotency_key, request_hash, project, created_by) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+        "?8, ?9, ?10, ?11, ?12)");
     s.Bind(1, id)
         .Bind(2, sweep.kind)
         .Bind(3, sweep.name)
@@ -131,14 +141,15 @@ SweepInsertOutcome Store::InsertSweep(const NewSweep& sweep) {
       s.BindNull(7);
     }
     s.Bind(8, Rfc3339Now()).Bind(9, sweep.idempotency_key).Bind(10, sweep.request_hash);
+    s.Bind(11, sweep.project).Bind(12, sweep.created_by);
     s.Run();
     const std::int64_t seq = sqlite3_last_insert_rowid(db.raw());
     for (const auto& tag : sweep.tags) {
       auto t = db.Prepare("INSERT OR IGNORE INTO sweep_tags (tag, sweep_seq) VALUES (?1, ?2)");
       t.Bind(1, tag).Bind(2, seq).Run();
     }
-    InsertChildren(db, id, sweep.kind, sweep.engine_version, sweep.timeout_s, sweep.children);
-    outcome.sweep = SelectSweep(db, id);
+    InsertChildren(db, id, sweep, sweep.kind);
+    outcome.sweep = SelectSweep(db, id, Scope::All());
   });
   return outcome;
 }
@@ -153,14 +164,14 @@ bool Store::ExtendSweep(const std::string& id, int expected_points, const NewSwe
     if (!s.Step()) return;
     const std::string kind = s.Text(0);
     s.Run();
-    InsertChildren(db, id, kind, more.engine_version, more.timeout_s, more.children);
+    InsertChildren(db, id, more, kind);
     extended = true;
   });
   return extended;
 }
 
-std::optional<SweepRecord> Store::GetSweep(const std::string& id) {
-  return Read([&](Connection& db) { return SelectSweep(db, id); });
+std::optional<SweepRecord> Store::GetSweep(const std::string& id, const Scope& scope) {
+  return Read([&](Connection& db) { return SelectSweep(db, id, scope); });
 }
 
 std::optional<std::string> Store::SweepDefinitionText(const std::string& id) {
@@ -172,18 +183,20 @@ std::optional<std::string> Store::SweepDefinitionText(const std::string& id) {
   });
 }
 
-std::vector<SweepRecord> Store::ListSweeps(const ListFilter& f) {
+std::vector<SweepRecord> Store::ListSweeps(const ListFilter& f, const Scope& scope) {
   return Read([&](Connection& db) {
     std::string sql = std::string("SELECT ") + kSweepColumns + " FROM sweeps s WHERE 1=1";
     if (f.kind) sql += " AND s.kind = ?2";
     if (!f.tags.empty()) sql += " AND s.seq IN (SELECT sweep_seq FROM sweep_tags WHERE tag = ?3)";
     if (f.before_seq) sql += " AND s.seq < ?4";
+    if (scope.project) sql += " AND s.project = ?6";
     sql += " ORDER BY s.seq DESC LIMIT ?5";
     auto s = db.Prepare(sql);
     if (f.kind) s.Bind(2, *f.kind);
     if (!f.tags.empty()) s.Bind(3, f.tags.front());
     if (f.before_seq) s.Bind(4, *f.before_seq);
     s.Bind(5, static_cast<std::int64_t>(f.limit));
+    if (scope.project) s.Bind(6, *scope.project);
     std::vector<SweepRecord> out;
     while (s.Step()) out.push_back(ReadSweepRow(s));
     for (auto& r : out) r.counts = CountChildren(db, r.id);
@@ -245,13 +258,14 @@ int Store::RetrySweep(const std::string& id) {
 }
 
 std::optional<ReusableResult> Store::FindReusable(const std::string& spec_hash,
-                                                  const std::string& engine_version) {
+                                                  const std::string& engine_version,
+                                                  const std::string& project) {
   return Read([&](Connection& db) -> std::optional<ReusableResult> {
     auto s = db.Prepare(
         "SELECT j.id, r.result FROM jobs j JOIN results r ON r.job_seq = j.seq "
         "WHERE j.spec_hash = ?1 AND j.engine_version = ?2 AND j.state = 'succeeded' "
-        "AND j.reused_from IS NULL ORDER BY j.seq DESC LIMIT 1");
-    s.Bind(1, spec_hash).Bind(2, engine_version);
+        "AND j.reused_from IS NULL AND j.project = ?3 ORDER BY j.seq DESC LIMIT 1");
+    s.Bind(1, spec_hash).Bind(2, engine_version).Bind(3, project);
     if (!s.Step()) return std::nullopt;
     return ReusableResult{s.Text(0), s.Text(1)};
   });

@@ -75,9 +75,8 @@ class TeamTest : public ::testing::Test {
   std::map<std::string, std::string> tokens;  // label → secret
 
   std::string Token(const std::string& user, const std::string& project, const std::string& role) {
-    const auto cli =
-        RunCli("token create --db " + db + " --user " + user + " --project " + project +
-               " --role " + role);
+    const auto cli = RunCli("token create --db " + db + " --user " + user + " --project " +
+                            project + " --role " + role);
     EXPECT_EQ(cli.status, 0);
     std::string secret = cli.out.substr(0, cli.out.find('\n'));
     EXPECT_EQ(secret.rfind("cst_", 0), 0u);
@@ -107,8 +106,8 @@ class TeamTest : public ::testing::Test {
 // One request by method, path and optional JSON body, with a token; returns the status.
 int Call(httplib::Client& c, const std::string& method, const std::string& path,
          const std::string& token, const std::string& body = "") {
-  const auto h = token.empty() ? httplib::Headers{}
-                               : httplib::Headers{{"Authorization", "Bearer " + token}};
+  const auto h =
+      token.empty() ? httplib::Headers{} : httplib::Headers{{"Authorization", "Bearer " + token}};
   httplib::Result r = method == "GET"     ? c.Get(path.c_str(), h)
                       : method == "PATCH" ? c.Patch(path.c_str(), h, body, "application/json")
                                           : c.Post(path.c_str(), h, body, "application/json");
@@ -122,7 +121,8 @@ TEST_F(TeamTest, EveryEndpointAgainstEveryKindOfCaller) {
   const auto list = RunCli("token list --db " + db);
   const auto at = list.out.find("rex");
   const auto line_start = list.out.rfind('\n', at) + 1;
-  const std::string revoked_id = list.out.substr(line_start, list.out.find(' ', line_start) - line_start);
+  const std::string revoked_id =
+      list.out.substr(line_start, list.out.find(' ', line_start) - line_start);
   ASSERT_EQ(RunCli("token revoke --db " + db + " " + revoked_id).status, 0);
   EXPECT_NE(RunCli("token list --db " + db).out.find("rex"), std::string::npos);
 
@@ -135,8 +135,8 @@ TEST_F(TeamTest, EveryEndpointAgainstEveryKindOfCaller) {
   const std::string fit = Fit("x", {}).dump();
 
   // Columns: none, bad, revoked, reader, writer, admin, other project (an admin there).
-  const std::vector<std::string> callers = {"", "cst_not-a-token", revoked, reader,
-                                            writer, admin, other};
+  const std::vector<std::string> callers = {"",   "cst_not-a-token", revoked, reader, writer, admin,
+                                            other};
   struct Row {
     std::string method, path, body;
     std::array<int, 7> expect;
@@ -176,7 +176,8 @@ TEST_F(TeamTest, EveryEndpointAgainstEveryKindOfCaller) {
   // p1's audit trail names who did what.
   audit = json::parse(c.Get("/v1/audit", Bearer(admin))->body);
   std::set<std::string> actions;
-  for (const auto& e : audit["items"]) actions.insert(e["action"].get<std::string>() + ":" + e["actor"].get<std::string>());
+  for (const auto& e : audit["items"])
+    actions.insert(e["action"].get<std::string>() + ":" + e["actor"].get<std::string>());
   EXPECT_TRUE(actions.count("submit:walt"));
   EXPECT_TRUE(actions.count("edit:walt"));
   EXPECT_TRUE(actions.count("edit:ada"));
@@ -253,7 +254,9 @@ TEST_F(TeamTest, TwoUsersInTwoProjectsAtOnceSeeOnlyTheirOwnRuns) {
     }
     // Asking for the other project by name finds nothing either.
     const std::string other = std::string(project) == "sails" ? "booms" : "sails";
-    EXPECT_TRUE(json::parse(c.Get(("/v1/jobs?project=" + other).c_str(), Bearer(token))->body)["items"].empty());
+    EXPECT_TRUE(
+        json::parse(c.Get(("/v1/jobs?project=" + other).c_str(), Bearer(token))->body)["items"]
+            .empty());
   }
 }
 
@@ -262,17 +265,33 @@ TEST_F(TeamTest, SqlInjectionStringsInEveryFilterAreRejectedOrMatchNothing) {
   auto c = server.Client();
   const std::string id = Submit(c, "", Fit("plain", {"x"}));
   Wait(c, "", id);
-  const std::vector<std::string> attacks = {
-      "' OR '1'='1", "\" OR 1=1 --", "'; DROP TABLE jobs; --", "1) OR (1=1",
-      "x' UNION SELECT * FROM tokens --", "%' OR 1=1 --", "\\'; DELETE FROM results; --"};
-  const std::vector<std::string> params = {
-      "state", "kind", "tag", "name", "created_by", "project", "spec_hash", "created_after",
-      "created_before", "finished_after", "finished_before", "order_by", "view", "limit", "cursor",
-      "where"};
+  const std::vector<std::string> attacks = {"' OR '1'='1",
+                                            "\" OR 1=1 --",
+                                            "'; DROP TABLE jobs; --",
+                                            "1) OR (1=1",
+                                            "x' UNION SELECT * FROM tokens --",
+                                            "%' OR 1=1 --",
+                                            "\\'; DELETE FROM results; --"};
+  const std::vector<std::string> params = {"state",
+                                           "kind",
+                                           "tag",
+                                           "name",
+                                           "created_by",
+                                           "project",
+                                           "spec_hash",
+                                           "created_after",
+                                           "created_before",
+                                           "finished_after",
+                                           "finished_before",
+                                           "order_by",
+                                           "view",
+                                           "limit",
+                                           "cursor",
+                                           "where"};
   for (const auto& param : params) {
     for (const auto& attack : attacks) {
-      for (const std::string& value :
-           {attack, "/spec/orders=" + attack, "/result/best/a<" + attack, "/spec/" + attack + "=1"}) {
+      for (const std::string& value : {attack, "/spec/orders=" + attack, "/result/best/a<" + attack,
+                                       "/spec/" + attack + "=1"}) {
         if (param != "where" && value != attack) continue;
         const std::string path = "/v1/jobs?" + param + "=" + UrlEncode(value);
         auto r = c.Get(path.c_str());
@@ -316,8 +335,9 @@ TEST_F(TeamTest, SearchEditCompareAndExport) {
   // Typed filters on spec and result by JSON pointer; = inside the value is kept.
   EXPECT_EQ(ids("where=/spec/y/a/1=3"), V({a}));  // arrays of scalars are whole values; index
   EXPECT_EQ(ids("where=/result/fits/0/coefficients/1%3E2.5"), V({d, b}));
-  EXPECT_EQ(ids("where=/result/fits/0/coefficients/1%3E2.5&where=/result/fits/0/coefficients/1%3C4"),
-            V({b}));
+  EXPECT_EQ(
+      ids("where=/result/fits/0/coefficients/1%3E2.5&where=/result/fits/0/coefficients/1%3C4"),
+      V({b}));
   EXPECT_EQ(ids("where=/result/best/a=1&order_by=/result/fits/0/coefficients/1"), V({a, b, d}));
   EXPECT_EQ(ids("order_by=-/result/fits/0/coefficients/1&limit=2"), V({d, b}));
   EXPECT_EQ(ids("created_after=2000-01-01&finished_before=2999-12-31T00:00:00Z"), V({d, b, a}));
@@ -325,15 +345,16 @@ TEST_F(TeamTest, SearchEditCompareAndExport) {
   // Offset cursor for a non-default order.
   auto page = json::parse(c.Get("/v1/jobs?order_by=created_at&limit=2")->body);
   ASSERT_TRUE(page["next_cursor"].is_string());
-  EXPECT_EQ(ids("order_by=created_at&limit=2&cursor=" + page["next_cursor"].get<std::string>()), V({d}));
+  EXPECT_EQ(ids("order_by=created_at&limit=2&cursor=" + page["next_cursor"].get<std::string>()),
+            V({d}));
   // Bad filters name their parameter.
-  for (const auto& [query, param] :
-       std::vector<std::pair<std::string, std::string>>{{"where=/nope=1", "/query/where"},
-                                                        {"where=/spec/a", "/query/where"},
-                                                        {"created_after=yesterday", "/query/created_after"},
-                                                        {"order_by=name", "/query/order_by"},
-                                                        {"state=a&state=b", "/query/state"},
-                                                        {"spec_hash=zz", "/query/spec_hash"}}) {
+  for (const auto& [query, param] : std::vector<std::pair<std::string, std::string>>{
+           {"where=/nope=1", "/query/where"},
+           {"where=/spec/a", "/query/where"},
+           {"created_after=yesterday", "/query/created_after"},
+           {"order_by=name", "/query/order_by"},
+           {"state=a&state=b", "/query/state"},
+           {"spec_hash=zz", "/query/spec_hash"}}) {
     auto r = c.Get(("/v1/jobs?" + query).c_str());
     ASSERT_EQ(r->status, 422) << query;
     EXPECT_EQ(json::parse(r->body)["errors"][0]["path"], param) << query;
@@ -346,8 +367,9 @@ TEST_F(TeamTest, SearchEditCompareAndExport) {
   // PATCH: name, tags, note; If-Match with a stale ETag → 412; spec is immutable.
   auto got = c.Get(("/v1/jobs/" + a).c_str());
   const std::string etag = got->get_header_value("ETag");
-  auto r = c.Patch(("/v1/jobs/" + a).c_str(), {{"If-Match", etag}},
-                   R"({"name":"renamed","tags":["keep"],"note":"reviewed by ada"})", "application/json");
+  auto r =
+      c.Patch(("/v1/jobs/" + a).c_str(), {{"If-Match", etag}},
+              R"({"name":"renamed","tags":["keep"],"note":"reviewed by ada"})", "application/json");
   ASSERT_EQ(r->status, 200) << r->body;
   auto patched = json::parse(r->body);
   EXPECT_EQ(patched["name"], "renamed");
@@ -394,14 +416,16 @@ TEST_F(TeamTest, SearchEditCompareAndExport) {
   const auto request = json::parse(r->body);
   auto again = c.Post("/v1/jobs", request.dump(), "application/json");
   ASSERT_EQ(again->status, 202);
-  EXPECT_EQ(json::parse(again->body)["spec_hash"], json::parse(c.Get(("/v1/jobs/" + b).c_str())->body)["spec_hash"]);
+  EXPECT_EQ(json::parse(again->body)["spec_hash"],
+            json::parse(c.Get(("/v1/jobs/" + b).c_str())->body)["spec_hash"]);
   std::ofstream(dir.File("req.json")) << request.dump();
   EXPECT_EQ(RunCli("run " + dir.File("req.json")).status, 0);
 }
 
 TEST_F(TeamTest, SubmissionsAreRateLimitedPerToken) {
   const std::string a = Token("a", "p", "writer"), b = Token("b", "p", "writer");
-  ServerProcess server(db, {"--auth", "required", "--submit-rate-per-s", "0.5", "--submit-burst", "2"});
+  ServerProcess server(db,
+                       {"--auth", "required", "--submit-rate-per-s", "0.5", "--submit-burst", "2"});
   auto c = server.Client();
   const std::string body = Fit("x", {}).dump();
   EXPECT_EQ(Call(c, "POST", "/v1/jobs", a, body), 202);
@@ -415,15 +439,38 @@ TEST_F(TeamTest, SubmissionsAreRateLimitedPerToken) {
   EXPECT_EQ(Call(c, "GET", "/v1/jobs", a), 200);         // reads are not limited
 }
 
-TEST_F(TeamTest, SweepsAreRefusedWithTokensUntilTheyAreProjectScoped) {
-  const std::string admin = Token("ada", "p1", "admin");
+TEST_F(TeamTest, SweepsAreScopedByProjectAndOwner) {
+  const std::string walt = Token("walt", "p1", "writer"), wes = Token("wes", "p1", "writer"),
+                    ada = Token("ada", "p1", "admin"), otto = Token("otto", "p2", "admin");
   ServerProcess server(db, {"--auth", "required"});
   auto c = server.Client();
   const std::string sweep = R"({"kind": "poly_fit", "base": {"x": [0, 1, 2], "y": {"a": [1, 2, 3]},
       "orders": [1]}, "axes": [{"path": "/y/a/2", "values": [3, 4]}]})";
-  EXPECT_EQ(Call(c, "POST", "/v1/sweeps", admin, sweep), 403);
-  EXPECT_EQ(Call(c, "GET", "/v1/sweeps", admin), 403);
-  EXPECT_EQ(Call(c, "GET", "/v1/sweeps", ""), 401);
+  auto r = c.Post("/v1/sweeps", Bearer(walt), sweep, "application/json");
+  ASSERT_EQ(r->status, 202) << r->body;
+  const std::string id = json::parse(r->body)["id"];
+  const std::string at = "/v1/sweeps/" + id;
+  EXPECT_EQ(Call(c, "GET", at, wes), 200);
+  EXPECT_EQ(Call(c, "GET", at + "/table", wes), 200);
+  EXPECT_EQ(Call(c, "GET", at, otto), 404);  // another project: not found, everywhere
+  EXPECT_EQ(Call(c, "GET", at + "/table", otto), 404);
+  EXPECT_EQ(Call(c, "POST", at + "/cancel", otto, "{}"), 404);
+  EXPECT_EQ(Call(c, "POST", at + "/cancel", wes, "{}"), 403);  // a writer: only its own
+  EXPECT_EQ(Call(c, "POST", at + "/retry", ada, "{}"), 202);   // an admin: any in its project
+  const auto p2 = json::parse(c.Get("/v1/sweeps", Bearer(otto))->body);
+  EXPECT_EQ(p2["items"].size(), 0u);
+  const auto p1 = json::parse(c.Get("/v1/sweeps", Bearer(wes))->body);
+  EXPECT_EQ(p1["items"].size(), 1u);
+  // The children are the project's jobs, by their creator; p2 sees none of them.
+  const auto kids = json::parse(c.Get(("/v1/jobs?sweep=" + id).c_str(), Bearer(walt))->body);
+  ASSERT_EQ(kids["items"].size(), 2u);
+  EXPECT_EQ(kids["items"][0]["created_by"], "walt");
+  EXPECT_EQ(
+      json::parse(c.Get(("/v1/jobs?sweep=" + id).c_str(), Bearer(otto))->body)["items"].size(), 0u);
+  // The same points in p2 are not linked to p1's results.
+  r = c.Post("/v1/sweeps", Bearer(otto), sweep, "application/json");
+  ASSERT_EQ(r->status, 202);
+  EXPECT_EQ(json::parse(r->body)["reused"], 0);
 }
 
 TEST_F(TeamTest, RefusesToServeANetworkAddressWithoutAuth) {
@@ -436,9 +483,10 @@ TEST_F(TeamTest, RefusesToServeANetworkAddressWithoutAuth) {
 
 TEST_F(TeamTest, ServesHttpsWithASelfSignedCertificate) {
   const std::string cert = dir.File("cert.pem"), key = dir.File("key.pem");
-  const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
-                          "-addext subjectAltName=IP:127.0.0.1 -keyout " +
-                          key + " -out " + cert + " >/dev/null 2>&1";
+  const std::string cmd =
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
+      "-addext subjectAltName=IP:127.0.0.1 -keyout " +
+      key + " -out " + cert + " >/dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const std::string admin = Token("ada", "p", "admin");
   ServerProcess server(db, {"--auth", "required", "--tls-cert", cert, "--tls-key", key});
@@ -456,7 +504,8 @@ TEST_F(TeamTest, ServesHttpsWithASelfSignedCertificate) {
   plain.set_read_timeout(2, 0);
   auto p = plain.Get("/healthz");
   EXPECT_TRUE(!p || p->status != 200);  // no cleartext on the TLS port
-  EXPECT_NE(RunCli("serve --db " + db + " --port 0 --tls-cert " + key + " --tls-key " + cert).status, 0);
+  EXPECT_NE(
+      RunCli("serve --db " + db + " --port 0 --tls-cert " + key + " --tls-key " + cert).status, 0);
 }
 
 TEST_F(TeamTest, PurgeRemovesOldFinishedJobsButKeepsTaggedOnesWhenAsked) {
@@ -477,7 +526,8 @@ TEST_F(TeamTest, PurgeRemovesOldFinishedJobsButKeepsTaggedOnesWhenAsked) {
   auto kept = RunCli("purge --db " + db + " --older-than 1s --keep-tagged");
   EXPECT_NE(kept.out.find("purged 1"), std::string::npos) << kept.out;
   EXPECT_NE(kept.out.find(plain), std::string::npos);
-  EXPECT_EQ(RunCli("purge --db " + db + " --older-than 1s --project other").out.find("purged 0"), 0u);
+  EXPECT_EQ(RunCli("purge --db " + db + " --older-than 1s --project other").out.find("purged 0"),
+            0u);
   EXPECT_EQ(RunCli("purge --db " + db + " --older-than soon").status, 2);
   ServerProcess server(db);
   auto c = server.Client();
