@@ -105,6 +105,13 @@ void InsertChildren(Connection& db, const std::string& sweep_id, const NewSweep&
   }
 }
 
+// The sweep's own cancel flag: set by cancel, cleared by retry and extend.
+void MarkCancelRequested(Connection& db, const std::string& id, bool requested) {
+  auto s =
+      db.Prepare("UPDATE sweeps SET cancel_requested = ?1, version = version + 1 WHERE id = ?2");
+  s.Bind(1, requested ? 1 : 0).Bind(2, id).Run();
+}
+
 }  // namespace
 
 SweepInsertOutcome Store::InsertSweep(const NewSweep& sweep) {
@@ -117,8 +124,8 @@ SweepInsertOutcome Store::InsertSweep(const NewSweep& sweep) {
       if (s.Step()) {
         // A key another project used is a conflict, never a look at that project's sweep.
         const bool same = s.Text(1) == sweep.request_hash && s.Text(2) == sweep.project;
-        outcome.status = same ? SweepInsertOutcome::Status::kExisting
-                              : SweepInsertOutcome::Status::kKeyConflict;
+        outcome.status =
+            same ? SweepInsertOutcome::Status::kExisting : SweepInsertOutcome::Status::kKeyConflict;
         const std::string existing = s.Text(0);
         if (same) outcome.sweep = SelectSweep(db, existing, Scope::All());
         return;
@@ -222,10 +229,7 @@ std::vector<SweepTableRow> Store::SweepTable(const std::string& id) {
 std::vector<std::string> Store::CancelSweep(const std::string& id) {
   std::vector<std::string> running;
   Write([&](Connection& db) {
-    auto mark = db.Prepare(
-        "UPDATE sweeps SET cancel_requested = 1, version = version + 1 "
-        "WHERE id = ?1");
-    mark.Bind(1, id).Run();
+    MarkCancelRequested(db, id, true);
     auto queued = db.Prepare(
         "UPDATE jobs SET state = 'cancelled', finished_at = ?1, version = version + 1 "
         "WHERE sweep_id = ?2 AND state = 'queued'");
@@ -242,10 +246,7 @@ std::vector<std::string> Store::CancelSweep(const std::string& id) {
 int Store::RetrySweep(const std::string& id) {
   int requeued = 0;
   Write([&](Connection& db) {
-    auto mark = db.Prepare(
-        "UPDATE sweeps SET cancel_requested = 0, version = version + 1 "
-        "WHERE id = ?1");
-    mark.Bind(1, id).Run();
+    MarkCancelRequested(db, id, false);
     auto s = db.Prepare(
         "UPDATE jobs SET state = 'queued', attempt = 0, error = NULL, started_at = NULL, "
         "finished_at = NULL, progress = 0, cancel_requested = 0, collected = NULL, "
