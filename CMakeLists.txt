@@ -63,6 +63,9 @@ target_compile_definitions(cablessail_jobs PUBLIC CABLESSAIL_VERSION="${PROJECT_
 add_library(cablessail_api STATIC ${API_SOURCES})
 target_link_libraries(cablessail_api PUBLIC cablessail_jobs PkgConfig::HTTPLIB OpenSSL::SSL
                                              OpenSSL::Crypto)
+# Where `serve` finds the dashboard without --web-root when no web/dist sits beside its build dir.
+set_source_files_properties(api/static_assets.cpp PROPERTIES COMPILE_DEFINITIONS
+                            CABLESSAIL_WEB_ROOT="${CMAKE_SOURCE_DIR}/web/dist")
 
 # server: thin main wiring it together.
 add_executable(cablessail server/main.cpp server/config.cpp server/client.cpp server/admin.cpp)

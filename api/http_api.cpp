@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "api/list_query.hpp"
+#include "api/static_assets.hpp"
 #include "api/sweep_json.hpp"
 #include "jobs/canonical.hpp"
 #include "jobs/compare.hpp"
@@ -136,6 +137,7 @@ struct HttpApi::Impl {
   json openapi;
   jobs::Authenticator authenticator;
   jobs::RateLimiter submit_limiter;
+  StaticAssets dashboard{options.web_root};  // answers GET / and its files after the routes
 
   static std::unique_ptr<httplib::Server> MakeServer(const ApiOptions& o) {
     if (o.tls_cert.empty()) return std::make_unique<httplib::Server>();
@@ -292,6 +294,8 @@ struct HttpApi::Impl {
         SendProblem(res,
                     MakeProblem(Code::kMethodNotAllowed, req.method + " is not allowed on " +
                                                              req.path + "; allowed: " + allow));
+      } else if (dashboard.Serve(req, res)) {
+        route_name = "dashboard";
       } else {
         SendProblem(res, MakeProblem(Code::kNotFound, "no route " + req.path));
       }

@@ -20,6 +20,7 @@ struct ApiOptions {
   bool metrics_open = false;  // with auth: /metrics without a token
   double submit_rate_per_s = 10.0, submit_burst = 100.0;  // per token; rate 0 = unlimited
   std::string tls_cert, tls_key;                          // both set: serve HTTPS
+  std::string web_root;  // the dashboard's built files, served at / (api/static_assets.hpp)
 };
 
 class HttpApi {

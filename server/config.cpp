@@ -88,6 +88,9 @@ const std::map<std::string, std::pair<Setter, std::string>>& Options() {
        {[](Config& c, const std::string& v) { c.api.tls_cert = v; },
         "PEM certificate (chain): serve HTTPS in-process (with --tls-key)"}},
       {"tls-key", {[](Config& c, const std::string& v) { c.api.tls_key = v; }, "PEM private key"}},
+      {"web-root",
+       {[](Config& c, const std::string& v) { c.api.web_root = v; },
+        "the dashboard's built files, served at / (web/dist beside the build directory)"}},
       {"synchronous",
        {[](Config& c, const std::string& v) {
           if (v != "full" && v != "normal") throw std::invalid_argument(v);

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "api/http_api.hpp"
+#include "api/static_assets.hpp"
 #include "jobs/request.hpp"
 #include "server/admin.hpp"
 #include "jobs/sweep.hpp"
@@ -54,6 +55,7 @@ int Serve(const std::vector<std::string>& args) {
   try {
     jobs::Store store(config.db_path, config.store);
     jobs::JobService service(store, jobs::BuiltinKinds(), config.service);
+    if (config.api.web_root.empty()) config.api.web_root = api::DefaultWebRoot("/proc/self/exe");
     api::HttpApi http(service, config.api);
     const int port = http.Bind(config.host, config.port);
     if (port < 0) {

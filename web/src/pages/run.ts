@@ -1,0 +1,173 @@
+// One run: its state (polled while live), spec, summary, the kind's plots, and actions.
+import { h, fmt, errorBox } from '../dom';
+import { api, canWrite } from '../api';
+import { align, buildRoute, column, findTables, formatEta, isNum, limitsByUnit, missionCases, Table, unitOf } from '../shape';
+import { plot, COLORS, LINE_RED } from '../plot';
+import { virtualTable } from '../vtable';
+import type { Ctx } from '../main';
+
+export async function runPage(ctx: Ctx): Promise<HTMLElement> {
+  const id = ctx.id!;
+  const root = h('section', { class: 'run' });
+  let timer = 0;
+  ctx.onLeave(() => clearTimeout(timer));
+  const draw = async () => {
+    const job = await api(`/v1/jobs/${id}`);
+    const live = job.state === 'queued' || job.state === 'running';
+    const result = job.state === 'succeeded' ? await api(`/v1/jobs/${id}/result`) : null;
+    root.replaceChildren(...header(job, ctx, draw), ...(result ? resultViews(job.kind, result, id) : []),
+      h('details', { open: !result }, h('summary', {}, 'Spec (normalised, presets expanded)'), specTable(job.spec)));
+    if (live) timer = window.setTimeout(() => void draw().catch((e) => root.append(errorBox(e))), 1000);
+  };
+  await draw();
+  return root;
+}
+
+function header(job: any, ctx: Ctx, redraw: () => Promise<void>): HTMLElement[] {
+  const live = job.state === 'queued' || job.state === 'running';
+  const out: HTMLElement[] = [
+    h('h1', {}, job.name || job.id),
+    h('p', {}, h('span', { class: `state ${job.state}` }, job.state), ` ${job.kind} · ${job.id} · created ${job.created_at} by ${job.created_by ?? 'local'}`,
+      live ? h('span', {}, ' ', h('progress', { max: 1, value: job.progress ?? 0, 'aria-label': 'progress' }), ` ${Math.round((job.progress ?? 0) * 100)} % ${formatEta(job.eta_s)} ${job.phase ?? ''}`) : ''),
+  ];
+  if (job.error) out.push(h('p', { class: 'error', role: 'alert' }, `${job.error.reason}: ${job.error.detail ?? job.error.title}`));
+  const actions = h('div', { class: 'toolbar' }, h('a', { href: buildRoute('compare', null, { ids: job.id }) }, 'Compare with…'));
+  if (canWrite(ctx.who)) {
+    actions.append(h('a', { href: buildRoute('submit', null, { kind: job.kind, from: job.id }) }, 'Run again with changes'));
+    if (live) actions.append(h('button', { type: 'button', onclick: async () => { await api(`/v1/jobs/${job.id}/cancel`, { method: 'POST' }); await redraw(); } }, 'Cancel'));
+    out.push(actions, editForm(job, redraw));
+  } else out.push(actions);
+  return out;
+}
+
+// Retag and note (PATCH; spec and result are immutable).
+function editForm(job: any, redraw: () => Promise<void>): HTMLElement {
+  const name = h('input', { id: 'e-name', value: job.name ?? '' });
+  const tags = h('input', { id: 'e-tags', value: (job.tags ?? []).join(', ') });
+  const note = h('textarea', { id: 'e-note', rows: 2 }, job.note ?? '');
+  const msg = h('span', { 'aria-live': 'polite' });
+  return h('details', {}, h('summary', {}, 'Name, tags, note'),
+    h('form', { class: 'edit', onsubmit: async (e: Event) => {
+      e.preventDefault();
+      try {
+        await api(`/v1/jobs/${job.id}`, { method: 'PATCH', body: { name: name.value, tags: tags.value.split(',').map((t) => t.trim()).filter(Boolean), note: note.value } });
+        await redraw();
+      } catch (err) { msg.replaceChildren(errorBox(err)); }
+    } },
+    h('div', { class: 'field' }, h('label', { for: 'e-name' }, 'Name'), name),
+    h('div', { class: 'field' }, h('label', { for: 'e-tags' }, 'Tags (comma separated)'), tags),
+    h('div', { class: 'field' }, h('label', { for: 'e-note' }, 'Note'), note),
+    h('button', { type: 'submit' }, 'Save'), msg));
+}
+
+function specTable(spec: unknown): HTMLElement {
+  const rows: HTMLElement[] = [];
+  const walk = (v: unknown, path: string) => {
+    if (v !== null && typeof v === 'object' && !(Array.isArray(v) && v.every((x) => typeof x !== 'object'))) {
+      for (const [k, x] of Object.entries(v as object)) walk(x, `${path}/${k}`);
+    } else {
+      const name = path.split('/').pop() ?? '';
+      rows.push(h('tr', {}, h('th', { scope: 'row' }, path), h('td', {}, fmt(v)), h('td', {}, unitOf(name))));
+    }
+  };
+  walk(spec, '');
+  return h('table', { class: 'spec' }, h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, 'field'), h('th', { scope: 'col' }, 'value'), h('th', { scope: 'col' }, 'unit'))), h('tbody', {}, ...rows));
+}
+
+export function resultViews(kind: string, r: any, id: string): HTMLElement[] {
+  const out: HTMLElement[] = [h('p', { class: 'summary' }, r.summary ?? '')];
+  const views: Record<string, () => HTMLElement[]> = {
+    mission_check: () => missionViews(r, id),
+    motor_run: () => motorViews(r, id),
+    tension_sweep: () => tensionSweepViews(r, id),
+    boom_statics: () => boomViews(r, id),
+  };
+  out.push(...(views[kind] ?? (() => genericViews(r, id)))());
+  return out;
+}
+
+export function missionTorquePlot(r: any, file: string, title = 'Pitch/yaw torque vs tension'): HTMLElement {
+  const cases = missionCases(r);
+  const required = [...new Set(cases.map((c) => c.requiredTorque))];
+  return plot({
+    title, xLabel: 'tension [N]', yLabel: 'torque [N·m]', file,
+    series: cases.map((c, i) => ({ label: c.binding ? `${c.name} (binding)` : c.name, color: COLORS[i], width: c.binding ? 3.5 : 1.5 })),
+    data: align(cases.map((c) => ({ x: c.tension, y: c.torque }))),
+    hlines: required.map((v) => ({ value: v, label: `margin ${r.margin} × requirement = ${fmt(v)} N·m`, color: LINE_RED })),
+    markers: cases.filter((c) => c.requiredTension !== null).map((c) => ({ x: c.requiredTension!, y: c.requiredTorque, label: `${c.name}: ${fmt(c.requiredTension)} N` })),
+  });
+}
+
+function missionViews(r: any, id: string): HTMLElement[] {
+  const out = [h('p', { class: `outcome ${r.outcome}` }, `Outcome: ${r.outcome}`, ` · required tension ${fmt(r.required_tension_n)} N · binding ${r.binding?.pitch_yaw ?? '—'}`), missionTorquePlot(r, `${id}-torque`)];
+  const roll = (r.roll ?? []) as any[];
+  if (roll.length) {
+    out.push(plot({
+      title: 'Roll torque vs twist', xLabel: 'twist [deg]', yLabel: 'roll torque [N·m]', file: `${id}-roll`,
+      series: roll.map((c, i) => ({ label: c.case === r.binding?.roll ? `${c.case} (binding)` : c.case, color: COLORS[i], width: c.case === r.binding?.roll ? 3.5 : 1.5 })),
+      data: align(roll.map((c) => ({ x: column(c.curve, 'twist_deg'), y: column(c.curve, 'torque_nm') }))),
+      hlines: [...new Set(roll.map((c) => c.required_torque_nm))].map((v) => ({ value: v, label: `required ${fmt(v)} N·m` })),
+    }));
+  }
+  const rows = (r.pitch_yaw ?? []).map((c: any) => [c.case, c.reachable ? 'yes' : 'no', c.required_tension_n, c.cable_displacement_m, c.boom_displacement_m, c.normal_force_loss_pct]);
+  out.push(h('h2', {}, 'Thrust loss per case'), h('table', {}, h('thead', {}, h('tr', {}, ...['case', 'reachable', 'tension [N]', 'cable stroke [m]', 'boom deflection [m]', 'thrust loss [%]'].map((t) => h('th', { scope: 'col' }, t)))),
+    h('tbody', {}, ...rows.map((row: unknown[]) => h('tr', { class: row[0] === r.binding?.pitch_yaw ? 'binding' : '' }, ...row.map((v) => h('td', {}, fmt(v))))))));
+  return out;
+}
+
+function motorViews(r: any, id: string): HTMLElement[] {
+  const t: Table = r.series;
+  const x = column(t, 't_s') as number[];
+  const limits = limitsByUnit(r);
+  const group = (title: string, cols: string[], yLabel: string, unit?: string): HTMLElement => plot({
+    title, xLabel: 'time [s]', yLabel, file: `${id}-${cols[0]}`,
+    series: cols.map((c) => ({ label: c })), data: [x, ...cols.map((c) => column(t, c))],
+    hlines: unit ? (limits[unit] ?? []).map((l) => ({ value: l.limit, label: `${l.name} ${fmt(l.limit)} ${unit}${l.exceeded ? ' (exceeded)' : ''}` })) : [],
+  });
+  const exceeded = (r.limits ?? []).filter((l: any) => l.exceeded);
+  return [
+    h('p', {}, exceeded.length ? h('span', { class: 'error' }, `Limits exceeded: ${exceeded.map((l: any) => `${l.name} (peak ${fmt(l.peak)} ${l.unit} at ${fmt(l.peak_time_s)} s, first ${fmt(l.first_exceeded_s)} s)`).join('; ')}`) : 'No hardware limit exceeded.'),
+    group('Position', ['position_rad'], 'position [rad]'),
+    group('Velocity', ['velocity_rad_s'], 'velocity [rad/s]'),
+    group('Currents', ['iq_a', 'id_a'], 'current [A]', 'A'),
+    group('Voltages', ['vq_v', 'vd_v'], 'voltage [V]', 'V'),
+    group('Torques', ['torque_nm', 'load_torque_nm', 'friction_torque_nm'], 'torque [N·m]'),
+    group('Power', ['input_power_w', 'mech_power_w', 'loss_power_w'], 'power [W]', 'W'),
+  ];
+}
+
+function tensionSweepViews(r: any, id: string): HTMLElement[] {
+  const sweeps = (r.sweeps ?? []) as any[];
+  const label = (s: any) => `${s.model}, r = ${s.cable_radius_m} m`;
+  const over = (col: string, title: string, yLabel: string) => plot({
+    title, xLabel: 'tension [N]', yLabel, file: `${id}-${col}`,
+    series: sweeps.map((s) => ({ label: label(s) })),
+    data: align(sweeps.map((s) => ({ x: column(s.table, 'tension_n'), y: column(s.table, col) }))),
+  });
+  return [over('tip_deflection_m', 'Tip deflection vs tension', 'tip deflection [m]'), over('cable_displacement_m', 'Cable displacement vs tension', 'cable displacement [m]')];
+}
+
+function boomViews(r: any, id: string): HTMLElement[] {
+  const bb = (r.backbone_m ?? []) as number[][];
+  const disks = (r.disks_m ?? []) as number[][];
+  const s = align([{ x: bb.map((p) => p[2]), y: bb.map((p) => p[0]) }, { x: disks.map((p) => p[2]), y: disks.map((p) => p[0]) }]);
+  return [plot({ title: 'Deformed backbone, side view (x1–x3)', xLabel: 'x3 [m]', yLabel: 'x1 [m]', file: `${id}-backbone`, series: [{ label: 'backbone' }, { label: 'disks', width: 0 }], data: s }),
+    h('p', {}, `Tip deflection ${fmt(r.tip_deflection_m)} m, twist ${fmt(r.tip_twist_rad)} rad, ${r.verdict?.message ?? ''}`)];
+}
+
+// Kinds without a dedicated view: every numeric table in the result, plotted over its first column.
+function genericViews(r: any, id: string): HTMLElement[] {
+  const out: HTMLElement[] = [];
+  for (const { path, table } of findTables(r).slice(0, 8)) {
+    const numeric = table.columns.filter((c) => column(table, c).some(isNum));
+    out.push(h('h2', {}, path || '/'));
+    if (numeric.length >= 2) {
+      const [x, ...ys] = numeric;
+      const data = align(ys.slice(0, 6).map((c) => ({ x: column(table, x), y: column(table, c) })));
+      out.push(plot({ title: path, xLabel: x, yLabel: ys.length === 1 ? ys[0] : 'value', file: `${id}${path.replace(/\//g, '-')}`, series: ys.slice(0, 6).map((c) => ({ label: c })), data }));
+    }
+    out.push(virtualTable(table.columns, table.rows, { height: 220 }));
+  }
+  if (!out.length) out.push(h('pre', {}, JSON.stringify(r, null, 2)));
+  return out;
+}

@@ -1,0 +1,119 @@
+// One plot: uPlot on a canvas, with axis labels, horizontal reference lines (limits, the
+// margin x requirement torque), point markers (the found tension), and PNG/CSV export.
+import uPlot from 'uplot';
+import 'uplot/dist/uPlot.min.css';
+import { h, download, downloadText } from './dom';
+import { alignedCsv, Aligned } from './shape';
+
+export const COLORS = ['#0969da', '#bf3989', '#1a7f37', '#8250df', '#bc4c00', '#57606a', '#0a3069', '#6e7781'];
+export const LINE_RED = '#d1242f';
+
+export interface SeriesSpec {
+  label: string;
+  color?: string;
+  width?: number;
+  dash?: number[];
+}
+export interface PlotSpec {
+  title: string;
+  xLabel: string;
+  yLabel: string;
+  series: SeriesSpec[];
+  data: Aligned;
+  hlines?: { value: number; label: string; color?: string }[];
+  markers?: { x: number; y: number; label: string; color?: string }[];
+  file: string; // export file name stem
+  width?: number;
+  height?: number;
+}
+
+export function plot(spec: PlotSpec): HTMLElement {
+  const fig = h('figure', { class: 'plot', 'data-title': spec.title, 'data-x-label': spec.xLabel, 'data-y-label': spec.yLabel });
+  const caption = h('figcaption', {}, h('strong', {}, spec.title), ` — ${spec.yLabel} vs ${spec.xLabel}`);
+  const host = h('div', { class: 'plot-canvas', role: 'img', 'aria-label': `${spec.title}: ${spec.yLabel} against ${spec.xLabel}` });
+  const started = performance.now();
+  const opts: uPlot.Options = {
+    width: spec.width ?? 640,
+    height: spec.height ?? 320,
+    pxAlign: false,
+    scales: { x: { time: false } },
+    axes: [
+      { label: spec.xLabel, stroke: '#24292f', grid: { stroke: '#eaeef2' } },
+      { label: spec.yLabel, stroke: '#24292f', grid: { stroke: '#eaeef2' }, size: 70 },
+    ],
+    series: [
+      { label: spec.xLabel },
+      ...spec.series.map((s, i) => ({ label: s.label, stroke: s.color ?? COLORS[i % COLORS.length], width: s.width ?? 1.5, dash: s.dash, spanGaps: true, points: { show: spec.data[0].length <= 60 } })),
+    ],
+    hooks: {
+      draw: [
+        (u: uPlot) => {
+          const ctx = u.ctx;
+          const drawn: number[] = [];
+          ctx.save();
+          for (const l of spec.hlines ?? []) {
+            const y = Math.round(u.valToPos(l.value, 'y', true));
+            if (y < u.bbox.top || y > u.bbox.top + u.bbox.height) continue;
+            ctx.strokeStyle = l.color ?? LINE_RED;
+            ctx.lineWidth = 2 * devicePixelRatio;
+            ctx.setLineDash([8 * devicePixelRatio, 4 * devicePixelRatio]);
+            ctx.beginPath();
+            ctx.moveTo(u.bbox.left, y);
+            ctx.lineTo(u.bbox.left + u.bbox.width, y);
+            ctx.stroke();
+            ctx.setLineDash([]);
+            ctx.fillStyle = l.color ?? LINE_RED;
+            ctx.font = `${12 * devicePixelRatio}px sans-serif`;
+            ctx.fillText(l.label, u.bbox.left + 6 * devicePixelRatio, y - 4 * devicePixelRatio);
+            drawn.push(y);
+          }
+          for (const m of spec.markers ?? []) {
+            const x = u.valToPos(m.x, 'x', true), y = u.valToPos(m.y, 'y', true);
+            ctx.fillStyle = m.color ?? LINE_RED;
+            ctx.beginPath();
+            ctx.arc(x, y, 5 * devicePixelRatio, 0, 2 * Math.PI);
+            ctx.fill();
+            ctx.font = `${12 * devicePixelRatio}px sans-serif`;
+            ctx.fillText(m.label, x + 8 * devicePixelRatio, y + 14 * devicePixelRatio);
+          }
+          ctx.restore();
+          // Canvas rows of the reference lines, for the browser tests to find them by pixel.
+          fig.dataset.hlineRows = drawn.join(',');
+          fig.dataset.renderMs = (performance.now() - started).toFixed(1);
+        },
+      ],
+    },
+  };
+  const u = new uPlot(opts, spec.data as uPlot.AlignedData, host);
+  const headers = [spec.xLabel, ...spec.series.map((s) => s.label)];
+  const png = h('button', { type: 'button', onclick: () => download(`${spec.file}.png`, exportPng(u, spec.title)) }, 'PNG');
+  const csv = h('button', { type: 'button', onclick: () => downloadText(`${spec.file}.csv`, alignedCsv(headers, spec.data)) }, 'CSV');
+  fig.append(caption, host, h('div', { class: 'plot-tools' }, png, csv));
+  return fig;
+}
+
+// The plot canvas on white with its title and legend (uPlot draws the legend in the DOM).
+function exportPng(u: uPlot, title: string): string {
+  const src = u.ctx.canvas;
+  const pad = 28 * devicePixelRatio;
+  const c = document.createElement('canvas');
+  c.width = src.width;
+  c.height = src.height + pad * 2;
+  const ctx = c.getContext('2d')!;
+  ctx.fillStyle = '#fff';
+  ctx.fillRect(0, 0, c.width, c.height);
+  ctx.fillStyle = '#24292f';
+  ctx.font = `bold ${14 * devicePixelRatio}px sans-serif`;
+  ctx.fillText(title, 8, pad * 0.7);
+  ctx.drawImage(src, 0, pad);
+  let x = 8;
+  ctx.font = `${12 * devicePixelRatio}px sans-serif`;
+  u.series.slice(1).forEach((s) => {
+    ctx.fillStyle = typeof s.stroke === 'function' ? (s.stroke(u, 1) as string) : '#24292f';
+    ctx.fillRect(x, src.height + pad * 1.4, 14, 4);
+    ctx.fillStyle = '#24292f';
+    ctx.fillText(String(s.label), x + 18, src.height + pad * 1.6);
+    x += ctx.measureText(String(s.label)).width + 40;
+  });
+  return c.toDataURL('image/png');
+}
