@@ -99,13 +99,13 @@ bool StaticAssets::Serve(const httplib::Request& req, httplib::Response& res) co
     if (path != "/index.html") return false;
     // `/` before the front end was built: say how, rather than a bare 404.
     res.status = 404;
-    res.set_content(jobs::MakeProblem(jobs::Code::kNotFound,
-                                      "the dashboard is not built in '" + root_ +
-                                          "': run `npm ci && npm run build` in web/ (or "
-                                          "scripts/serve.sh), or pass --web-root DIR")
-                        .ToJson()
-                        .dump(),
-                    "application/problem+json");
+    res.set_content(
+        jobs::MakeProblem(jobs::Code::kNotFound, "the dashboard is not built in '" + root_ +
+                                                     "': run `npm ci && npm run build` in web/ (or "
+                                                     "scripts/serve.sh), or pass --web-root DIR")
+            .ToJson()
+            .dump(),
+        "application/problem+json");
     return true;
   }
   const File& f = it->second;

@@ -27,7 +27,10 @@ export function downloadText(name: string, text: string, type = 'text/csv'): voi
 }
 
 export function fmt(v: unknown): string {
-  if (typeof v === 'number') return Number.isInteger(v) ? String(v) : Math.abs(v) >= 1e4 || Math.abs(v) < 1e-3 ? v.toExponential(4) : v.toPrecision(5);
+  if (typeof v === 'number') {
+    if (Number.isInteger(v) || v === 0) return String(v);
+    return Math.abs(v) >= 1e5 || Math.abs(v) < 1e-3 ? v.toExponential(3) : String(Number(v.toPrecision(5)));
+  }
   if (v === null || v === undefined) return '—';
   return typeof v === 'object' ? JSON.stringify(v) : String(v);
 }

@@ -29,14 +29,29 @@ export interface PlotSpec {
 
 export function plot(spec: PlotSpec): HTMLElement {
   const fig = h('figure', { class: 'plot', 'data-title': spec.title, 'data-x-label': spec.xLabel, 'data-y-label': spec.yLabel });
-  const caption = h('figcaption', {}, h('strong', {}, spec.title), ` — ${spec.yLabel} vs ${spec.xLabel}`);
+  const caption = h('figcaption', {}, h('strong', {}, spec.title), ` — ${spec.yLabel} vs ${spec.xLabel}`,
+    ...(spec.hlines ?? []).map((l) => h('span', { class: 'hline-note' }, ` · ${l.label}`)));
   const host = h('div', { class: 'plot-canvas', role: 'img', 'aria-label': `${spec.title}: ${spec.yLabel} against ${spec.xLabel}` });
   const started = performance.now();
   const opts: uPlot.Options = {
     width: spec.width ?? 640,
     height: spec.height ?? 320,
     pxAlign: false,
-    scales: { x: { time: false } },
+    scales: {
+      x: { time: false },
+      // Reference lines near the data widen the y range so they are always drawn; one far off
+      // (e.g. a 48 V limit on a 0.4 V trace) would flatten the data and is listed instead.
+      y: {
+        range: (_u: uPlot, min: number, max: number): uPlot.Range.MinMax => {
+          const span = max - min || Math.abs(max) || 1;
+          for (const l of spec.hlines ?? []) {
+            if (l.value >= min - 2 * span && l.value <= max + 2 * span) { min = Math.min(min, l.value); max = Math.max(max, l.value); }
+          }
+          const pad = (max - min || 1) * 0.05;
+          return [min - pad, max + pad];
+        },
+      },
+    },
     axes: [
       { label: spec.xLabel, stroke: '#24292f', grid: { stroke: '#eaeef2' } },
       { label: spec.yLabel, stroke: '#24292f', grid: { stroke: '#eaeef2' }, size: 70 },
@@ -51,6 +66,8 @@ export function plot(spec: PlotSpec): HTMLElement {
           const ctx = u.ctx;
           const drawn: number[] = [];
           ctx.save();
+          ctx.textAlign = 'left';
+          ctx.textBaseline = 'alphabetic';
           for (const l of spec.hlines ?? []) {
             const y = Math.round(u.valToPos(l.value, 'y', true));
             if (y < u.bbox.top || y > u.bbox.top + u.bbox.height) continue;
@@ -73,8 +90,10 @@ export function plot(spec: PlotSpec): HTMLElement {
             ctx.beginPath();
             ctx.arc(x, y, 5 * devicePixelRatio, 0, 2 * Math.PI);
             ctx.fill();
-            ctx.font = `${12 * devicePixelRatio}px sans-serif`;
-            ctx.fillText(m.label, x + 8 * devicePixelRatio, y + 14 * devicePixelRatio);
+            if (m.label) {
+              ctx.font = `${12 * devicePixelRatio}px sans-serif`;
+              ctx.fillText(m.label, x + 8 * devicePixelRatio, y + 16 * devicePixelRatio);
+            }
           }
           ctx.restore();
           // Canvas rows of the reference lines, for the browser tests to find them by pixel.

@@ -215,6 +215,8 @@ export interface Field {
   def?: unknown;
   min?: number;
   max?: number;
+  exclusiveMin?: boolean;
+  exclusiveMax?: boolean;
   unit: string;
   description: string;
   required: boolean;
@@ -241,6 +243,8 @@ export function schemaFields(schema: any): Field[] {
     return {
       name, kind, options: kind === 'enum' ? p.enum : undefined, def: p.default,
       min: p.minimum ?? p.exclusiveMinimum, max: p.maximum ?? p.exclusiveMaximum,
+      exclusiveMin: p.minimum === undefined && p.exclusiveMinimum !== undefined,
+      exclusiveMax: p.maximum === undefined && p.exclusiveMaximum !== undefined,
       unit: unitOf(name), description: p.description ?? '', required: required.has(name),
     };
   });

@@ -94,7 +94,8 @@ export function missionTorquePlot(r: any, file: string, title = 'Pitch/yaw torqu
     series: cases.map((c, i) => ({ label: c.binding ? `${c.name} (binding)` : c.name, color: COLORS[i], width: c.binding ? 3.5 : 1.5 })),
     data: align(cases.map((c) => ({ x: c.tension, y: c.torque }))),
     hlines: required.map((v) => ({ value: v, label: `margin ${r.margin} × requirement = ${fmt(v)} N·m`, color: LINE_RED })),
-    markers: cases.filter((c) => c.requiredTension !== null).map((c) => ({ x: c.requiredTension!, y: c.requiredTorque, label: `${c.name}: ${fmt(c.requiredTension)} N` })),
+    // The tension found for each reachable case; the binding one is labelled.
+    markers: cases.filter((c) => c.requiredTension !== null).map((c) => ({ x: c.requiredTension!, y: c.requiredTorque, label: c.binding ? `found ${fmt(c.requiredTension)} N (${c.name})` : '' })),
   });
 }
 
@@ -123,6 +124,8 @@ function motorViews(r: any, id: string): HTMLElement[] {
     title, xLabel: 'time [s]', yLabel, file: `${id}-${cols[0]}`,
     series: cols.map((c) => ({ label: c })), data: [x, ...cols.map((c) => column(t, c))],
     hlines: unit ? (limits[unit] ?? []).map((l) => ({ value: l.limit, label: `${l.name} ${fmt(l.limit)} ${unit}${l.exceeded ? ' (exceeded)' : ''}` })) : [],
+    // Where each exceeded limit was first crossed.
+    markers: unit ? (r.limits ?? []).filter((l: any) => l.unit === unit && l.exceeded && isNum(l.first_exceeded_s)).map((l: any) => ({ x: l.first_exceeded_s, y: l.limit, label: `${l.name} exceeded` })) : [],
   });
   const exceeded = (r.limits ?? []).filter((l: any) => l.exceeded);
   return [

@@ -56,7 +56,7 @@ export async function submitPage(ctx: Ctx): Promise<HTMLElement> {
     const el = input(f, value, `${msgId} ${helpId}`) as any;
     controls[f.name] = el;
     messages[f.name] = h('span', { id: msgId, class: 'field-error', 'aria-live': 'polite' });
-    const bounds = [f.min !== undefined ? `≥ ${f.min}` : '', f.max !== undefined ? `≤ ${f.max}` : ''].filter(Boolean).join(', ');
+    const bounds = [f.min !== undefined ? `${f.exclusiveMin ? '>' : '≥'} ${f.min}` : '', f.max !== undefined ? `${f.exclusiveMax ? '<' : '≤'} ${f.max}` : ''].filter(Boolean).join(', ');
     form.append(h('div', { class: 'field', 'data-field': f.name },
       h('label', { for: `s-${f.name}` }, f.name, f.unit ? ` [${f.unit}]` : '', f.required ? ' *' : ''), el,
       h('small', { id: helpId }, [f.description, bounds].filter(Boolean).join(' · ')), messages[f.name]));
