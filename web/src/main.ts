@@ -42,6 +42,8 @@ async function route(refreshWho = false) {
   leave.forEach((f) => f());
   leave = [];
   const r = parseRoute(location.hash);
+  const started = performance.now();
+  delete document.body.dataset.routeMs;
   let who: Who | null = null;
   try {
     who = await whoami(refreshWho);
@@ -59,6 +61,8 @@ async function route(refreshWho = false) {
     const page = pages[r.page] ?? runsPage;
     const el = await page(ctx);
     app.replaceChildren(el);
+    // Route change to drawn (fetches, shaping, plots), for the timing script (web/bench).
+    requestAnimationFrame(() => { document.body.dataset.routeMs = (performance.now() - started).toFixed(1); });
     const heading = app.querySelector('h1');
     if (heading) document.title = `${heading.textContent} · cablessail`;
   } catch (e) {

@@ -27,6 +27,16 @@ export interface PlotSpec {
   height?: number;
 }
 
+// Tick labels that stay readable for tiny torques (1e-5 N·m) and large tensions alike.
+function ticks(_u: uPlot, splits: number[]): string[] {
+  const step = splits.length > 1 ? Math.abs(splits[1] - splits[0]) : 1;
+  return splits.map((v) => {
+    if (v === 0) return '0';
+    if (step < 1e-3 || Math.abs(v) >= 1e6) return v.toExponential(1);
+    return String(Number(v.toFixed(Math.max(0, Math.min(6, -Math.floor(Math.log10(step)))))));
+  });
+}
+
 export function plot(spec: PlotSpec): HTMLElement {
   const fig = h('figure', { class: 'plot', 'data-title': spec.title, 'data-x-label': spec.xLabel, 'data-y-label': spec.yLabel });
   const caption = h('figcaption', {}, h('strong', {}, spec.title), ` — ${spec.yLabel} vs ${spec.xLabel}`,
@@ -53,8 +63,8 @@ export function plot(spec: PlotSpec): HTMLElement {
       },
     },
     axes: [
-      { label: spec.xLabel, stroke: '#24292f', grid: { stroke: '#eaeef2' } },
-      { label: spec.yLabel, stroke: '#24292f', grid: { stroke: '#eaeef2' }, size: 70 },
+      { label: spec.xLabel, stroke: '#24292f', grid: { stroke: '#eaeef2' }, values: ticks },
+      { label: spec.yLabel, stroke: '#24292f', grid: { stroke: '#eaeef2' }, size: 70, values: ticks },
     ],
     series: [
       { label: spec.xLabel },
@@ -92,7 +102,9 @@ export function plot(spec: PlotSpec): HTMLElement {
             ctx.fill();
             if (m.label) {
               ctx.font = `${12 * devicePixelRatio}px sans-serif`;
-              ctx.fillText(m.label, x + 8 * devicePixelRatio, y + 16 * devicePixelRatio);
+              const w = ctx.measureText(m.label).width;
+              const right = x + 8 * devicePixelRatio + w > u.bbox.left + u.bbox.width;
+              ctx.fillText(m.label, right ? x - 8 * devicePixelRatio - w : x + 8 * devicePixelRatio, y + 16 * devicePixelRatio);
             }
           }
           ctx.restore();

@@ -89,11 +89,12 @@ export function resultViews(kind: string, r: any, id: string): HTMLElement[] {
 export function missionTorquePlot(r: any, file: string, title = 'Pitch/yaw torque vs tension'): HTMLElement {
   const cases = missionCases(r);
   const required = [...new Set(cases.map((c) => c.requiredTorque))];
+  const which = (v: number) => (required.length > 1 ? ` (${cases.filter((c) => c.requiredTorque === v).map((c) => c.name).join(', ')})` : '');
   return plot({
     title, xLabel: 'tension [N]', yLabel: 'torque [N·m]', file,
     series: cases.map((c, i) => ({ label: c.binding ? `${c.name} (binding)` : c.name, color: COLORS[i], width: c.binding ? 3.5 : 1.5 })),
     data: align(cases.map((c) => ({ x: c.tension, y: c.torque }))),
-    hlines: required.map((v) => ({ value: v, label: `margin ${r.margin} × requirement = ${fmt(v)} N·m`, color: LINE_RED })),
+    hlines: required.map((v) => ({ value: v, label: `margin ${r.margin} × requirement${which(v)} = ${fmt(v)} N·m`, color: LINE_RED })),
     // The tension found for each reachable case; the binding one is labelled.
     markers: cases.filter((c) => c.requiredTension !== null).map((c) => ({ x: c.requiredTension!, y: c.requiredTorque, label: c.binding ? `found ${fmt(c.requiredTension)} N (${c.name})` : '' })),
   });

@@ -27,6 +27,7 @@ export async function runsPage(ctx: Ctx): Promise<HTMLElement> {
   const apply = (cursor?: string) => {
     const q: Record<string, string> = {};
     for (const [k, el] of Object.entries(inputs)) q[k] = el.value.trim();
+    if (p.get('limit')) q.limit = p.get('limit')!;
     if (cursor) q.cursor = cursor;
     location.hash = buildRoute('runs', null, q);
   };

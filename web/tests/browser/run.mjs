@@ -1,0 +1,245 @@
+// Browser tests of the dashboard: a real server and SQLite file seeded by real jobs over HTTP,
+// Debian's chromium headless. Screenshots go to build/web-screenshots/.
+//   node tests/browser/run.mjs [path/to/cablessail]
+import assert from 'node:assert/strict';
+import { mkdirSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { startServer, client, browser, signedIn, repoDir } from './harness.mjs';
+
+const shots = join(repoDir, 'build', 'web-screenshots');
+mkdirSync(shots, { recursive: true });
+const started = Date.now();
+const server = await startServer();
+const api = client(server.base, server.writer);
+let failures = 0;
+const results = [];
+
+async function seed() {
+  const mc = (name, margin, tags) => api.post('/v1/jobs', { kind: 'mission_check', name, tags, spec: { spacecraft: 'solar_cruiser', margin, elements: 58, curve_points: 11 } });
+  const a = await mc('SC margin 2', 2, ['seed', 'table-2.7']);
+  const b = await mc('SC margin 1.5', 1.5, ['seed']);
+  const m = await api.post('/v1/jobs', { kind: 'motor_run', name: 'motor 1 s', spec: { duration_s: 1 } });
+  const s = await api.post('/v1/sweeps', {
+    kind: 'mission_check', name: 'radius x length',
+    base: { spacecraft: { preset: 'solar_cruiser', boom: {} }, boom_length: 'given', roll_method: 'none', elements: 58, curve_points: 11 },
+    axes: [{ path: '/spacecraft/boom/cable_radius_m', values: [0.02, 0.03, 0.04] }, { path: '/spacecraft/boom/length_m', range: { from: 30, to: 60, points: 4 } }],
+    collect: { outcome: '/outcome', tension_n: '/required_tension_n', deflection_m: '/boom_displacement_m' },
+  });
+  for (const j of [a, b, m]) await api.wait(`/v1/jobs/${j.id}`);
+  await api.wait(`/v1/sweeps/${s.id}`);
+  return { a: a.id, b: b.id, m: m.id, s: s.id };
+}
+
+const ids = await seed();
+const chrome = await browser();
+
+async function test(name, fn) {
+  const ctx = await chrome.newContext({ viewport: { width: 1280, height: 900 }, acceptDownloads: true });
+  const t0 = Date.now();
+  try {
+    await fn(ctx);
+    results.push(`ok   ${name} (${Date.now() - t0} ms)`);
+  } catch (e) {
+    failures++;
+    results.push(`FAIL ${name}: ${e.stack ?? e}`);
+    for (const p of ctx.pages()) await p.screenshot({ path: join(shots, `FAIL-${name.replace(/\W+/g, '-')}.png`), fullPage: true }).catch(() => {});
+  } finally {
+    await ctx.close();
+  }
+}
+const shot = (page, name) => page.screenshot({ path: join(shots, `${name}.png`), fullPage: true });
+// Pixels of a canvas that are not background (white or transparent).
+const inkCount = (page, selector) => page.$eval(selector, (c) => {
+  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+  let n = 0;
+  for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] < 240 || d[i + 1] < 240 || d[i + 2] < 240)) n++;
+  return n;
+});
+const clean = (s) => { assert.deepEqual(s.violations, [], 'no CSP violations or page errors'); assert.ok(!s.urls.some((u) => u.includes(server.writer) || u.includes(server.reader)), 'no token in any URL'); };
+
+await test('runs list loads and filters (kind, tag, name), state in the URL', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer);
+  const { page } = s;
+  await page.waitForSelector('tr[data-id]');
+  assert.ok((await page.$$('tr[data-id]')).length >= 4);
+  await page.selectOption('#f-kind', 'motor_run');
+  await page.click('form.filters button[type=submit]');
+  await page.waitForFunction(() => location.hash.includes('kind=motor_run') && [...document.querySelectorAll('tr[data-id]')].length === 1);
+  assert.equal(await page.textContent('tr[data-id] td:nth-child(3)'), 'motor_run');
+  await page.goto(`${server.base}/#/runs?tag=seed`);
+  await page.waitForFunction(() => document.querySelectorAll('tr[data-id]').length === 2);
+  await page.goto(`${server.base}/#/runs?tag=seed&name=${encodeURIComponent('margin 1.5')}`);
+  await page.waitForFunction(() => document.querySelectorAll('tr[data-id]').length === 1);
+  assert.equal(await page.getAttribute('tr[data-id]', 'data-id'), ids.b);
+  await page.goto(`${server.base}/#/runs?sweep=${ids.s}&limit=5`);
+  await page.waitForFunction(() => document.querySelectorAll('tr[data-id]').length === 5);
+  await page.click('text=Next →');
+  await page.waitForFunction(() => location.hash.includes('cursor=') && document.querySelectorAll('tr[data-id]').length === 5);
+  await shot(page, 'runs');
+  clean(s);
+});
+
+await test('mission_check page draws torque vs tension with axis labels, requirement line and binding case', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.a}`);
+  const { page } = s;
+  await page.waitForSelector('figure.plot[data-hline-rows]');
+  const fig = 'figure.plot[data-title="Pitch/yaw torque vs tension"]';
+  assert.equal(await page.getAttribute(fig, 'data-x-label'), 'tension [N]');
+  assert.equal(await page.getAttribute(fig, 'data-y-label'), 'torque [N·m]');
+  assert.ok((await inkCount(page, `${fig} canvas`)) > 2000, 'canvas has a drawing');
+  const result = await api.get(`/v1/jobs/${ids.a}/result`);
+  assert.match(await page.textContent(`${fig} figcaption`), /margin 2 × requirement/);
+  assert.ok((await page.textContent(`${fig} .u-legend`)).includes(`${result.binding.pitch_yaw} (binding)`));
+  // The requirement line is red dashes across the plot on the row it was drawn at.
+  const reds = await page.$eval(fig, (f) => {
+    const c = f.querySelector('canvas');
+    const y = Number(f.dataset.hlineRows.split(',')[0]);
+    const d = c.getContext('2d').getImageData(0, y, c.width, 1).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i] > 180 && d[i + 1] < 80 && d[i + 2] < 90) n++;
+    return n;
+  });
+  assert.ok(reds > 100, `requirement line drawn (${reds} red px)`);
+  // PNG and CSV export of the plot.
+  const [png] = await Promise.all([page.waitForEvent('download'), page.click(`${fig} button:text("PNG")`)]);
+  assert.deepEqual([...readFileSync(await png.path()).subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47]);
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click(`${fig} button:text("CSV")`)]);
+  const lines = readFileSync(await csv.path(), 'utf8').trim().split('\n');
+  assert.match(lines[0], /^tension \[N\],sia0/);
+  assert.equal(lines.length, 1 + result.pitch_yaw[0].curve.rows.length);
+  await shot(page, 'mission_check');
+  clean(s);
+});
+
+await test('motor_run page plots series with the hardware limits', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.m}`);
+  await s.page.waitForSelector('figure.plot[data-title="Currents"][data-hline-rows]');
+  assert.ok((await inkCount(s.page, 'figure.plot[data-title="Position"] canvas')) > 1000);
+  assert.match(await s.page.textContent('figure.plot[data-title="Currents"] figcaption'), /safe_current/);
+  await shot(s.page, 'motor_run');
+  clean(s);
+});
+
+await test('sweep page: heatmap over two axes, line plot, virtualised sortable table, CSV', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/sweep/${ids.s}`);
+  const { page } = s;
+  await page.waitForSelector('figure.plot[data-cells]');
+  assert.equal(await page.getAttribute('figure.plot[data-cells]', 'data-cells'), '12');
+  assert.ok((await inkCount(page, 'canvas.heatmap')) > 2000);
+  await page.selectOption('#hv', 'tension_n');
+  await page.waitForFunction(() => location.hash.includes('hv=tension_n'));
+  await page.waitForSelector('figure.plot[data-title="tension_n heatmap"]');
+  assert.equal(await page.getAttribute('.vt', 'data-rows'), '12');
+  await page.click('.vt-head button:text("tension_n")');
+  const table = await api.get(`/v1/sweeps/${ids.s}/table`);
+  const ti = table.columns.indexOf('tension_n');
+  const first = await page.textContent(`.vt-row span:nth-child(${ti + 1})`);
+  const min = Math.min(...table.rows.map((r) => r[ti]).filter((v) => v !== null));
+  assert.equal(Number(first), Number(min.toPrecision(5)), 'sorted ascending by tension_n');
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('text=Download CSV')]);
+  assert.equal(readFileSync(await csv.path(), 'utf8').trim().split('\n').length, 13);
+  await shot(page, 'sweep');
+  clean(s);
+});
+
+await test('submit form: 422 shown at the field, then a job that appears in the list', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, '#/submit?kind=mission_check');
+  const { page } = s;
+  await page.waitForSelector('#s-margin');
+  await page.fill('#s-name', 'from the browser');
+  await page.fill('#s-elements', '58');
+  await page.fill('#s-margin', '-1');
+  await page.click('form.submit button[type=submit]');
+  await page.waitForFunction(() => document.getElementById('m-margin').textContent.length > 0);
+  assert.equal(await page.getAttribute('#s-margin', 'aria-invalid'), 'true');
+  await shot(page, 'submit-422');
+  await page.fill('#s-margin', '3');
+  await page.click('form.submit button[type=submit]');
+  await page.waitForFunction(() => location.hash.startsWith('#/run/'));
+  const id = decodeURIComponent(new URL(page.url()).hash.split('/')[2]);
+  await api.wait(`/v1/jobs/${id}`);
+  await page.goto(`${server.base}/#/runs`);
+  await page.waitForSelector(`tr[data-id="${id}"]`);
+  assert.match(await page.textContent(`tr[data-id="${id}"]`), /from the browser/);
+  const job = await api.get(`/v1/jobs/${id}`);
+  assert.equal(job.spec.margin, 3);
+  assert.equal(job.created_by, 'alice');
+  clean(s);
+});
+
+await test('compare overlays two runs and lists the spec difference', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/compare?ids=${ids.a},${ids.b}`);
+  const { page } = s;
+  await page.waitForSelector('figure.plot');
+  const legend = await page.textContent('figure.plot .u-legend');
+  assert.ok(legend.includes('SC margin 2') && legend.includes('SC margin 1.5'), legend);
+  assert.ok((await inkCount(page, 'figure.plot canvas')) > 2000);
+  assert.match(await page.textContent('table.diff'), /\/spec\/margin/);
+  await shot(page, 'compare');
+  clean(s);
+});
+
+await test('a reader token sees no submit, no cancel, no run-again', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.reader, `#/run/${ids.a}`);
+  const { page } = s;
+  await page.waitForSelector('figure.plot');
+  assert.match(await page.textContent('#who'), /reader/);
+  assert.equal(await page.$('nav a[href="#/submit"]'), null);
+  assert.equal(await page.$('text=Run again with changes'), null);
+  await page.goto(`${server.base}/#/submit`);
+  await page.waitForSelector('h1');
+  assert.equal(await page.$('form.submit'), null);
+  await shot(page, 'reader');
+  clean(s);
+});
+
+await test('labels on every field, keyboard navigation, text contrast', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, '#/submit?kind=boom_statics');
+  const { page } = s;
+  await page.waitForSelector('#s-boom');
+  for (const hash of ['#/submit?kind=boom_statics', '#/runs', `#/sweep/${ids.s}`]) {
+    await page.goto(`${server.base}/${hash}`);
+    await page.waitForSelector('main h1');
+    const unlabeled = await page.$$eval('input, select, textarea', (els) => els.filter((e) => !(e.labels?.length || e.getAttribute('aria-label'))).map((e) => e.outerHTML.slice(0, 80)));
+    assert.deepEqual(unlabeled, [], `unlabelled fields on ${hash}`);
+  }
+  // Tab from the top: skip link, then the nav, then the run links; Enter opens a run.
+  await page.goto(`${server.base}/#/runs?tag=seed`);
+  await page.reload(); // a fresh document: focus starts at the top (the token stays in the tab)
+  await page.waitForSelector('tr[data-id]');
+  await page.keyboard.press('Tab');
+  assert.equal(await page.evaluate(() => document.activeElement.className), 'skip');
+  await page.keyboard.press('Tab');
+  assert.equal(await page.evaluate(() => document.activeElement.textContent), 'Runs');
+  let reached = false;
+  for (let i = 0; i < 40 && !reached; ++i) {
+    await page.keyboard.press('Tab');
+    reached = await page.evaluate(() => document.activeElement.matches('tr[data-id] a'));
+  }
+  assert.ok(reached, 'a run link is reachable by Tab');
+  const outline = await page.evaluate(() => getComputedStyle(document.activeElement).outlineStyle);
+  assert.notEqual(outline, 'none', 'focus is visible');
+  await page.keyboard.press('Enter');
+  await page.waitForFunction(() => location.hash.startsWith('#/run/'));
+  // WCAG AA 4.5:1 for the text colours used.
+  const worst = await page.evaluate(() => {
+    const lum = (c) => { const [r, g, b] = c.match(/\d+/g).slice(0, 3).map(Number).map((v) => { v /= 255; return v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4; }); return 0.2126 * r + 0.7152 * g + 0.0722 * b; };
+    const bg = (el) => { for (let e = el; e; e = e.parentElement) { const c = getComputedStyle(e).backgroundColor; if (!/rgba\(.*, 0\)$/.test(c) && c !== 'transparent') return c; } return 'rgb(255,255,255)'; };
+    let min = Infinity, at = '';
+    for (const el of document.querySelectorAll('a, button, label, p, span, td, th, h1, h2, small, figcaption')) {
+      if (!el.textContent.trim() || !el.offsetParent) continue;
+      const a = lum(getComputedStyle(el).color), b = lum(bg(el));
+      const ratio = (Math.max(a, b) + 0.05) / (Math.min(a, b) + 0.05);
+      if (ratio < min) { min = ratio; at = el.outerHTML.slice(0, 60); }
+    }
+    return { min, at };
+  });
+  assert.ok(worst.min >= 4.5, `contrast ${worst.min.toFixed(2)} at ${worst.at}`);
+  clean(s);
+});
+
+await chrome.close();
+server.stop();
+console.log(results.join('\n'));
+console.log(`browser tests: ${results.length - failures} passed, ${failures} failed, ${((Date.now() - started) / 1000).toFixed(1)} s; screenshots in ${shots}`);
+process.exit(failures ? 1 : 0);
