@@ -10,6 +10,7 @@
 #include <set>
 #include <vector>
 
+#include "api/compression.hpp"
 #include "api/list_query.hpp"
 #include "api/static_assets.hpp"
 #include "api/sweep_json.hpp"
@@ -165,6 +166,7 @@ struct HttpApi::Impl {
     server.set_tcp_nodelay(true);
     const auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {
       Dispatch(req, res);
+      LimitCompression(req, res);
     };
     // RFC 9112 §6.3: a request with neither Content-Length nor Transfer-Encoding has an empty
     // body. httplib 0.11 instead reads such a POST until the connection's read timeout (5 s) and
@@ -174,6 +176,7 @@ struct HttpApi::Impl {
       if (req.has_header("Content-Length") || req.has_header("Transfer-Encoding"))
         return httplib::Server::HandlerResponse::Unhandled;
       Dispatch(req, res);
+      LimitCompression(req, res);
       return httplib::Server::HandlerResponse::Handled;
     });
     for (const char* pattern : {".*"}) {

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "api/compression.hpp"
 #include "api/static_assets.hpp"
 #include "jobs/canonical.hpp"
 #include "tests/support/server_process.hpp"
@@ -147,6 +148,29 @@ TEST_F(StaticAssetsHttp, NothingOutsideTheRootIsServed) {
   auto post = c.Post("/index.html", "{}", "application/json");
   ASSERT_TRUE(post);
   EXPECT_EQ(post->status, 404);
+}
+
+// Browsers send "gzip, deflate, br": gzip, never httplib's slow quality-11 brotli, and nothing
+// for bodies too large to be worth compressing (api/compression.hpp).
+TEST_F(StaticAssetsHttp, BrowsersGetGzipAndLargeBodiesGoUncompressed) {
+  Write(root / "assets" / "big-Ef56.js", std::string(api::kMaxCompressedBodyBytes + 1, 'a'));
+  Write(root / "assets" / "mid-Gh78.js", std::string(100000, 'b'));
+  auto server = Start();
+  auto c = server->Client();
+  const httplib::Headers browser = {{"Accept-Encoding", "gzip, deflate, br, zstd"}};
+  auto mid = c.Get("/assets/mid-Gh78.js", browser);
+  ASSERT_TRUE(mid);
+  EXPECT_EQ(mid->get_header_value("Content-Encoding"), "gzip");
+  EXPECT_EQ(mid->body, std::string(100000, 'b'));
+  auto api = c.Get("/v1/kinds/boom_statics", browser);
+  ASSERT_TRUE(api);
+  EXPECT_EQ(api->get_header_value("Content-Encoding"), "gzip");
+  auto br_only = c.Get("/assets/mid-Gh78.js", {{"Accept-Encoding", "br"}});
+  EXPECT_EQ(br_only->get_header_value("Content-Encoding"), "");
+  auto big = c.Get("/assets/big-Ef56.js", browser);
+  ASSERT_TRUE(big);
+  EXPECT_EQ(big->get_header_value("Content-Encoding"), "");
+  EXPECT_EQ(big->body.size(), api::kMaxCompressedBodyBytes + 1);
 }
 
 TEST_F(StaticAssetsHttp, AnUnbuiltDashboardSaysHowToBuildIt) {
