@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # Installs what cablessail needs, from Debian's archive only. Idempotent: installs only the
 # packages that are missing. Run as root on Debian 12.
-#   install-deps.sh           everything: build, test, benchmark, contract checks (Node.js + npm)
-#   install-deps.sh --serve   only what building and serving need (scripts/serve.sh)
+#   install-deps.sh           everything: build, test, benchmark, contract checks, chromium
+#   install-deps.sh --serve   only what building and serving need (scripts/serve.sh), with
+#                             Node.js + npm for building the dashboard
 set -euo pipefail
 packages=(build-essential cmake pkg-config curl
           libeigen3-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libsqlite3-dev)
+# The dashboard (web/, built by serve.sh too) and the contract checks (tools/contract) run on
+# Node.js with npm; a machine that already has both (from any source) keeps them, as Debian's
+# npm would conflict with a bundled one.
+command -v node >/dev/null 2>&1 || packages+=(nodejs)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 if [ "${1:-}" != "--serve" ]; then
   packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
-             prometheus)  # for promtool (tests/contract/test_metrics.py)
-  # The contract checks (tools/contract) run on Node.js with npm; a machine that already has
-  # both (from any source) keeps them, as Debian's npm would conflict with a bundled one.
-  command -v node >/dev/null 2>&1 || packages+=(nodejs)
-  command -v npm >/dev/null 2>&1 || packages+=(npm)
+             prometheus  # for promtool (tests/contract/test_metrics.py)
+             chromium)   # headless, for the dashboard's browser tests (web/tests/browser)
 fi
 missing=()
 for p in "${packages[@]}"; do

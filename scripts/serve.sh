@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One command from a fresh Debian 12 machine to a running service: installs what is missing,
-# builds only the server (tests and benchmarks off, in build-serve/), starts `cablessail serve` on
+# builds only the server (tests and benchmarks off, in build-serve/) and the dashboard (web/), starts `cablessail serve` on
 # 127.0.0.1:8080 with its SQLite file, and shows it answering.
 # The server keeps running in the background; its log is in cablessail.log, its pid in cablessail.pid.
 set -euo pipefail
@@ -12,6 +12,8 @@ command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=cca
 cmake -S . -B build-serve -DCMAKE_BUILD_TYPE=Release -DCABLESSAIL_BUILD_TESTS=OFF \
       -DCABLESSAIL_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 cmake --build build-serve -j"$(nproc)" --target cablessail
+# The dashboard served at / (web/dist, found by the server beside its build directory).
+(cd web && npm ci --no-audit --no-fund >/dev/null && npm run build >/dev/null)
 port=${CABLESSAIL_PORT:-8080}
 if [ -f cablessail.pid ] && kill -0 "$(cat cablessail.pid)" 2>/dev/null; then
   echo "serve: stopping the previous server (pid $(cat cablessail.pid))"
@@ -25,5 +27,6 @@ for _ in $(seq 50); do
 done
 echo "GET /healthz:"; curl -sf "http://127.0.0.1:$port/healthz"; echo
 echo "GET /v1/kinds:"; curl -sf "http://127.0.0.1:$port/v1/kinds"; echo
+echo "GET / (the dashboard): $(curl -s -o /dev/null -w '%{http_code} %{content_type}' "http://127.0.0.1:$port/")"
 echo "cablessail is serving on http://127.0.0.1:$port (pid $(cat cablessail.pid), log cablessail.log;"\
      "$(( $(date +%s) - start )) s from start to serving)"

@@ -14,6 +14,11 @@ t0=$(date +%s)
 (cd tools/contract && npm ci --no-audit --no-fund >/dev/null)
 node tools/contract/check.mjs build/cablessail
 echo "contract stage: $(( $(date +%s) - t0 )) s"
+echo "== Dashboard: npm ci, build, Vitest, browser tests in chromium (web/)"
+t0=$(date +%s)
+(cd web && npm ci --no-audit --no-fund >/dev/null && npm run build >/dev/null && npx vitest run \
+   && node tests/browser/run.mjs ../build/cablessail)
+echo "dashboard stage: $(( $(date +%s) - t0 )) s"
 echo "== ASan+UBSan build and tests"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCABLESSAIL_SANITIZE=ON \
       -DCABLESSAIL_BUILD_BENCH=OFF >/dev/null

@@ -22,6 +22,7 @@ const app = document.getElementById('app')!;
 const nav = document.getElementById('nav')!;
 const whoEl = document.getElementById('who')!;
 let leave: (() => void)[] = [];
+let generation = 0; // only the latest route renders (an earlier one may still be fetching)
 
 function renderNav(who: Who | null) {
   const links: [string, string][] = [['#/runs', 'Runs'], ['#/sweeps', 'Sweeps'], ['#/compare', 'Compare']];
@@ -40,19 +41,23 @@ function tokenForm() {
 
 async function route(refreshWho = false) {
   leave.forEach((f) => f());
-  leave = [];
+  const myLeave: (() => void)[] = [];
+  leave = myLeave;
+  const mine = ++generation;
   const r = parseRoute(location.hash);
   const started = performance.now();
   delete document.body.dataset.routeMs;
   let who: Who | null = null;
   try {
     who = await whoami(refreshWho);
+    if (mine !== generation) return;
     whoEl.textContent = `${who.user} · ${who.project ?? 'all projects'} · ${who.role}`;
   } catch (e) {
+    if (mine !== generation) return;
     whoEl.textContent = 'not signed in';
   }
   renderNav(who);
-  const ctx: Ctx = { who, params: r.params, id: r.id, onLeave: (f) => leave.push(f) };
+  const ctx: Ctx = { who, params: r.params, id: r.id, onLeave: (f) => myLeave.push(f) };
   app.replaceChildren(h('p', { class: 'muted' }, 'Loading…'));
   try {
     const pages: Record<string, (c: Ctx) => Promise<HTMLElement>> = {
@@ -60,13 +65,14 @@ async function route(refreshWho = false) {
     };
     const page = pages[r.page] ?? runsPage;
     const el = await page(ctx);
+    if (mine !== generation) return myLeave.forEach((f) => f()); // superseded: stop its polling
     app.replaceChildren(el);
     // Route change to drawn (fetches, shaping, plots), for the timing script (web/bench).
     requestAnimationFrame(() => { document.body.dataset.routeMs = (performance.now() - started).toFixed(1); });
     const heading = app.querySelector('h1');
     if (heading) document.title = `${heading.textContent} · cablessail`;
   } catch (e) {
-    app.replaceChildren(errorBox(e));
+    if (mine === generation) app.replaceChildren(errorBox(e));
   }
 }
 

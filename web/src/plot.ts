@@ -42,7 +42,9 @@ export function plot(spec: PlotSpec): HTMLElement {
   const caption = h('figcaption', {}, h('strong', {}, spec.title), ` — ${spec.yLabel} vs ${spec.xLabel}`,
     ...(spec.hlines ?? []).map((l) => h('span', { class: 'hline-note' }, ` · ${l.label}`)));
   const host = h('div', { class: 'plot-canvas', role: 'img', 'aria-label': `${spec.title}: ${spec.yLabel} against ${spec.xLabel}` });
-  const started = performance.now();
+  // Render cost of this plot: its synchronous set-up plus its first draw (uPlot draws in a
+  // microtask, after the page's other plots are set up, so wall time from here would count them).
+  let setupMs = 0, drawStart = 0;
   const opts: uPlot.Options = {
     width: spec.width ?? 640,
     height: spec.height ?? 320,
@@ -71,6 +73,7 @@ export function plot(spec: PlotSpec): HTMLElement {
       ...spec.series.map((s, i) => ({ label: s.label, stroke: s.color ?? COLORS[i % COLORS.length], width: s.width ?? 1.5, dash: s.dash, spanGaps: true, points: { show: spec.data[0].length <= 60 } })),
     ],
     hooks: {
+      drawClear: [() => { drawStart = performance.now(); }],
       draw: [
         (u: uPlot) => {
           const ctx = u.ctx;
@@ -110,12 +113,14 @@ export function plot(spec: PlotSpec): HTMLElement {
           ctx.restore();
           // Canvas rows of the reference lines, for the browser tests to find them by pixel.
           fig.dataset.hlineRows = drawn.join(',');
-          fig.dataset.renderMs = (performance.now() - started).toFixed(1);
+          if (!fig.dataset.renderMs) fig.dataset.renderMs = (setupMs + performance.now() - drawStart).toFixed(1);
         },
       ],
     },
   };
+  const setup = performance.now();
   const u = new uPlot(opts, spec.data as uPlot.AlignedData, host);
+  setupMs = performance.now() - setup;
   const headers = [spec.xLabel, ...spec.series.map((s) => s.label)];
   const png = h('button', { type: 'button', onclick: () => download(`${spec.file}.png`, exportPng(u, spec.title)) }, 'PNG');
   const csv = h('button', { type: 'button', onclick: () => downloadText(`${spec.file}.csv`, alignedCsv(headers, spec.data)) }, 'CSV');

@@ -10,7 +10,14 @@ const STATES = ['', 'queued', 'running', 'succeeded', 'failed', 'cancelled'];
 
 export async function runsPage(ctx: Ctx): Promise<HTMLElement> {
   const p = ctx.params;
-  const kinds = (await api('/v1/kinds')).items.map((k: any) => k.name as string);
+  const q = new URLSearchParams();
+  for (const [k] of FILTERS) if (p.get(k)) q.set(k, p.get(k)!);
+  q.set('limit', p.get('limit') ?? '20');
+  q.set('view', 'summary');
+  if (p.get('cursor')) q.set('cursor', p.get('cursor')!);
+  // The kinds (for the filter) and the first page load together.
+  const [kindList, firstPage] = await Promise.all([api('/v1/kinds'), api(`/v1/jobs?${q}`)]);
+  const kinds = kindList.items.map((k: any) => k.name as string);
   const form = h('form', { class: 'filters', role: 'search', onsubmit: (e: Event) => { e.preventDefault(); apply(); } });
   const inputs: Record<string, HTMLInputElement | HTMLSelectElement> = {};
   for (const [key, label] of FILTERS) {
@@ -32,11 +39,6 @@ export async function runsPage(ctx: Ctx): Promise<HTMLElement> {
     location.hash = buildRoute('runs', null, q);
   };
 
-  const q = new URLSearchParams();
-  for (const [k] of FILTERS) if (p.get(k)) q.set(k, p.get(k)!);
-  q.set('limit', p.get('limit') ?? '20');
-  q.set('view', 'summary');
-  if (p.get('cursor')) q.set('cursor', p.get('cursor')!);
   const tbody = h('tbody');
   const status = h('p', { class: 'muted', 'aria-live': 'polite' });
   const selected = new Set<string>();
@@ -62,8 +64,8 @@ export async function runsPage(ctx: Ctx): Promise<HTMLElement> {
       h('td', {}, j.sweep_id ? h('a', { href: buildRoute('sweep', j.sweep_id) }, 'sweep') : ''),
       h('td', {}, cancel));
   };
-  const load = async () => {
-    const list = await api(`/v1/jobs?${q}`);
+  const load = async (given?: any) => {
+    const list = given ?? (await api(`/v1/jobs?${q}`));
     tbody.replaceChildren(...list.items.map(row));
     status.textContent = `${list.items.length} run(s) on this page`;
     pager.replaceChildren(
@@ -73,7 +75,7 @@ export async function runsPage(ctx: Ctx): Promise<HTMLElement> {
     if (list.items.some((j: any) => j.state === 'queued' || j.state === 'running')) timer = window.setTimeout(() => void load().catch(() => {}), 1000);
   };
   ctx.onLeave(() => clearTimeout(timer));
-  await load();
+  await load(firstPage);
   const table = h('table', { class: 'runs' },
     h('caption', { class: 'sr-only' }, 'Runs, newest first'),
     h('thead', {}, h('tr', {}, ...['', 'Run', 'Kind', 'State', 'Tags', 'Creator', 'Created', 'Sweep', ''].map((t) => h('th', { scope: 'col' }, t)))), tbody);

@@ -2,12 +2,13 @@
 // Debian's chromium headless. Screenshots go to build/web-screenshots/.
 //   node tests/browser/run.mjs [path/to/cablessail]
 import assert from 'node:assert/strict';
-import { mkdirSync, readFileSync } from 'node:fs';
+import { mkdirSync, readFileSync, readdirSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
 import { startServer, client, browser, signedIn, repoDir } from './harness.mjs';
 
 const shots = join(repoDir, 'build', 'web-screenshots');
 mkdirSync(shots, { recursive: true });
+for (const f of readdirSync(shots)) if (f.startsWith('FAIL-')) rmSync(join(shots, f));
 const started = Date.now();
 const server = await startServer();
 const api = client(server.base, server.writer);
