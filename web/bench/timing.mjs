@@ -1,6 +1,7 @@
 // Dashboard timings on loopback, against a real server (tests/browser/harness.mjs):
 //   first page load (cold cache, median of 5), gzipped size of the built assets (gzip -9 and what
-//   the server sends), and a 10^5-sample motor_run rendered (six plots of 100,001 points).
+//   the server sends), a 10^5-sample motor_run rendered (six plots of 100,001 points), and the
+//   10,000-row table of a poly_fit sweep scrolled end to end (frame times, rows in the DOM).
 //   node bench/timing.mjs [path/to/cablessail]
 import { readdirSync, readFileSync, statSync } from 'node:fs';
 import { join } from 'node:path';
@@ -64,6 +65,30 @@ try {
   }
   const per = renders.flatMap((r) => r.plots);
   console.log(`10^5-sample motor_run (100,001 rows x 14 columns, 27 MB JSON): one plot of 10^5 points renders in median ${median(per).toFixed(1)} ms (max ${Math.max(...per).toFixed(1)}); the whole page (fetch + parse + six plots) ${renders.map((r) => r.route.toFixed(0)).join(', ')} ms`);
+
+  const sweep = await api.post('/v1/sweeps', {
+    kind: 'poly_fit', name: '10k rows', base: { x: [0, 1, 2, 3, 4], y: { a: [1, 3, 5, 7, 9] }, orders: [1] },
+    axes: [{ path: '/y/a/0', range: { from: 0, to: 1, points: 100 } }, { path: '/y/a/1', range: { from: 0, to: 1, points: 100 } }],
+    collect: { r2: '/fits/0/r2', rmse: '/fits/0/rmse_fit' },
+  });
+  await api.wait(`/v1/sweeps/${sweep.id}`, undefined, 600000);
+  await page.evaluate((id) => { location.hash = `#/sweep/${id}`; }, sweep.id);
+  await page.waitForSelector('.vt[data-rows="10000"]', { timeout: 60000 });
+  const scroll = await page.evaluate(async () => {
+    const body = document.querySelector('.vt-body');
+    const frames = [];
+    let last = performance.now();
+    for (let i = 0; i < 120; ++i) {
+      body.scrollTop = (body.scrollHeight * i) / 120;
+      await new Promise((r) => requestAnimationFrame(r));
+      const now = performance.now();
+      frames.push(now - last);
+      last = now;
+    }
+    return { frames, rows: body.querySelectorAll('.vt-row').length };
+  });
+  const f = scroll.frames.slice(1).sort((a, b) => a - b);
+  console.log(`10,000-row sweep table scrolled top to bottom in 120 steps: frame median ${median(f).toFixed(1)} ms, p95 ${f[Math.floor(f.length * 0.95)].toFixed(1)} ms, max ${f[f.length - 1].toFixed(1)} ms; ${scroll.rows} rows in the DOM`);
   await chrome.close();
 } finally {
   server.stop();
