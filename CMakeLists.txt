@@ -12,6 +12,7 @@ endif()
 option(CABLESSAIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CABLESSAIL_BUILD_TESTS "Build the test suite" ON)
 option(CABLESSAIL_BUILD_BENCH "Build the benchmarks" ON)
+option(CABLESSAIL_FUZZ "Build the libFuzzer target tests/fuzz (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CABLESSAIL_SANITIZE)
@@ -19,6 +20,12 @@ if(CABLESSAIL_SANITIZE)
   # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::function in <regex>) when
   # sanitizers are on; the Release build keeps the warning.
   add_compile_options(-Wno-maybe-uninitialized)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(CABLESSAIL_FUZZ)
+  # Coverage for libFuzzer plus ASan/UBSan in every library; only the fuzz target links libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -66,6 +73,12 @@ add_executable(cablessail server/main.cpp server/config.cpp)
 target_link_libraries(cablessail PRIVATE cablessail_api)
 endif()
 
+if(CABLESSAIL_FUZZ AND TARGET cablessail_api)
+  add_executable(fuzz_request tests/fuzz/fuzz_request.cpp)
+  target_link_libraries(fuzz_request PRIVATE cablessail_api)
+  target_link_options(fuzz_request PRIVATE -fsanitize=fuzzer)
+endif()
+
 if(CABLESSAIL_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -82,7 +95,17 @@ if(CABLESSAIL_BUILD_TESTS)
   endforeach()
   if(TARGET test_api)
     add_dependencies(test_api cablessail)
-    target_compile_definitions(test_api PRIVATE CABLESSAIL_BINARY="$<TARGET_FILE:cablessail>")
+    target_compile_definitions(test_api PRIVATE CABLESSAIL_BINARY="$<TARGET_FILE:cablessail>"
+                                                CABLESSAIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    # The hostile-network probes through the nginx configuration in deploy/ (Debian's nginx).
+    find_program(NGINX nginx PATHS /usr/sbin)
+    find_package(Python3 COMPONENTS Interpreter)
+    if(NGINX AND Python3_FOUND)
+      add_test(NAME proxy_probe
+               COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/deploy/proxy_probe.py
+                       --binary $<TARGET_FILE:cablessail> --proxy --assert)
+      set_tests_properties(proxy_probe PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+    endif()
   endif()
 endif()
 

@@ -19,6 +19,37 @@ void Metrics::ObserveJob(const std::string& kind, const std::string& final_state
   h.sum += seconds;
 }
 
+std::string EscapeLabel(const std::string& value) {
+  std::string out;
+  for (char c : value) {
+    if (c == '\\' || c == '"') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string RenderStoreStats(const StoreStats& stats) {
+  std::ostringstream out;
+  out << "# HELP cablessail_wal_bytes Size of the SQLite write-ahead log file.\n"
+         "# TYPE cablessail_wal_bytes gauge\ncablessail_wal_bytes "
+      << stats.wal_bytes << "\n"
+      << "# HELP cablessail_wal_checkpoints_total Checkpoints that copied WAL frames, by mode.\n"
+         "# TYPE cablessail_wal_checkpoints_total counter\n"
+         "cablessail_wal_checkpoints_total{mode=\"passive\"} "
+      << stats.passive_checkpoints << "\ncablessail_wal_checkpoints_total{mode=\"truncate\"} "
+      << stats.truncate_checkpoints << "\n"
+      << "# HELP cablessail_disk_full 1 while the database cannot be written for want of space.\n"
+         "# TYPE cablessail_disk_full gauge\ncablessail_disk_full "
+      << (stats.disk_full ? 1 : 0) << "\n";
+  return out.str();
+}
+
 std::string Metrics::Render(const std::map<std::string, std::int64_t>& jobs_by_state) const {
   std::ostringstream out;
   out << "# HELP cablessail_jobs Jobs in the store by state.\n# TYPE cablessail_jobs gauge\n";
@@ -34,7 +65,8 @@ std::string Metrics::Render(const std::map<std::string, std::int64_t>& jobs_by_s
          "# TYPE cablessail_http_requests_total counter\n";
   for (const auto& [key, count] : requests_) {
     const auto& [route, method, status] = key;
-    out << "cablessail_http_requests_total{route=\"" << route << "\",method=\"" << method
+    out << "cablessail_http_requests_total{route=\"" << EscapeLabel(route) << "\",method=\""
+        << EscapeLabel(method)
         << "\",status=\"" << status << "\"} " << count << "\n";
   }
   out << "# HELP cablessail_job_duration_seconds Run time of jobs finished by this process.\n"

@@ -8,6 +8,8 @@
 #include <string>
 #include <tuple>
 
+#include "jobs/store.hpp"
+
 namespace cablessail::jobs {
 
 class Metrics {
@@ -29,5 +31,11 @@ class Metrics {
   std::map<std::tuple<std::string, std::string, int>, std::uint64_t> requests_;
   std::map<std::pair<std::string, std::string>, Histogram> job_durations_;
 };
+
+// The store's gauges: WAL size, checkpoints, disk full.
+std::string RenderStoreStats(const StoreStats& stats);
+
+// A label value escaped for the exposition format (backslash, quote, newline).
+std::string EscapeLabel(const std::string& value);
 
 }  // namespace cablessail::jobs

@@ -14,13 +14,17 @@ struct CodeInfo {
 constexpr CodeInfo kCodes[] = {
     {Code::kOk, 200, "ok", "OK"},
     {Code::kBadRequest, 400, "bad-request", "Malformed request"},
+    {Code::kForbidden, 403, "forbidden", "Forbidden"},
     {Code::kNotFound, 404, "not-found", "Not found"},
     {Code::kMethodNotAllowed, 405, "method-not-allowed", "Method not allowed"},
     {Code::kConflict, 409, "conflict", "Conflict with the resource's state"},
     {Code::kPayloadTooLarge, 413, "payload-too-large", "Request body too large"},
+    {Code::kUriTooLong, 414, "uri-too-long", "Request URI too long"},
     {Code::kUnsupportedMediaType, 415, "unsupported-media-type", "Unsupported media type"},
+    {Code::kHeadersTooLarge, 431, "headers-too-large", "Request headers too large"},
     {Code::kUnprocessable, 422, "validation-error", "Request failed validation"},
     {Code::kUnavailable, 503, "unavailable", "Service unavailable"},
+    {Code::kInsufficientStorage, 507, "insufficient-storage", "Insufficient storage"},
     {Code::kInternal, 500, "internal", "Internal error"},
 };
 
@@ -34,6 +38,13 @@ const CodeInfo& Info(Code code) {
 }  // namespace
 
 int HttpStatus(Code code) { return Info(code).http; }
+
+Code CodeForHttpStatus(int status) {
+  for (const auto& info : kCodes) {
+    if (info.http == status) return info.code;
+  }
+  return Code::kInternal;
+}
 
 json Problem::ToJson() const {
   const auto& info = Info(code);
@@ -49,10 +60,7 @@ json Problem::ToJson() const {
 
 Problem Problem::FromJson(const json& j) {
   Problem p;
-  const int status = j.value("status", 500);
-  for (const auto& info : kCodes) {
-    if (info.http == status) p.code = info.code;
-  }
+  p.code = CodeForHttpStatus(j.value("status", 500));
   p.title = j.value("title", "");
   p.detail = j.value("detail", "");
   p.reason = j.value("reason", "");

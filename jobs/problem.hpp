@@ -16,17 +16,23 @@ using nlohmann::json;
 enum class Code {
   kOk,
   kBadRequest,        // malformed JSON or envelope that is not JSON at all
+  kForbidden,         // a state-changing request that a browser could forge cross-site
   kNotFound,          // unknown id, kind or route
   kMethodNotAllowed,  // route exists, method does not
   kConflict,          // state does not allow the operation
   kPayloadTooLarge,
+  kUriTooLong,
   kUnsupportedMediaType,
+  kHeadersTooLarge,
   kUnprocessable,  // well-formed but violates the schema or a rule
-  kUnavailable,    // shutting down
+  kUnavailable,          // shutting down, or the database cannot be written for now
+  kInsufficientStorage,  // the database's disk is full: retry later
   kInternal,
 };
 
 int HttpStatus(Code code);
+// The code whose HTTP status is `status`; kInternal when none is.
+Code CodeForHttpStatus(int status);
 
 struct Problem {
   Code code = Code::kInternal;

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "jobs/canonical.hpp"
+#include "jobs/work_budget.hpp"
 
 namespace cablessail::jobs {
 
@@ -35,9 +36,14 @@ std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRe
   }
   JobRequest request;
   if (body.contains("name")) {
+    const auto has_control = [](const std::string& t) {
+      return std::any_of(t.begin(), t.end(),
+                         [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; });
+    };
     if (!body["name"].is_string() || body["name"].get<std::string>().empty() ||
-        body["name"].get<std::string>().size() > 200) {
-      errors.push_back({"/name", "must be a string of 1 to 200 characters"});
+        body["name"].get<std::string>().size() > 200 ||
+        has_control(body["name"].get<std::string>())) {
+      errors.push_back({"/name", "must be a string of 1 to 200 characters without control characters"});
     } else {
       request.name = body["name"].get<std::string>();
     }
@@ -45,7 +51,9 @@ std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRe
   if (body.contains("tags")) {
     const auto valid_tag = [](const std::string& t) {
       return !t.empty() && t.size() <= 64 && std::all_of(t.begin(), t.end(), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_.:=-", c) != nullptr;
+        // (strchr finds the terminator too: a NUL must not pass as an allowed character)
+        return std::isalnum(static_cast<unsigned char>(c)) ||
+               (c != '\0' && std::strchr("_.:=-", c) != nullptr);
       });
     };
     if (!body["tags"].is_array() || body["tags"].size() > 32) {
@@ -65,6 +73,7 @@ std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRe
   if (errors.empty() && kind != nullptr) {
     engine::FieldErrors spec_errors;
     auto normalized = kind->Normalize(body["spec"], spec_errors);
+    if (normalized) spec_errors = CheckWorkBudget(kind->name(), *normalized);
     engine::AppendErrors(errors, "/spec", spec_errors);
     if (normalized) request.spec = std::move(*normalized);
   }

@@ -156,24 +156,40 @@ void JobService::WorkerLoop() {
         ++claims_in_flight_;  // Stop() waits for these too: a just-claimed job gets its grace
     }
     Store::FinishOutcome out;
+    bool write_failed = false;
     try {
       out = store_.FinishAndClaim(ended ? &ended->finish : nullptr, options_.owner,
                                   options_.lease_s, claim);
     } catch (const std::exception& e) {
-      // The finish is lost with it; the lease expires and recovery requeues the job.
-      std::fprintf(stderr, "cablessail: finish/claim failed: %s\n", e.what());
+      write_failed = true;
+      if (ended && !KeepForRetry(*ended, e)) ended.reset();
+      if (!ended) std::fprintf(stderr, "cablessail: claim failed: %s\n", e.what());
     }
     std::shared_ptr<Running> running;
     {
       std::lock_guard lock(mutex_);
       if (claim) --claims_in_flight_;
-      if (ended) running_.erase(ended->finish.id);
+      // A finish kept for retry stays registered, so the heartbeat keeps renewing its lease.
+      if (ended && !write_failed) running_.erase(ended->finish.id);
       if (out.next) {
         running = std::make_shared<Running>();
         running->cancel = out.next->cancel_requested;
         running_[out.next->id] = running;
       }
       idle_.notify_all();
+    }
+    if (write_failed) {
+      std::unique_lock lock(mutex_);
+      wake_.wait_for(lock, std::chrono::duration<double>(options_.store_retry_s),
+                     [this] { return abort_running_.load(); });
+      if (ended && abort_running_) {
+        // Shutting down with the disk still full: the lease expires and the job reruns later.
+        std::fprintf(stderr, "cablessail: giving up writing job %s\n", ended->finish.id.c_str());
+        running_.erase(ended->finish.id);
+        idle_.notify_all();
+        ended.reset();
+      }
+      continue;
     }
     if (ended) {
       metrics_.ObserveJob(ended->kind, out.finished ? ended->label : "lost", ended->seconds);
@@ -189,6 +205,34 @@ void JobService::WorkerLoop() {
     wake_.wait_for(lock, std::chrono::milliseconds(250),
                    [&] { return !claiming_ || work_signals_ != seen; });
   }
+}
+
+bool JobService::KeepForRetry(Ended& ended, const std::exception& error) {
+  const auto* sqlite = dynamic_cast<const SqliteError*>(&error);
+  const bool transient = sqlite && (sqlite->disk_full() || sqlite->code == SQLITE_BUSY ||
+                                    sqlite->code == SQLITE_IOERR);
+  if (transient) {
+    if (!ended.retrying) {
+      std::fprintf(stderr, "cablessail: cannot write job %s (%s); keeping it and retrying\n",
+                   ended.finish.id.c_str(), error.what());
+    }
+    ended.retrying = true;
+    return true;
+  }
+  if (ended.finish.state == "succeeded") {
+    // This result can never be written (e.g. too big for SQLite): fail the job once, saying why.
+    Problem p = MakeProblem(Code::kInternal,
+                            std::string("the result could not be stored: ") + error.what());
+    p.title = "Job failed";
+    p.reason = "error";
+    ended.finish.state = ended.label = "failed";
+    ended.finish.result.reset();
+    ended.finish.error = p.ToJson().dump();
+    return true;
+  }
+  std::fprintf(stderr, "cablessail: finish of job %s failed: %s\n", ended.finish.id.c_str(),
+               error.what());
+  return false;  // the lease expires and recovery requeues the job
 }
 
 JobService::Ended JobService::RunJob(const JobRecord& job,
@@ -222,6 +266,17 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
     if (outcome.result) {
       ended.finish.state = ended.label = "succeeded";
       ended.finish.result = outcome.result->dump();
+      if (ended.finish.result->size() > options_.max_result_bytes) {
+        Problem p = MakeProblem(
+            Code::kUnprocessable,
+            "the result is " + std::to_string(ended.finish.result->size()) +
+                " bytes, more than this server stores (" +
+                std::to_string(options_.max_result_bytes) + "); ask for fewer points or outputs");
+        p.title = "Job failed";
+        p.reason = "result_too_large";
+        ended.finish.result.reset();
+        fail(p);
+      }
     } else if (outcome.cancelled && running->cancel) {
       ended.finish.state = ended.label = "cancelled";
     } else if (outcome.cancelled && timed_out) {
@@ -243,6 +298,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
 
 void JobService::HeartbeatLoop() {
   auto last_recovery = std::chrono::steady_clock::now();
+  bool heartbeat_failing = false;
   for (;;) {
     std::map<std::string, double> progress;
     {
@@ -258,8 +314,10 @@ void JobService::HeartbeatLoop() {
       for (const auto& id : cancel) {
         if (auto it = running_.find(id); it != running_.end()) it->second->cancel = true;
       }
+      heartbeat_failing = false;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "cablessail: heartbeat failed: %s\n", e.what());
+      if (!heartbeat_failing) std::fprintf(stderr, "cablessail: heartbeat failed: %s\n", e.what());
+      heartbeat_failing = true;  // reported once per outage, not twice a second
     }
     if (std::chrono::steady_clock::now() - last_recovery > std::chrono::seconds(1)) {
       last_recovery = std::chrono::steady_clock::now();

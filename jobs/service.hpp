@@ -27,6 +27,12 @@ struct ServiceOptions {
   int max_attempts = 3;         // lost workers tolerated before a job fails as worker_lost
   double max_timeout_s = 3600;  // caps each kind's default timeout
   std::string owner;            // lease owner name; default host:pid
+  // A result larger than this fails its job once (reason result_too_large) instead of being
+  // written: SQLite refuses rows past ~1 GB, and a row that cannot be written must not be rerun.
+  std::size_t max_result_bytes = 64u << 20;
+  // While the database cannot be written (disk full), a finished job's result is kept in memory
+  // and its write retried at this interval; the heartbeat keeps the lease meanwhile.
+  double store_retry_s = 1.0;
 };
 
 struct SubmitResult {
@@ -74,8 +80,11 @@ class JobService {
     Store::Finish finish;
     std::string kind, label;  // label: final state for metrics
     double seconds = 0.0;
+    bool retrying = false;  // its write failed for want of space and is being retried
   };
   Ended RunJob(const JobRecord& job, const std::shared_ptr<Running>& running);
+  // After a failed finish write: whether to keep `ended` and retry (false: give it up).
+  bool KeepForRetry(Ended& ended, const std::exception& error);
 
   Store& store_;
   const KindRegistry& kinds_;

@@ -5,7 +5,8 @@ namespace {
 
 void Check(sqlite3* db, int rc, const char* what) {
   if (rc != SQLITE_OK && rc != SQLITE_ROW && rc != SQLITE_DONE) {
-    throw SqliteError(std::string(what) + ": " + (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc)));
+    throw SqliteError(std::string(what) + ": " + (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc)),
+                      rc & 0xff);
   }
 }
 
@@ -38,7 +39,7 @@ bool Statement::Step() {
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) return false;
-  throw SqliteError(std::string("step: ") + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
+  throw SqliteError(std::string("step: ") + sqlite3_errmsg(sqlite3_db_handle(stmt_)), rc & 0xff);
 }
 
 std::string Statement::Text(int column) const {
@@ -61,7 +62,7 @@ Connection::Connection(const std::string& path, bool read_only) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
     sqlite3_close(db_);
     db_ = nullptr;
-    throw SqliteError("cannot open database " + path + ": " + msg);
+    throw SqliteError("cannot open database " + path + ": " + msg, rc & 0xff);
   }
   sqlite3_busy_timeout(db_, 5000);
 }
@@ -77,7 +78,7 @@ void Connection::Exec(const std::string& sql) {
   if (rc != SQLITE_OK) {
     const std::string msg = err ? err : sqlite3_errstr(rc);
     sqlite3_free(err);
-    throw SqliteError("exec: " + msg);
+    throw SqliteError("exec: " + msg, rc & 0xff);
   }
 }
 

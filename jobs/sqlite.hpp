@@ -14,7 +14,11 @@
 namespace cablessail::jobs {
 
 struct SqliteError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit SqliteError(const std::string& what, int code = SQLITE_ERROR)
+      : std::runtime_error(what), code(code) {}
+  int code;  // primary result code (SQLITE_FULL, SQLITE_BUSY, SQLITE_TOOBIG, ...)
+  // Out of disk space: the write can succeed later, so callers keep what they meant to write.
+  bool disk_full() const { return code == SQLITE_FULL; }
 };
 
 class Statement {

@@ -1,5 +1,9 @@
 #include "jobs/store.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <ctime>
 #include <nlohmann/json.hpp>
@@ -79,6 +83,16 @@ JobRecord ReadJob(const Statement& s) {
   return r;
 }
 
+bool IsDiskFull(const std::exception_ptr& error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const SqliteError& e) {
+    return e.disk_full();
+  } catch (...) {
+    return false;
+  }
+}
+
 std::optional<JobRecord> SelectJob(Connection& db, const std::string& id) {
   auto s = db.Prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1");
   s.Bind(1, id);
@@ -124,15 +138,42 @@ std::string NewJobId() {
   return id;
 }
 
+namespace {
+
+// Creates the database file 0600 before SQLite opens it: its -wal and -shm files copy the main
+// file's mode, so job specs and results are readable by the service's user only.
+void CreatePrivateFile(const std::string& path) {
+  if (path.empty() || path == ":memory:") return;
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd >= 0) ::close(fd);
+}
+
+}  // namespace
+
 Store::Store(std::string path, StoreOptions options) : path_(std::move(path)), options_(options) {
+  CreatePrivateFile(path_);
   writer_db_ = std::make_unique<Connection>(path_, false);
   writer_db_->Exec("PRAGMA journal_mode=WAL");
   writer_db_->Exec("PRAGMA synchronous=" +
                    std::string(options_.synchronous == "normal" ? "NORMAL" : "FULL"));
   writer_db_->Exec("PRAGMA foreign_keys=ON");
   writer_db_->Exec("PRAGMA wal_autocheckpoint=0");
+  writer_db_->Exec("PRAGMA journal_size_limit=" + std::to_string(options_.wal_size_limit_bytes));
+  // The hook reports the WAL's frame count after each commit: the checkpointer's threshold.
+  sqlite3_wal_hook(
+      writer_db_->raw(),
+      [](void* frames, sqlite3*, const char*, int n) {
+        static_cast<std::atomic<int>*>(frames)->store(n);
+        return SQLITE_OK;
+      },
+      &wal_frames_);
   Migrate(*writer_db_);
   checkpoint_db_ = std::make_unique<Connection>(path_, false);
+  // A connection that has read nothing has not opened the WAL, and its checkpoint call returns OK
+  // having copied nothing: read once so the checkpointer really checkpoints.
+  checkpoint_db_->Exec("SELECT count(*) FROM sqlite_master");
+  // TRUNCATE waits on the busy handler for readers and the writer; keep that wait short.
+  sqlite3_busy_timeout(checkpoint_db_->raw(), 100);
   for (int i = 0; i < options_.read_connections; ++i) {
     auto reader = std::make_unique<Connection>(path_, true);
     reader->Exec("PRAGMA query_only=1");
@@ -143,16 +184,82 @@ Store::Store(std::string path, StoreOptions options) : path_(std::move(path)), o
 }
 
 void Store::CheckpointLoop() {
+  std::uint64_t seen_commits = commits_;
+  auto last_write = std::chrono::steady_clock::now();
+  bool truncated = false;
   std::unique_lock lock(write_mutex_);
   while (!stopping_) {
     checkpoint_cv_.wait_for(lock, std::chrono::duration<double>(options_.checkpoint_interval_s));
+    if (stopping_) break;
     lock.unlock();
-    int log_frames = 0, done_frames = 0;
-    // PASSIVE never blocks the writer or readers; it copies what no reader still needs.
-    sqlite3_wal_checkpoint_v2(checkpoint_db_->raw(), nullptr, SQLITE_CHECKPOINT_PASSIVE,
-                              &log_frames, &done_frames);
+    const auto now = std::chrono::steady_clock::now();
+    if (commits_ != seen_commits) {
+      seen_commits = commits_;
+      last_write = now;
+      truncated = false;
+    }
+    const bool idle =
+        !truncated && now - last_write >= std::chrono::duration<double>(options_.idle_checkpoint_s);
+    if (idle) {
+      truncated = CheckpointTruncate();
+    } else if (wal_frames_ >= options_.checkpoint_frames) {
+      CheckpointPassive();
+    }
     lock.lock();
   }
+}
+
+void Store::CheckpointPassive() {
+  int log_frames = 0, done_frames = 0;
+  // PASSIVE never blocks the writer or readers; it copies what no reader still needs. Once all
+  // frames are copied, the writer's next commit restarts the WAL from its beginning.
+  if (sqlite3_wal_checkpoint_v2(checkpoint_db_->raw(), nullptr, SQLITE_CHECKPOINT_PASSIVE,
+                                &log_frames, &done_frames) == SQLITE_OK &&
+      done_frames > 0) {
+    ++passive_checkpoints_;
+  }
+}
+
+bool Store::CheckpointTruncate() {
+  // Copies every frame and truncates the WAL to zero bytes; BUSY (a reader or the writer is
+  // active) just means trying again on the next idle tick.
+  const int rc = sqlite3_wal_checkpoint_v2(checkpoint_db_->raw(), nullptr,
+                                           SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+  if (rc != SQLITE_OK) return false;
+  ++truncate_checkpoints_;
+  wal_frames_ = 0;
+  return true;
+}
+
+StoreStats Store::Stats() const {
+  StoreStats stats;
+  struct stat st {};
+  if (::stat((path_ + "-wal").c_str(), &st) == 0) stats.wal_bytes = st.st_size;
+  stats.passive_checkpoints = passive_checkpoints_;
+  stats.truncate_checkpoints = truncate_checkpoints_;
+  stats.disk_full = disk_full_;
+  return stats;
+}
+
+void BackupDatabase(const std::string& db_path, const std::string& to_path) {
+  Connection source(db_path, true);
+  CreatePrivateFile(to_path);
+  Connection target(to_path, false);
+  sqlite3_backup* backup = sqlite3_backup_init(target.raw(), "main", source.raw(), "main");
+  if (backup == nullptr) throw SqliteError("backup: " + std::string(sqlite3_errmsg(target.raw())));
+  int rc = SQLITE_OK;
+  // A few hundred pages per step, so a server writing meanwhile is held up only briefly; a write
+  // during the copy makes SQLite restart it, which the loop absorbs.
+  do {
+    rc = sqlite3_backup_step(backup, 256);
+    if (rc == SQLITE_BUSY || rc == SQLITE_LOCKED) sqlite3_sleep(20);
+  } while (rc == SQLITE_OK || rc == SQLITE_BUSY || rc == SQLITE_LOCKED);
+  sqlite3_backup_finish(backup);
+  if (rc != SQLITE_DONE) {
+    throw SqliteError("backup: " + std::string(sqlite3_errstr(rc)), rc & 0xff);
+  }
+  // The copy is a plain rollback-journal file until a server opens it (which turns WAL back on).
+  target.Exec("PRAGMA journal_mode=DELETE");
 }
 
 Store::~Store() {
@@ -164,8 +271,7 @@ Store::~Store() {
   checkpoint_cv_.notify_all();
   if (writer_.joinable()) writer_.join();
   if (checkpointer_.joinable()) checkpointer_.join();
-  sqlite3_wal_checkpoint_v2(checkpoint_db_->raw(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr,
-                            nullptr);
+  CheckpointTruncate();
 }
 
 void Store::Migrate(Connection& db) {
@@ -215,6 +321,7 @@ void Store::WriterLoop() {
     }
     // One transaction for the batch; a savepoint per op so one failing op rolls back alone.
     std::vector<std::exception_ptr> failures(batch.size());
+    bool out_of_space = false;
     try {
       db.Exec("BEGIN IMMEDIATE");
       for (size_t i = 0; i < batch.size(); ++i) {
@@ -224,19 +331,28 @@ void Store::WriterLoop() {
           db.Exec("RELEASE op");
         } catch (...) {
           failures[i] = std::current_exception();
+          out_of_space = out_of_space || IsDiskFull(failures[i]);
           db.Exec("ROLLBACK TO op");
           db.Exec("RELEASE op");
         }
       }
       db.Exec("COMMIT");
+      ++commits_;
     } catch (...) {
-      const auto error = std::current_exception();
+      auto error = std::current_exception();
+      out_of_space = out_of_space || IsDiskFull(error);
       try {
         db.Exec("ROLLBACK");
       } catch (...) {
       }
+      // SQLite may roll a full disk's transaction back itself, so the error seen here can be a
+      // later "no such savepoint"; callers must still learn that the disk was full.
+      if (out_of_space && !IsDiskFull(error)) {
+        error = std::make_exception_ptr(SqliteError("database or disk is full", SQLITE_FULL));
+      }
       for (auto& f : failures) f = error;
     }
+    disk_full_ = out_of_space;
     for (size_t i = 0; i < batch.size(); ++i) {
       if (failures[i]) {
         batch[i].done.set_exception(failures[i]);

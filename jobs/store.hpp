@@ -5,6 +5,7 @@
 // No transaction is held while a job computes: claim, heartbeat and finish are short writes.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -69,6 +70,19 @@ struct StoreOptions {
   std::string synchronous = "full";
   int read_connections = 8;
   double checkpoint_interval_s = 0.5;
+  // A PASSIVE checkpoint runs once the WAL holds this many frames (pages); when no write came for
+  // `idle_checkpoint_s`, a TRUNCATE checkpoint empties the WAL file.
+  int checkpoint_frames = 1000;
+  double idle_checkpoint_s = 1.0;
+  // After a checkpoint resets the WAL, SQLite truncates the file to this size.
+  std::int64_t wal_size_limit_bytes = 4 << 20;
+};
+
+// What /metrics and /healthz show of the store.
+struct StoreStats {
+  std::int64_t wal_bytes = 0;
+  std::uint64_t passive_checkpoints = 0, truncate_checkpoints = 0;
+  bool disk_full = false;  // the last write failed for want of space (cleared by the next success)
 };
 
 class Store {
@@ -79,6 +93,8 @@ class Store {
   Store& operator=(const Store&) = delete;
 
   int schema_version() const { return schema_version_; }
+  StoreStats Stats() const;
+  bool disk_full() const { return disk_full_; }
 
   InsertOutcome Insert(const NewJob& job);
   std::optional<JobRecord> Get(const std::string& id);
@@ -144,7 +160,14 @@ class Store {
   // Checkpoints run here, not in the writer's commits (wal_autocheckpoint is off), so a burst of
   // submissions never waits for the WAL to be copied back into the database.
   void CheckpointLoop();
+  // PASSIVE past the frame threshold; TRUNCATE (true when done) once writes have paused.
+  void CheckpointPassive();
+  bool CheckpointTruncate();
+  std::atomic<int> wal_frames_{0};
   std::unique_ptr<Connection> checkpoint_db_;
+  std::atomic<std::uint64_t> commits_{0};
+  std::atomic<std::uint64_t> passive_checkpoints_{0}, truncate_checkpoints_{0};
+  std::atomic<bool> disk_full_{false};
   std::condition_variable checkpoint_cv_;
   std::thread checkpointer_;
 
@@ -152,6 +175,10 @@ class Store {
   std::condition_variable read_cv_;
   std::vector<std::unique_ptr<Connection>> idle_readers_;
 };
+
+// SQLite's online backup of the database at `db_path` into `to_path` (a consistent snapshot, taken
+// while a server may be writing). Throws SqliteError.
+void BackupDatabase(const std::string& db_path, const std::string& to_path);
 
 // Wall-clock helpers shared by the store and the service.
 double UnixNow();

@@ -4,7 +4,8 @@
 set -euo pipefail
 packages=(build-essential cmake pkg-config git curl python3
           libeigen3-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev sqlite3
-          libgtest-dev libgmock-dev libbenchmark-dev wrk)
+          libgtest-dev libgmock-dev libbenchmark-dev wrk
+          nginx clang)  # nginx: deploy/nginx and its probe test; clang: the libFuzzer target
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

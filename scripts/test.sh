@@ -9,6 +9,11 @@ echo "== Release build and tests"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$jobs"
 (cd build && ctest --output-on-failure -j"$jobs")
+echo "== libFuzzer smoke run of the request path (60 s; corpus tests/fuzz/corpus)"
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+      -DCABLESSAIL_FUZZ=ON -DCABLESSAIL_BUILD_TESTS=OFF -DCABLESSAIL_BUILD_BENCH=OFF >/dev/null
+cmake --build build-fuzz -j"$jobs" --target fuzz_request
+bash bench/fuzz.sh 60
 echo "== ASan+UBSan build and tests"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCABLESSAIL_SANITIZE=ON \
       -DCABLESSAIL_BUILD_BENCH=OFF >/dev/null

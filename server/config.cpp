@@ -49,6 +49,20 @@ const std::map<std::string, std::pair<Setter, std::string>>& Options() {
           c.api.max_body_bytes = static_cast<size_t>(ToDouble(v));
         },
         "largest request body (1048576)"}},
+      {"max-result-bytes",
+       {[](Config& c, const std::string& v) {
+          c.service.max_result_bytes = static_cast<size_t>(ToDouble(v));
+        },
+        "largest stored result; a bigger one fails its job as result_too_large (67108864)"}},
+      {"listen-backlog",
+       {[](Config& c, const std::string& v) { c.api.listen_backlog = ToInt(v); },
+        "connections queued by the kernel before accept (1024)"}},
+      {"read-timeout-s",
+       {[](Config& c, const std::string& v) { c.api.read_timeout_s = ToInt(v); },
+        "longest pause between two reads of a request (5)"}},
+      {"keep-alive-s",
+       {[](Config& c, const std::string& v) { c.api.keep_alive_timeout_s = ToInt(v); },
+        "idle keep-alive connections are closed after this (5)"}},
       {"http-threads",
        {[](Config& c, const std::string& v) { c.api.http_threads = ToInt(v); },
         "HTTP handler threads (64)"}},

@@ -20,6 +20,7 @@ using namespace cablessail;
 constexpr const char* kUsage =
     "usage: cablessail serve [options]   serve the HTTP API (see: cablessail serve --help)\n"
     "       cablessail run FILE|-        run one job request in-process; result JSON on stdout\n"
+    "       cablessail backup --db PATH --to FILE   online copy of the database (server may run)\n"
     "       cablessail version\n";
 
 int Serve(const std::vector<std::string>& args) {
@@ -71,6 +72,32 @@ int Serve(const std::vector<std::string>& args) {
     std::cerr << "cablessail serve: " << e.what() << "\n";
     return 1;
   }
+  return 0;
+}
+
+// SQLite's online backup: a consistent copy even while a server writes; restore by pointing
+// `serve --db` at the copy.
+int Backup(const std::vector<std::string>& args) {
+  std::string db, to;
+  for (size_t i = 0; i + 1 < args.size(); i += 2) {
+    if (args[i] == "--db") db = args[i + 1];
+    if (args[i] == "--to") to = args[i + 1];
+  }
+  if (db.empty() || to.empty() || args.size() != 4) {
+    std::cerr << "usage: cablessail backup --db PATH --to FILE\n";
+    return 2;
+  }
+  if (access(to.c_str(), F_OK) == 0) {
+    std::cerr << "cablessail backup: " << to << " exists; not overwriting it\n";
+    return 2;
+  }
+  try {
+    jobs::BackupDatabase(db, to);
+  } catch (const std::exception& e) {
+    std::cerr << "cablessail backup: " << e.what() << "\n";
+    return 1;
+  }
+  std::cout << "backed up " << db << " to " << to << "\n";
   return 0;
 }
 
@@ -140,6 +167,7 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (command == "serve") return Serve(args);
   if (command == "run") return Run(args);
+  if (command == "backup") return Backup(args);
   if (command == "version" || command == "--version") {
     std::cout << "cablessail " << cablessail::jobs::EngineVersion() << "\n";
     return 0;
