@@ -6,6 +6,7 @@
 #include <set>
 #include <vector>
 
+#include "api/elastic_pool.hpp"
 #include "jobs/presets.hpp"
 
 namespace cablessail::api {
@@ -207,7 +208,7 @@ struct HttpApi::Impl {
   Impl(jobs::JobService& s, ApiOptions o) : service(s), options(o) {
     openapi = BuildOpenApi(service.kinds());
     AddRoutes();
-    server.new_task_queue = [n = options.http_threads] { return new httplib::ThreadPool(n); };
+    server.new_task_queue = [n = options.http_threads] { return new ElasticPool(n); };
     server.set_payload_max_length(options.max_body_bytes);
     server.set_keep_alive_max_count(100000);
     server.set_keep_alive_timeout(options.keep_alive_timeout_s);

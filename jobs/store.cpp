@@ -159,14 +159,18 @@ Store::Store(std::string path, StoreOptions options) : path_(std::move(path)), o
   writer_db_->Exec("PRAGMA foreign_keys=ON");
   writer_db_->Exec("PRAGMA wal_autocheckpoint=0");
   writer_db_->Exec("PRAGMA journal_size_limit=" + std::to_string(options_.wal_size_limit_bytes));
-  // The hook reports the WAL's frame count after each commit: the checkpointer's threshold.
+  // Called after each commit that wrote frames: the WAL's frame count (the checkpoint threshold)
+  // and the sign of activity that postpones the idle TRUNCATE. (Commits that change nothing,
+  // such as the reaper's every second, write no frames and do not count.)
   sqlite3_wal_hook(
       writer_db_->raw(),
-      [](void* frames, sqlite3*, const char*, int n) {
-        static_cast<std::atomic<int>*>(frames)->store(n);
+      [](void* self, sqlite3*, const char*, int frames) {
+        auto* store = static_cast<Store*>(self);
+        store->wal_frames_ = frames;
+        ++store->commits_;
         return SQLITE_OK;
       },
-      &wal_frames_);
+      this);
   Migrate(*writer_db_);
   checkpoint_db_ = std::make_unique<Connection>(path_, false);
   // A connection that has read nothing has not opened the WAL, and its checkpoint call returns OK
@@ -202,8 +206,8 @@ void Store::CheckpointLoop() {
         !truncated && now - last_write >= std::chrono::duration<double>(options_.idle_checkpoint_s);
     if (idle) {
       truncated = CheckpointTruncate();
-    } else if (wal_frames_ >= options_.checkpoint_frames) {
-      CheckpointPassive();
+    } else if (wal_frames_ >= options_.checkpoint_frames / 2) {
+      CheckpointPassive();  // the bulk of the copying, off the writer's thread
     }
     lock.lock();
   }
@@ -337,7 +341,6 @@ void Store::WriterLoop() {
         }
       }
       db.Exec("COMMIT");
-      ++commits_;
     } catch (...) {
       auto error = std::current_exception();
       out_of_space = out_of_space || IsDiskFull(error);
@@ -353,6 +356,19 @@ void Store::WriterLoop() {
       for (auto& f : failures) f = error;
     }
     disk_full_ = out_of_space;
+    // Under a steady stream of commits the background checkpoint never catches up with the last
+    // frame, and the WAL restarts only once every frame is copied: it grew to 300 MB in 10,000
+    // submissions. So past the threshold the writer copies the (few) frames the background has
+    // not, between two batches, and its next transaction starts the WAL again from the top.
+    if (wal_frames_ >= options_.checkpoint_frames) {
+      int log_frames = 0, done_frames = 0;
+      if (sqlite3_wal_checkpoint_v2(db.raw(), nullptr, SQLITE_CHECKPOINT_PASSIVE, &log_frames,
+                                    &done_frames) == SQLITE_OK &&
+          done_frames == log_frames) {
+        wal_frames_ = 0;
+        ++passive_checkpoints_;
+      }
+    }
     for (size_t i = 0; i < batch.size(); ++i) {
       if (failures[i]) {
         batch[i].done.set_exception(failures[i]);

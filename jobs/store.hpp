@@ -160,12 +160,13 @@ class Store {
   // Checkpoints run here, not in the writer's commits (wal_autocheckpoint is off), so a burst of
   // submissions never waits for the WAL to be copied back into the database.
   void CheckpointLoop();
-  // PASSIVE past the frame threshold; TRUNCATE (true when done) once writes have paused.
+  // PASSIVE past half the frame threshold (the writer finishes the job at the threshold);
+  // TRUNCATE (true when done) once writes have paused.
   void CheckpointPassive();
   bool CheckpointTruncate();
   std::atomic<int> wal_frames_{0};
   std::unique_ptr<Connection> checkpoint_db_;
-  std::atomic<std::uint64_t> commits_{0};
+  std::atomic<std::uint64_t> commits_{0};  // commits that wrote WAL frames
   std::atomic<std::uint64_t> passive_checkpoints_{0}, truncate_checkpoints_{0};
   std::atomic<bool> disk_full_{false};
   std::condition_variable checkpoint_cv_;

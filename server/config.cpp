@@ -65,7 +65,7 @@ const std::map<std::string, std::pair<Setter, std::string>>& Options() {
         "idle keep-alive connections are closed after this (5)"}},
       {"http-threads",
        {[](Config& c, const std::string& v) { c.api.http_threads = ToInt(v); },
-        "HTTP handler threads (64)"}},
+        "connections served at once, a thread each, started on demand (4096)"}},
       {"shutdown-grace-s",
        {[](Config& c, const std::string& v) { c.shutdown_grace_s = ToDouble(v); },
         "on SIGTERM, how long running jobs may finish before they are requeued (10)"}},

@@ -73,7 +73,8 @@ std::string Exchange(int port, const std::string& request, std::chrono::millisec
     if (n <= 0) break;
     sent += static_cast<size_t>(n);
   }
-  shutdown(fd, SHUT_WR);
+  // No half-close: httplib 0.11 drops a request whose sender has shut down writing. Requests
+  // say "Connection: close", so the server closes after answering.
   std::string out;
   char buf[65536];
   ssize_t n;
@@ -86,8 +87,12 @@ int StatusOf(const std::string& response) {
   return response.rfind("HTTP/1.1 ", 0) == 0 ? std::stoi(response.substr(9, 3)) : 0;
 }
 
+// The first response's body (Content-Length bytes after the header).
 json BodyOf(const std::string& response) {
-  return json::parse(response.substr(response.find("\r\n\r\n") + 4));
+  const auto header_end = response.find("\r\n\r\n");
+  const auto at = response.find("Content-Length: ");
+  const size_t length = at < header_end ? std::stoul(response.substr(at + 16)) : 0;
+  return json::parse(response.substr(header_end + 4, length));
 }
 
 std::int64_t FileSize(const std::string& path) {
@@ -237,7 +242,7 @@ TEST_F(RobustTest, ChunkedBodiesObeyTheBodyLimit) {
   ServerProcess server(db, {"--workers", "0", "--max-body-bytes", "100000"});
   std::string request =
       "POST /v1/jobs HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\n"
-      "Transfer-Encoding: chunked\r\n\r\n";
+      "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
   const std::string chunk(65536, ' ');
   for (int i = 0; i < 800; ++i) request += "10000\r\n" + chunk + "\r\n";  // 50 MiB
   request += "0\r\n\r\n";
@@ -302,7 +307,10 @@ TEST_F(RobustTest, MetricsLabelsAreBoundedAndEscaped) {
   auto c = server.Client();
   const auto before = c.Get("/metrics")->body.size();
   for (int i = 0; i < 300; ++i) {
-    Exchange(server.port(), "M" + std::to_string(i) + "\"x HTTP/1.1\r\nConnection: close\r\n\r\n");
+    std::string method = "M";  // made-up methods, one with a quote in it
+    method += std::to_string(i);
+    method += "\"x HTTP/1.1\r\nConnection: close\r\n\r\n";
+    Exchange(server.port(), method);
     Exchange(server.port(), "GET /nowhere/" + std::to_string(i) +
                                 " HTTP/1.1\r\nHost: t\r\nConnection: close\r\n\r\n");
   }

@@ -103,7 +103,7 @@ def probe_percent_key(port):
     body = json.dumps({"kind": "poly_fit", "spec": {"x": [0, 1, 2], "y": {"a": [1, 2, 3]},
                                                     "orders": [1]}}).encode()
     req = (b"POST /v1/jobs HTTP/1.1\r\nHost: probe\r\nContent-Type: application/json\r\n"
-           b"Idempotency-Key: a%41\r\nConnection: close\r\nContent-Length: %d\r\n\r\n" % len(body)) + body
+           b"Idempotency-Key: a%%41\r\nConnection: close\r\nContent-Length: %d\r\n\r\n" % len(body)) + body
     m = re.match(rb"HTTP/1\.1 (\d+)", exchange(port, req))
     return int(m.group(1)) if m else None
 

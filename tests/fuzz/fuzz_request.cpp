@@ -1,8 +1,8 @@
 // libFuzzer target for the request path. An input that starts with '{' is a job request body and
 // goes straight through JSON parse → envelope → schema validation → kind normalisation (fast, so
 // most executions go deep). Any other input is raw HTTP bytes, sent over loopback TCP to a real
-// in-process server (httplib parse → our router → handlers → the same validation), whose answer
-// must be a well-formed HTTP response with a status below 500. Workers are off: nothing runs.
+// in-process server (httplib parse → our router → handlers → the same validation), whose first
+// answer must not be a 5xx. Workers are off: nothing runs.
 // Build: cmake -DCABLESSAIL_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ (see scripts/test.sh).
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -61,7 +61,7 @@ struct Harness {
       if (tries > 100) std::abort();  // the server died: a finding
       usleep(10000);
     }
-    timeval tv{3, 0};
+    timeval tv{3, 0};  // the server's read timeout is 1 s
     setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
     size_t sent = 0;
     while (sent < size) {
@@ -69,22 +69,31 @@ struct Harness {
       if (n <= 0) break;
       sent += static_cast<size_t>(n);
     }
-    shutdown(fd, SHUT_WR);
+    // No half-close (httplib 0.11 drops a request whose sender shut down writing): read one
+    // response by its Content-Length, or until the server gives up on an incomplete request.
     char buf[65536];
+    size_t need = std::string::npos;
     ssize_t n;
-    while ((n = recv(fd, buf, sizeof buf, 0)) > 0) out.append(buf, static_cast<size_t>(n));
+    while (out.size() < need && (n = recv(fd, buf, sizeof buf, 0)) > 0) {
+      out.append(buf, static_cast<size_t>(n));
+      const auto header_end = out.find("\r\n\r\n");
+      if (need == std::string::npos && header_end != std::string::npos) {
+        const auto at = out.find("Content-Length: ");
+        need = header_end + 4 +
+               (at < header_end ? std::strtoul(out.c_str() + at + 16, nullptr, 10) : 0);
+      }
+    }
     close(fd);
     return out;
   }
 };
 
 void CheckResponse(const std::string& response) {
-  // Every answer must be an HTTP response; a 5xx for client bytes is a finding, as a crash is.
-  // (No answer is allowed: httplib drops some malformed requests without one.)
-  for (size_t at = 0; (at = response.find("HTTP/1.1 ", at)) != std::string::npos; at += 9) {
-    if (at + 12 > response.size()) break;
-    const int status = std::atoi(response.substr(at + 9, 3).c_str());
-    if (status >= 500) std::abort();
+  // A 5xx for client bytes is a finding, as a crash is. (No answer is allowed: httplib drops
+  // some malformed requests without one.)
+  if (response.rfind("HTTP/1.1 ", 0) == 0 && response.size() >= 12 &&
+      std::atoi(response.substr(9, 3).c_str()) >= 500) {
+    std::abort();
   }
 }
 
