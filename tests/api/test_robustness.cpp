@@ -201,12 +201,12 @@ TEST_F(RobustTest, DiskFullKeepsTheResultAnswers507AndRecovers) {
   const std::string small_db = dir.File("small") + "/full.db";
   ServerProcess server(small_db, {"--workers", "1"});
   auto c = server.Client();
-  // ~1 s of prb solves, so the disk fills while it runs.
+  // ~0.5 s of prb solves, so the disk fills while it runs.
   const json sweep = {{"kind", "tension_sweep"},
                       {"spec",
                        {{"boom", {{"preset", "solar_cruiser"}}},
                         {"models", {"prb"}},
-                        {"tension_n", {{"from", 0}, {"to", 60}, {"points", 6000}}}}}};
+                        {"tension_n", {{"from", 0}, {"to", 60}, {"points", 3000}}}}}};
   const std::string id = Body(Post(c, "/v1/jobs", sweep))["id"];
   ASSERT_EQ(WaitFor(c, id, {"running"})["state"], "running");
   disk.Fill();
@@ -219,6 +219,8 @@ TEST_F(RobustTest, DiskFullKeepsTheResultAnswers507AndRecovers) {
   }
   EXPECT_EQ(health["disk_full"], true);
   EXPECT_EQ(health["status"], "degraded");
+  // Long enough for the sweep (~0.5 s) to finish computing: its finish is failing and retried.
+  std::this_thread::sleep_for(3s);
   EXPECT_EQ(Body(c.Get(("/v1/jobs/" + id).c_str()))["state"], "running");
   json other = kSmallFit;
   other["name"] = "while full";
