@@ -220,9 +220,10 @@ struct HttpApi::Impl {
       listen_socket = sock;
     });
     // Every response, problems included: no MIME sniffing, no active content, no framing.
-    server.set_default_headers({{"X-Content-Type-Options", "nosniff"},
-                                {"Content-Security-Policy", "default-src 'none'; frame-ancestors 'none'"},
-                                {"Referrer-Policy", "no-referrer"}});
+    server.set_default_headers(
+        {{"X-Content-Type-Options", "nosniff"},
+         {"Content-Security-Policy", "default-src 'none'; frame-ancestors 'none'"},
+         {"Referrer-Policy", "no-referrer"}});
     const auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {
       Dispatch(req, res, req.body);
     };
@@ -347,9 +348,9 @@ struct HttpApi::Impl {
       std::string allow;
       for (const auto& m : allowed) allow += (allow.empty() ? "" : ", ") + m;
       res.set_header("Allow", allow);
-      SendProblem(res, MakeProblem(Code::kMethodNotAllowed,
-                                   MethodLabel(req.method) + " is not allowed on " + req.path +
-                                       "; allowed: " + allow));
+      SendProblem(res, MakeProblem(Code::kMethodNotAllowed, MethodLabel(req.method) +
+                                                                " is not allowed on " + req.path +
+                                                                "; allowed: " + allow));
     } else {
       SendProblem(res, MakeProblem(Code::kNotFound, "no route " + req.path));
     }
@@ -365,12 +366,14 @@ struct HttpApi::Impl {
     if (!type.empty()) {
       SendProblem(res, MakeProblem(Code::kUnsupportedMediaType,
                                    "send the body as JSON with Content-Type: application/json "
-                                   "(got '" + type + "')",
+                                   "(got '" +
+                                       type + "')",
                                    {{"/headers/Content-Type", "must be application/json"}}));
     } else {
       SendProblem(res, MakeProblem(Code::kForbidden,
-                                   "a " + req.method + " without a JSON body needs an "
-                                   "X-Requested-With header (cross-site request guard)",
+                                   "a " + req.method +
+                                       " without a JSON body needs an "
+                                       "X-Requested-With header (cross-site request guard)",
                                    {{"/headers/X-Requested-With", "is required"}}));
     }
     return false;
@@ -416,8 +419,9 @@ struct HttpApi::Impl {
         if (!IsIdempotencyKey(*key)) {
           constexpr const char* kRule =
               "must be 1 to 200 characters of letters, digits and . _ : ~ + / = -";
-          SendProblem(res, MakeProblem(Code::kUnprocessable, std::string("Idempotency-Key ") + kRule,
-                                       {{"/headers/Idempotency-Key", kRule}}));
+          SendProblem(res,
+                      MakeProblem(Code::kUnprocessable, std::string("Idempotency-Key ") + kRule,
+                                  {{"/headers/Idempotency-Key", kRule}}));
           return;
         }
       }
@@ -513,7 +517,8 @@ struct HttpApi::Impl {
                           jobs::RenderStoreStats(service.store().Stats()),
                       "text/plain; version=0.0.4");
     });
-    Add("GET", "/openapi.json", [this](auto&, auto& res, auto&, auto&) { SendJson(res, 200, openapi); });
+    Add("GET", "/openapi.json",
+        [this](auto&, auto& res, auto&, auto&) { SendJson(res, 200, openapi); });
   }
 
   void ListJobs(const httplib::Request& req, httplib::Response& res) {

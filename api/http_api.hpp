@@ -15,8 +15,8 @@ struct ApiOptions {
   size_t max_body_bytes = 1 << 20;
   // Connections served at once: each holds a thread (started on demand) while open.
   int http_threads = 4096;
-  int listen_backlog = 1024;    // connections the kernel queues before they are accepted
-  int read_timeout_s = 5;       // longest pause between two reads of one request
+  int listen_backlog = 1024;     // connections the kernel queues before they are accepted
+  int read_timeout_s = 5;        // longest pause between two reads of one request
   int keep_alive_timeout_s = 5;  // an idle keep-alive connection is closed after this
 };
 

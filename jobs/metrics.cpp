@@ -66,8 +66,7 @@ std::string Metrics::Render(const std::map<std::string, std::int64_t>& jobs_by_s
   for (const auto& [key, count] : requests_) {
     const auto& [route, method, status] = key;
     out << "cablessail_http_requests_total{route=\"" << EscapeLabel(route) << "\",method=\""
-        << EscapeLabel(method)
-        << "\",status=\"" << status << "\"} " << count << "\n";
+        << EscapeLabel(method) << "\",status=\"" << status << "\"} " << count << "\n";
   }
   out << "# HELP cablessail_job_duration_seconds Run time of jobs finished by this process.\n"
          "# TYPE cablessail_job_duration_seconds histogram\n";

@@ -24,7 +24,7 @@ enum class Code {
   kUriTooLong,
   kUnsupportedMediaType,
   kHeadersTooLarge,
-  kUnprocessable,  // well-formed but violates the schema or a rule
+  kUnprocessable,        // well-formed but violates the schema or a rule
   kUnavailable,          // shutting down, or the database cannot be written for now
   kInsufficientStorage,  // the database's disk is full: retry later
   kInternal,

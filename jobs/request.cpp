@@ -43,7 +43,8 @@ std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRe
     if (!body["name"].is_string() || body["name"].get<std::string>().empty() ||
         body["name"].get<std::string>().size() > 200 ||
         has_control(body["name"].get<std::string>())) {
-      errors.push_back({"/name", "must be a string of 1 to 200 characters without control characters"});
+      errors.push_back(
+          {"/name", "must be a string of 1 to 200 characters without control characters"});
     } else {
       request.name = body["name"].get<std::string>();
     }

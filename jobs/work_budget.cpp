@@ -7,11 +7,10 @@ namespace {
 
 // The limits. Sized from bench/ on the 2-core development machine: each allows well over a
 // hundred times a kind's default spec, and keeps the result under --max-result-bytes' default.
-constexpr double kMaxSweepSolves = 200'000;           // ~40 s of prb solves; ~40 MB of rows
-constexpr double kMaxMotorOutputRows = 200'000;       // ~40 MB of time series
-constexpr double kMaxTrainingProducts = 4e12;         // epochs × samples × parameters, ~25 min
-constexpr double kMaxSailEvaluations = 5'000'000;     // strips × torque-curve points
-constexpr double kMaxFkSolves = 250'000;              // fit nodes × node sets + validation draws
+constexpr double kMaxSweepSolves = 200'000;        // ~40 s of prb solves; ~40 MB of rows
+constexpr double kMaxTrainingProducts = 4e12;      // epochs × samples × parameters, ~25 min
+constexpr double kMaxSailEvaluations = 5'000'000;  // strips × torque-curve points
+constexpr double kMaxFkSolves = 250'000;           // fit nodes × node sets + validation draws
 
 std::size_t Count(const json& spec, const char* key, std::size_t fallback) {
   return spec.contains(key) && spec[key].is_array() ? spec[key].size() : fallback;
@@ -23,7 +22,8 @@ double Number(const json& spec, const char* key, double fallback) {
 
 std::string Limit(const std::string& what, double value, double limit) {
   std::ostringstream m;
-  m << what << " is " << value << "; must be <= " << limit << " per job (split it into smaller jobs)";
+  m << what << " is " << value << "; must be <= " << limit
+    << " per job (split it into smaller jobs)";
   return m.str();
 }
 
@@ -38,16 +38,12 @@ engine::FieldErrors CheckWorkBudget(const std::string& kind, const json& spec) {
   engine::FieldErrors errors;
   if (kind == "tension_sweep") {
     const double points = spec.contains("tension_n") ? Number(spec["tension_n"], "points", 1) : 1;
-    const double solves = points * static_cast<double>(Count(spec, "models", 1)) *
-                          static_cast<double>(std::max<std::size_t>(1, Count(spec, "cable_radii_m", 1)));
+    const double solves =
+        points * static_cast<double>(Count(spec, "models", 1)) *
+        static_cast<double>(std::max<std::size_t>(1, Count(spec, "cable_radii_m", 1)));
     if (solves > kMaxSweepSolves) {
-      errors.push_back({"/tension_n/points",
-                        Limit("points × models × cable radii", solves, kMaxSweepSolves)});
-    }
-  } else if (kind == "motor_run") {
-    const double rows = Number(spec, "duration_s", 0) / Number(spec, "output_dt_s", 1);
-    if (rows > kMaxMotorOutputRows) {
-      errors.push_back({"/output_dt_s", Limit("duration_s / output_dt_s", rows, kMaxMotorOutputRows)});
+      errors.push_back(
+          {"/tension_n/points", Limit("points × models × cable radii", solves, kMaxSweepSolves)});
     }
   } else if (kind == "nn_fk") {
     const double products =
@@ -55,13 +51,14 @@ engine::FieldErrors CheckWorkBudget(const std::string& kind, const json& spec) {
         static_cast<double>(NetworkParameters(static_cast<int>(Number(spec, "layers", 1)),
                                               static_cast<int>(Number(spec, "nodes", 1))));
     if (products > kMaxTrainingProducts) {
-      errors.push_back(
-          {"/epochs", Limit("epochs × samples × network parameters", products, kMaxTrainingProducts)});
+      errors.push_back({"/epochs", Limit("epochs × samples × network parameters", products,
+                                         kMaxTrainingProducts)});
     }
   } else if (kind == "mission_check") {
     const double evaluations = Number(spec, "elements", 0) * Number(spec, "curve_points", 0);
     if (evaluations > kMaxSailEvaluations) {
-      errors.push_back({"/elements", Limit("elements × curve_points", evaluations, kMaxSailEvaluations)});
+      errors.push_back(
+          {"/elements", Limit("elements × curve_points", evaluations, kMaxSailEvaluations)});
     }
   } else if (kind == "fk_poly") {
     const double points = spec.contains("tension_n") ? Number(spec["tension_n"], "points", 0) : 0;

@@ -114,7 +114,8 @@ std::string Sql1(const std::string& db, const std::string& sql) {
   sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
   sqlite3_stmt* s = nullptr;
   std::string out;
-  if (sqlite3_prepare_v2(h, sql.c_str(), -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) {
+  if (sqlite3_prepare_v2(h, sql.c_str(), -1, &s, nullptr) == SQLITE_OK &&
+      sqlite3_step(s) == SQLITE_ROW) {
     const auto* text = sqlite3_column_text(s, 0);
     out = text ? reinterpret_cast<const char*>(text) : "";
   }

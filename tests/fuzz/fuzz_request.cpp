@@ -57,7 +57,8 @@ struct Harness {
     addr.sin_port = htons(static_cast<uint16_t>(port));
     addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     std::string out;
-    for (int tries = 0; connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0; ++tries) {
+    for (int tries = 0; connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0;
+         ++tries) {
       if (tries > 100) std::abort();  // the server died: a finding
       usleep(10000);
     }

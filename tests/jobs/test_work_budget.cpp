@@ -37,6 +37,7 @@ TEST(WorkBudget, MotorRunOutputRowsAndTrainingAndSailAreBounded) {
   auto e = ErrorsOf(R"({"kind": "motor_run", "spec": {"duration_s": 3600, "output_dt_s": 0.001}})");
   EXPECT_EQ(e.count("/spec/output_dt_s"), 1u);
   e = ErrorsOf(R"({"kind": "nn_fk", "spec": {"boom": {"preset": "solar_cruiser"},
+      "model": "ccsub", "optimizer": "adam", "seed": 1,
       "samples": 1000000, "layers": 3, "nodes": 100, "epochs": 10000}})");
   EXPECT_EQ(e.count("/spec/epochs"), 1u);
   e = ErrorsOf(R"({"kind": "mission_check", "spec": {"spacecraft": "solar_cruiser",
