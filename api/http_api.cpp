@@ -233,7 +233,7 @@ struct HttpApi::Impl {
                                            const httplib::ContentReader& reader) {
       std::string body;
       bool too_large = false;
-      reader([&](const char* data, size_t length) {
+      const bool read = reader([&](const char* data, size_t length) {
         if (body.size() + length > options.max_body_bytes) {
           too_large = true;
           return false;
@@ -241,6 +241,8 @@ struct HttpApi::Impl {
         body.append(data, length);
         return true;
       });
+      // httplib refuses a Content-Length over the limit itself (status 413, receiver not called).
+      too_large = too_large || (!read && res.status == 413);
       if (too_large) {
         res.set_header("Connection", "close");  // the rest of the body is never read
         SendProblem(res, TooLarge());

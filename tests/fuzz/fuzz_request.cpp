@@ -62,7 +62,9 @@ struct Harness {
       if (tries > 100) std::abort();  // the server died: a finding
       usleep(10000);
     }
-    timeval tv{3, 0};  // the server's read timeout is 1 s
+    // An incomplete request would hold the server for its 1 s read timeout; give up on the
+    // answer after 100 ms instead (the request is still handled, and a crash still aborts).
+    timeval tv{0, 100000};
     setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
     size_t sent = 0;
     while (sent < size) {
