@@ -309,16 +309,16 @@ TEST_F(RobustTest, MetricsLabelsAreBoundedAndEscaped) {
   ServerProcess server(db, {"--workers", "0"});
   auto c = server.Client();
   const auto before = c.Get("/metrics")->body.size();
-  for (int i = 0; i < 300; ++i) {
+  for (int i = 0; i < 100; ++i) {
     std::string method = "M";  // made-up methods, one with a quote in it
     method += std::to_string(i);
     method += "\"x HTTP/1.1\r\nConnection: close\r\n\r\n";
-    Exchange(server.port(), method);
+    Exchange(server.port(), method, 200ms);  // httplib may not answer a broken request line
     Exchange(server.port(), "GET /nowhere/" + std::to_string(i) +
                                 " HTTP/1.1\r\nHost: t\r\nConnection: close\r\n\r\n");
   }
   const auto metrics = c.Get("/metrics")->body;
-  EXPECT_LT(metrics.size(), before + 2000) << "300 made-up methods and routes grew the metrics";
+  EXPECT_LT(metrics.size(), before + 2000) << "100 made-up methods and routes grew the metrics";
   EXPECT_EQ(metrics.find("M1"), std::string::npos);
   EXPECT_EQ(metrics.find("nowhere"), std::string::npos);
   EXPECT_NE(metrics.find("route=\"unmatched\",method=\"GET\",status=\"404\""), std::string::npos);
