@@ -8,6 +8,8 @@
 #include <string>
 #include <tuple>
 
+#include "jobs/store.hpp"
+
 namespace cablessail::jobs {
 
 class Metrics {
@@ -43,5 +45,10 @@ class Metrics {
 
 // Process metrics (Prometheus' standard process_* names) and build info, read from /proc/self.
 std::string RenderProcessMetrics();
+// The store's gauges: WAL size, checkpoints, disk full.
+std::string RenderStoreStats(const StoreStats& stats);
+
+// A label value escaped for the exposition format (backslash, quote, newline).
+std::string EscapeLabel(const std::string& value);
 
 }  // namespace cablessail::jobs

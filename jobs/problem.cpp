@@ -22,9 +22,12 @@ constexpr CodeInfo kCodes[] = {
     {Code::kPreconditionFailed, 412, "precondition-failed", "Precondition failed"},
     {Code::kTooManyRequests, 429, "too-many-requests", "Too many requests"},
     {Code::kPayloadTooLarge, 413, "payload-too-large", "Request body too large"},
+    {Code::kUriTooLong, 414, "uri-too-long", "Request URI too long"},
     {Code::kUnsupportedMediaType, 415, "unsupported-media-type", "Unsupported media type"},
+    {Code::kHeadersTooLarge, 431, "headers-too-large", "Request headers too large"},
     {Code::kUnprocessable, 422, "validation-error", "Request failed validation"},
     {Code::kUnavailable, 503, "unavailable", "Service unavailable"},
+    {Code::kInsufficientStorage, 507, "insufficient-storage", "Insufficient storage"},
     {Code::kInternal, 500, "internal", "Internal error"},
 };
 
@@ -38,6 +41,13 @@ const CodeInfo& Info(Code code) {
 }  // namespace
 
 int HttpStatus(Code code) { return Info(code).http; }
+
+Code CodeForHttpStatus(int status) {
+  for (const auto& info : kCodes) {
+    if (info.http == status) return info.code;
+  }
+  return Code::kInternal;
+}
 
 json Problem::ToJson() const {
   const auto& info = Info(code);
@@ -53,10 +63,7 @@ json Problem::ToJson() const {
 
 Problem Problem::FromJson(const json& j) {
   Problem p;
-  const int status = j.value("status", 500);
-  for (const auto& info : kCodes) {
-    if (info.http == status) p.code = info.code;
-  }
+  p.code = CodeForHttpStatus(j.value("status", 500));
   p.title = j.value("title", "");
   p.detail = j.value("detail", "");
   p.reason = j.value("reason", "");

@@ -90,6 +90,8 @@ class Http {
   Reply Post(const std::string& path, const std::string& body, const httplib::Headers& extra = {}) {
     auto headers = headers_;
     headers.insert(extra.begin(), extra.end());
+    // Without a JSON body the server's cross-site guard asks for this header (any value).
+    headers.emplace("X-Requested-With", "cablessail");
     if (body.empty()) return Wrap(client_.Post(path, headers));
     return Wrap(client_.Post(path, headers, body, "application/json"));
   }

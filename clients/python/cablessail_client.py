@@ -158,7 +158,8 @@ class Client:
     def _request(self, method, path, body=None, headers=None):
         """(status, headers, parsed body or None). Raises ApiError for 4xx/5xx."""
         data = None
-        hdrs = {"Accept": "application/json"}
+        # X-Requested-With: a POST without a JSON body needs it (the server's cross-site guard).
+        hdrs = {"Accept": "application/json", "X-Requested-With": "cablessail-python"}
         if self.token:
             hdrs["Authorization"] = "Bearer " + self.token
         if body is not None:
