@@ -29,7 +29,11 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b);
 }
 
+// Replaces the server-wide defaults (set_default_headers puts a `default-src 'none'` policy on
+// every response; two policies would both apply and block the page's own scripts).
 void SetSecurityHeaders(httplib::Response& res) {
+  for (const char* name : {"Content-Security-Policy", "X-Content-Type-Options", "Referrer-Policy"})
+    res.headers.erase(name);
   res.set_header("Content-Security-Policy", kDashboardCsp);
   res.set_header("X-Content-Type-Options", "nosniff");
   res.set_header("Referrer-Policy", "no-referrer");
@@ -50,9 +54,14 @@ StaticAssets::StaticAssets(const fs::path& root) : root_(root.string()) {
     File f;
     f.body = ReadFile(it->path());
     f.content_type = ContentType(rel);
-    f.etag = "\"" + jobs::Sha256Hex(f.body) + "\"";
+    // Built by appending: GCC 12 warns falsely (-Wrestrict) on `"\"" + hex` inlined here.
+    f.etag.push_back('"');
+    f.etag += jobs::Sha256Hex(f.body);
+    f.etag.push_back('"');
     f.immutable = rel.rfind("assets/", 0) == 0;
-    files_.emplace("/" + rel, std::move(f));
+    std::string url(1, '/');
+    url += rel;
+    files_.emplace(std::move(url), std::move(f));
   }
 }
 

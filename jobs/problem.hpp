@@ -17,20 +17,25 @@ enum class Code {
   kOk,
   kBadRequest,        // malformed JSON or envelope that is not JSON at all
   kUnauthorized,      // no valid credentials (401, with WWW-Authenticate)
-  kForbidden,         // authenticated, but the role does not allow it
+  kForbidden,         // the role does not allow it, or a browser could have forged the request
   kNotFound,          // unknown id, kind or route (also: another project's job)
   kMethodNotAllowed,  // route exists, method does not
   kConflict,          // state does not allow the operation
   kPreconditionFailed,  // If-Match did not match the current ETag
   kTooManyRequests,     // rate limit (with Retry-After)
   kPayloadTooLarge,
+  kUriTooLong,
   kUnsupportedMediaType,
-  kUnprocessable,  // well-formed but violates the schema or a rule
-  kUnavailable,    // shutting down
+  kHeadersTooLarge,
+  kUnprocessable,        // well-formed but violates the schema or a rule
+  kUnavailable,          // shutting down, or the database cannot be written for now
+  kInsufficientStorage,  // the database's disk is full: retry later
   kInternal,
 };
 
 int HttpStatus(Code code);
+// The code whose HTTP status is `status`; kInternal when none is.
+Code CodeForHttpStatus(int status);
 
 struct Problem {
   Code code = Code::kInternal;

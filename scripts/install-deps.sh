@@ -15,7 +15,8 @@ command -v npm >/dev/null 2>&1 || packages+=(npm)
 if [ "${1:-}" != "--serve" ]; then
   packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
              prometheus  # for promtool (tests/contract/test_metrics.py)
-             chromium)   # headless, for the dashboard's browser tests (web/tests/browser)
+             nginx clang  # nginx: deploy/nginx and its probe test; clang: the libFuzzer target
+             chromium)    # headless, for the dashboard's browser tests (web/tests/browser)
 fi
 missing=()
 for p in "${packages[@]}"; do

@@ -19,6 +19,11 @@ t0=$(date +%s)
 (cd web && npm ci --no-audit --no-fund >/dev/null && npm run build >/dev/null && npx vitest run \
    && node tests/browser/run.mjs ../build/cablessail)
 echo "dashboard stage: $(( $(date +%s) - t0 )) s"
+echo "== libFuzzer smoke run of the request path (60 s; corpus tests/fuzz/corpus)"
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+      -DCABLESSAIL_FUZZ=ON -DCABLESSAIL_BUILD_TESTS=OFF -DCABLESSAIL_BUILD_BENCH=OFF >/dev/null
+cmake --build build-fuzz -j"$jobs" --target fuzz_request
+bash bench/fuzz.sh 60
 echo "== ASan+UBSan build and tests"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCABLESSAIL_SANITIZE=ON \
       -DCABLESSAIL_BUILD_BENCH=OFF >/dev/null

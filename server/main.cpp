@@ -14,8 +14,8 @@
 #include "api/http_api.hpp"
 #include "api/static_assets.hpp"
 #include "jobs/request.hpp"
-#include "server/admin.hpp"
 #include "jobs/sweep.hpp"
+#include "server/admin.hpp"
 #include "server/client.hpp"
 #include "server/config.hpp"
 
@@ -32,6 +32,7 @@ constexpr const char* kUsage =
     "cablessail help)\n"
     "       cablessail token create|list|revoke ...   API tokens (see: cablessail token)\n"
     "       cablessail purge --older-than 90d [--keep-tagged] [--project P] [--dry-run]\n"
+    "       cablessail backup --db PATH --to FILE   online copy of the database (server may run)\n"
     "       cablessail version\n";
 
 int Serve(const std::vector<std::string>& args) {
@@ -70,8 +71,8 @@ int Serve(const std::vector<std::string>& args) {
       http.Stop();
     });
     std::cout << "cablessail " << jobs::EngineVersion() << " listening on "
-              << (config.api.tls_cert.empty() ? "http://" : "https://") << config.host
-              << ":" << port << " (db " << config.db_path << ", " << service.worker_count()
+              << (config.api.tls_cert.empty() ? "http://" : "https://") << config.host << ":"
+              << port << " (db " << config.db_path << ", " << service.worker_count()
               << " workers, auth " << (config.api.auth_required ? "required" : "off") << ")"
               << std::endl;
     http.Listen();
@@ -86,6 +87,32 @@ int Serve(const std::vector<std::string>& args) {
     std::cerr << "cablessail serve: " << e.what() << "\n";
     return 1;
   }
+  return 0;
+}
+
+// SQLite's online backup: a consistent copy even while a server writes; restore by pointing
+// `serve --db` at the copy.
+int Backup(const std::vector<std::string>& args) {
+  std::string db, to;
+  for (size_t i = 0; i + 1 < args.size(); i += 2) {
+    if (args[i] == "--db") db = args[i + 1];
+    if (args[i] == "--to") to = args[i + 1];
+  }
+  if (db.empty() || to.empty() || args.size() != 4) {
+    std::cerr << "usage: cablessail backup --db PATH --to FILE\n";
+    return 2;
+  }
+  if (access(to.c_str(), F_OK) == 0) {
+    std::cerr << "cablessail backup: " << to << " exists; not overwriting it\n";
+    return 2;
+  }
+  try {
+    jobs::BackupDatabase(db, to);
+  } catch (const std::exception& e) {
+    std::cerr << "cablessail backup: " << e.what() << "\n";
+    return 1;
+  }
+  std::cout << "backed up " << db << " to " << to << "\n";
   return 0;
 }
 
@@ -198,6 +225,7 @@ int main(int argc, char** argv) {
     return cablessail::server::RunClient(command, args);
   if (command == "token") return cablessail::server::TokenCommand(args);
   if (command == "purge") return cablessail::server::PurgeCommand(args);
+  if (command == "backup") return Backup(args);
   if (command == "version" || command == "--version") {
     std::cout << "cablessail " << cablessail::jobs::EngineVersion() << "\n";
     return 0;

@@ -80,6 +80,8 @@ TEST_F(StaticAssetsHttp, IndexAndAssetsWithTypesCachingAndCsp) {
   std::string etag = "\"";  // built in steps: GCC 12 warns falsely (-Wrestrict) on "\"" + s
   etag.append(jobs::Sha256Hex(kIndex)).push_back('"');
   EXPECT_EQ(index->get_header_value("ETag"), etag);
+  // Exactly one policy: a second (e.g. the API's default-src 'none') would apply as well.
+  EXPECT_EQ(index->get_header_value_count("Content-Security-Policy"), 1u);
   const std::string csp = index->get_header_value("Content-Security-Policy");
   EXPECT_NE(csp.find("default-src 'self'"), std::string::npos) << csp;
   EXPECT_NE(csp.find("script-src 'self'"), std::string::npos) << csp;
@@ -95,6 +97,8 @@ TEST_F(StaticAssetsHttp, IndexAndAssetsWithTypesCachingAndCsp) {
   EXPECT_EQ(js->body, kScript);
   EXPECT_EQ(js->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
   EXPECT_EQ(js->get_header_value("Cache-Control"), "public, max-age=31536000, immutable");
+  EXPECT_EQ(js->get_header_value_count("Content-Security-Policy"), 1u);
+  EXPECT_EQ(js->get_header_value_count("X-Content-Type-Options"), 1u);
   EXPECT_EQ(c.Get("/assets/index-Cd34.css")->get_header_value("Content-Type"),
             "text/css; charset=utf-8");
   auto svg = c.Get("/favicon.svg");

@@ -16,7 +16,8 @@ export class ApiError extends Error {
 }
 
 function headers(extra: Record<string, string> = {}): Record<string, string> {
-  const h: Record<string, string> = { Accept: 'application/json', ...extra };
+  // X-Requested-With: the server's forgery guard lets a bodiless POST (cancel) through with it.
+  const h: Record<string, string> = { Accept: 'application/json', 'X-Requested-With': 'cablessail-dashboard', ...extra };
   const t = token();
   if (t) h.Authorization = `Bearer ${t}`;
   return h;
