@@ -50,6 +50,18 @@ TEST(StaticAssetsUnit, IfNoneMatchListsWeakAndStar) {
   EXPECT_FALSE(StaticAssets::NoneMatch("abc", tag));
 }
 
+TEST(StaticAssetsUnit, DefaultWebRootIsWebDistBesideTheBuildDirectory) {
+  cablessail::testing::TempDir dir;
+  const fs::path repo = dir.File("repo");
+  Write(repo / "build-serve" / "cablessail", "");
+  EXPECT_EQ(api::DefaultWebRoot((repo / "build-serve" / "cablessail").string()),
+            std::string(CABLESSAIL_SOURCE_DIR) + "/web/dist")
+      << "nothing built beside it: the compiled-in source tree's web/dist";
+  Write(repo / "web" / "dist" / "index.html", kIndex);
+  EXPECT_EQ(api::DefaultWebRoot((repo / "build-serve" / "cablessail").string()),
+            (repo / "web" / "dist").string());
+}
+
 class StaticAssetsHttp : public ::testing::Test {
  protected:
   cablessail::testing::TempDir dir;

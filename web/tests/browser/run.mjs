@@ -239,6 +239,17 @@ await test('labels on every field, keyboard navigation, text contrast', async (c
   clean(s);
 });
 
+await test('runs list polls a running job and cancels it', async (ctx) => {
+  const long = await api.post('/v1/jobs', { kind: 'mission_check', name: 'long one', spec: { spacecraft: 'solar_polar_imager', elements: 24000, curve_points: 201 } });
+  const s = await signedIn(ctx, server.base, server.writer, '#/runs?name=long');
+  const row = `tr[data-id="${long.id}"]`;
+  await s.page.waitForSelector(`${row}[data-state="running"] progress`, { timeout: 30000 });
+  await s.page.click(`${row} button:text("Cancel")`);
+  await s.page.waitForSelector(`${row}[data-state="cancelled"]`, { timeout: 15000 });
+  assert.equal((await api.get(`/v1/jobs/${long.id}`)).state, 'cancelled');
+  clean(s);
+});
+
 await chrome.close();
 server.stop();
 console.log(results.join('\n'));
