@@ -153,7 +153,9 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
     for (;;) {
       const auto s = service.GetSweep(id, Principal::Local());
       if (s->counts.succeeded + s->counts.failed == n) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      // A client polls a sweep at most every Retry-After (1 s); 20 ms keeps the end exact to ~2 %
+      // of the run without the poller taking a core's share from the two workers.
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     state.PauseTiming();
     service.Stop(1.0);
@@ -204,4 +206,11 @@ BENCHMARK(BM_MarginSweep100OneThread)->Unit(benchmark::kMillisecond)->UseRealTim
 }  // namespace
 }  // namespace cablessail::jobs
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  cablessail::jobs::KeepFreedMemoryForReuse();  // as the server's main does
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -13,6 +13,9 @@
 #include "jobs/request.hpp"
 
 namespace cablessail::jobs {
+
+void KeepFreedMemoryForReuse() { mallopt(M_TRIM_THRESHOLD, 64 << 20); }
+
 namespace {
 
 json ParseOrNull(const std::optional<std::string>& text) {
@@ -494,6 +497,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
         ended.finish.result.reset();
         fail(p);
       } else {
+        ended.finish.numbers = Store::NumbersOf(*outcome.result);
         try {
           ended.finish.collected = Collect(job, *outcome.result);
         } catch (const std::exception& e) {  // the result stands; its table row shows nulls

@@ -60,6 +60,13 @@ json JobToJson(const JobRecord& job);
 // view=summary leaves the spec out (list pages are mostly specs otherwise).
 std::string JobJsonText(const JobRecord& job, bool summary = false);
 
+// Process set-up for running jobs on several threads (call once, first thing in main). Workers
+// allocate and free a result's buffers (tens of kB) per job, and glibc hands the freed top of each
+// thread's arena back to the OS past 128 kB (madvise); on a VM every such return is a TLB
+// shootdown across cores. Keeping up to 64 MiB per arena for reuse cut the CPU per mission_check
+// child through the queue by about a quarter (bench_jobs_sweep, README).
+void KeepFreedMemoryForReuse();
+
 class JobService {
  public:
   JobService(Store& store, const KindRegistry& kinds, ServiceOptions options);

@@ -146,6 +146,13 @@ CREATE INDEX sweeps_by_project ON sweeps(project, seq);
 UPDATE jobs SET idempotency_key = project || char(10) || created_by || char(10) || idempotency_key
  WHERE idempotency_key IS NOT NULL AND instr(idempotency_key, char(10)) = 0;
 )SQL",
+    // 7: a sweep's counts (GET /v1/sweeps/{id}, polled by scripts and the dashboard) come from
+    // this index alone, without reading each child's row (spec and all).
+    R"SQL(
+DROP INDEX jobs_by_sweep_state;
+CREATE INDEX jobs_by_sweep_state ON jobs(sweep_id, state, progress, reused_from, started_at,
+  finished_at) WHERE sweep_id IS NOT NULL;
+)SQL",
 };
 
 }  // namespace
@@ -313,6 +320,9 @@ Store::Store(std::string path, StoreOptions options) : path_(std::move(path)), o
   for (int i = 0; i < options_.read_connections; ++i) {
     auto reader = std::make_unique<Connection>(path_, true);
     reader->Exec("PRAGMA query_only=1");
+    // In WAL mode every commit by the writer makes a reader drop its whole page cache at its next
+    // read; mapped pages are read in place instead of copied back through pread each time.
+    reader->Exec("PRAGMA mmap_size=" + std::to_string(options_.reader_mmap_bytes));
     idle_readers_.push_back(std::move(reader));
   }
   writer_ = std::thread([this] { WriterLoop(); });
@@ -416,6 +426,7 @@ void Store::Migrate(Connection& db) {
   auto s = db.Prepare("PRAGMA user_version");
   s.Step();
   int version = static_cast<int>(s.Int(0));
+  s.Run();  // done with it: an active statement would lock the tables a migration drops
   const int latest = static_cast<int>(std::size(kMigrations));
   if (version > latest) {
     throw SqliteError("database schema version " + std::to_string(version) +
@@ -682,7 +693,7 @@ bool IsIndexableKey(const std::string& key) {
 }
 
 void CollectNumbers(const nlohmann::json& v, const std::string& pointer,
-                    std::vector<std::pair<std::string, double>>& out) {
+                    Store::ResultNumbers& out) {
   if (v.is_object()) {
     for (auto it = v.begin(); it != v.end(); ++it) {
       if (IsIndexableKey(it.key())) CollectNumbers(it.value(), pointer + "/" + it.key(), out);
@@ -694,9 +705,7 @@ void CollectNumbers(const nlohmann::json& v, const std::string& pointer,
   }
 }
 
-void IndexResultNumbers(Connection& db, std::int64_t rowid, const std::string& result) {
-  std::vector<std::pair<std::string, double>> numbers;
-  CollectNumbers(nlohmann::json::parse(result), "", numbers);
+void IndexResultNumbers(Connection& db, std::int64_t rowid, const Store::ResultNumbers& numbers) {
   for (const auto& [pointer, value] : numbers) {
     db.Prepare(
           "INSERT OR IGNORE INTO result_numbers (pointer, value, job_seq) SELECT ?1, ?2, job_seq "
@@ -715,7 +724,8 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
     auto s =
         db.Prepare("INSERT INTO results (job_seq, result) SELECT seq, ?1 FROM jobs WHERE id = ?2");
     s.Bind(1, *f.result).Bind(2, f.id).Run();
-    IndexResultNumbers(db, sqlite3_last_insert_rowid(db.raw()), *f.result);
+    IndexResultNumbers(db, sqlite3_last_insert_rowid(db.raw()),
+                       f.numbers ? *f.numbers : Store::NumbersOf(nlohmann::json::parse(*f.result)));
   }
   if (f.collected) {
     auto s = db.Prepare("UPDATE jobs SET collected = ?1 WHERE id = ?2");
@@ -736,23 +746,29 @@ Store::FinishOutcome Store::FinishAndClaim(const Finish* finish, const std::stri
   return out;
 }
 
+Store::ResultNumbers Store::NumbersOf(const nlohmann::json& result) {
+  ResultNumbers numbers;
+  CollectNumbers(result, "", numbers);
+  return numbers;
+}
+
 bool Store::Complete(const std::string& id, const std::string& owner, const std::string& result) {
-  const Finish f{id, "succeeded", result, std::nullopt, std::nullopt};
+  const Finish f{id, "succeeded", result, std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Fail(const std::string& id, const std::string& owner, const std::string& problem) {
-  const Finish f{id, "failed", std::nullopt, problem, std::nullopt};
+  const Finish f{id, "failed", std::nullopt, problem, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::FinishCancelled(const std::string& id, const std::string& owner) {
-  const Finish f{id, "cancelled", std::nullopt, std::nullopt, std::nullopt};
+  const Finish f{id, "cancelled", std::nullopt, std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Requeue(const std::string& id, const std::string& owner) {
-  const Finish f{id, "queued", std::nullopt, std::nullopt, std::nullopt};
+  const Finish f{id, "queued", std::nullopt, std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 

@@ -20,6 +20,8 @@
 #include <variant>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "jobs/auth.hpp"
 #include "jobs/sqlite.hpp"
 #include "jobs/sweep_progress.hpp"
@@ -174,6 +176,7 @@ struct StoreOptions {
   // crash but not power loss.
   std::string synchronous = "full";
   int read_connections = 8;
+  std::int64_t reader_mmap_bytes = 256ll << 20;  // address space only; pages are the OS cache's
   double checkpoint_interval_s = 0.5;
   // A PASSIVE checkpoint runs once the WAL holds this many frames (pages); when no write came for
   // `idle_checkpoint_s`, a TRUNCATE checkpoint empties the WAL file.
@@ -237,10 +240,14 @@ class Store {
                                      const std::map<std::string, std::string>& live = {});
   // How a worker ends a job: state succeeded (with result), failed (with error), cancelled, or
   // queued (requeued on shutdown, the attempt not counted).
+  // A result's numeric leaves reached through object keys, by JSON pointer (result_numbers).
+  using ResultNumbers = std::vector<std::pair<std::string, double>>;
   struct Finish {
     std::string id, state;
     std::optional<std::string> result, error;
     std::optional<std::string> collected;  // sweep children: the collected columns (JSON array)
+    // Of `result`, taken by the worker from the document it dumped (else the store parses it).
+    std::optional<ResultNumbers> numbers;
   };
   struct FinishOutcome {
     bool finished = false;  // false: the lease was lost, someone else owns the job now
@@ -250,6 +257,7 @@ class Store {
   // a busy worker costs one commit per job, not two.
   FinishOutcome FinishAndClaim(const Finish* finish, const std::string& owner, double lease_s,
                                bool claim);
+  static ResultNumbers NumbersOf(const nlohmann::json& result);
   // Each finisher writes only if `owner` still holds the lease; false if it was lost.
   bool Complete(const std::string& id, const std::string& owner, const std::string& result);
   bool Fail(const std::string& id, const std::string& owner, const std::string& problem);

@@ -13,6 +13,7 @@
 
 #include "api/http_api.hpp"
 #include "jobs/request.hpp"
+#include "jobs/service.hpp"
 #include "jobs/sweep.hpp"
 #include "server/admin.hpp"
 #include "server/client.hpp"
@@ -210,6 +211,7 @@ int Run(std::vector<std::string> args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  cablessail::jobs::KeepFreedMemoryForReuse();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     std::cerr << kUsage;
