@@ -103,7 +103,10 @@ if(CABLESSAIL_BUILD_TESTS)
     add_test(NAME cli_client
              COMMAND ${Python3_EXECUTABLE} -m unittest -v test_cli
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
-    set_tests_properties(readme_curl_lines python_client metrics_promtool cli_client
+    add_test(NAME openapi_routes
+             COMMAND ${Python3_EXECUTABLE} -m unittest -v test_openapi_routes
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
+    set_tests_properties(readme_curl_lines python_client metrics_promtool cli_client openapi_routes
                          PROPERTIES TIMEOUT 300
                          ENVIRONMENT "CABLESSAIL_BINARY=$<TARGET_FILE:cablessail>;PYTHONDONTWRITEBYTECODE=1")
   endif()

@@ -5,18 +5,18 @@
 #include <stdexcept>
 
 #include "api/http_api.hpp"
+#include "api/openapi_parts.hpp"
 #include "jobs/kind.hpp"
 
 namespace cablessail::api {
 
 using jobs::json;
+using namespace openapi;  // the document's building blocks (api/openapi_parts.hpp)
 
 namespace {
 
-json Ref(const std::string& name) { return {{"$ref", "#/components/schemas/" + name}}; }
-
 // Real requests and responses captured from a server (schemas/examples/, made by
-// tools/contract/capture-examples.sh), compiled in with the schemas; null when absent.
+// tools/contract/capture_examples.py), compiled in with the schemas; null when absent.
 json Example(const std::string& file) {
   const auto& files = jobs::EmbeddedSchemas();
   const auto it = files.find("examples/" + file + ".json");
@@ -62,26 +62,6 @@ void Hoist(json schema, const std::string& owner, json& components) {
   schema.erase("$schema");
   schema.erase("$id");
   components[owner] = RewriteRefs(std::move(schema), owner);
-}
-
-json JsonContent(const json& schema, const json& examples = nullptr) {
-  json media = {{"schema", schema}};
-  if (examples.is_object() && !examples.empty()) media["examples"] = examples;
-  return {{"application/json", media}};
-}
-
-json JsonResponse(const std::string& description, const json& schema,
-                  const json& examples = nullptr) {
-  return {{"description", description}, {"content", JsonContent(schema, examples)}};
-}
-
-json ProblemResponse(const std::string& description) {
-  return {{"description", description},
-          {"content", {{"application/problem+json", {{"schema", Ref("Problem")}}}}}};
-}
-
-json Str(const std::string& description) {
-  return {{"type", "string"}, {"description", description}};
 }
 
 // The envelope and service documents (not kind-specific).
@@ -226,6 +206,7 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
          {{"type", {"string", "null"}}, {"description", "Free text set with PATCH; null if none"}}},
         {"links",
          {{"type", "object"},
+          {"description", "Where to read, cancel and reproduce the job"},
           {"additionalProperties", false},
           {"required", {"self", "result", "cancel", "request"}},
           {"properties",
@@ -250,6 +231,7 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
                               {"description", "Run-time limit of a job of this kind, seconds"}}}};
   json summary_props = kind_common;
   summary_props["links"] = {{"type", "object"},
+                            {"description", "Where to read the kind"},
                             {"additionalProperties", false},
                             {"required", {"self"}},
                             {"properties", {{"self", Str("The kind with its schemas")}}}};
@@ -307,93 +289,153 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
         {"queue_depth", {{"type", "integer"}, {"minimum", 0}, {"description", "Queued jobs"}}}}}};
 }
 
-json Param(const std::string& name, const std::string& in, const json& schema,
-           const std::string& description, bool required) {
-  return {{"name", name},
-          {"in", in},
-          {"required", required},
-          {"schema", schema},
-          {"description", description}};
-}
-
-const json kIdParam =
-    Param("id", "path", {{"type", "string"}, {"pattern", "^[A-Za-z0-9_-]{1,64}$"}}, "Job id", true);
-
-json Operation(const std::string& id, const std::string& summary, json responses,
-               json parameters = json::array()) {
-  json op = {{"operationId", id}, {"summary", summary}, {"responses", std::move(responses)}};
-  if (!parameters.empty()) op["parameters"] = std::move(parameters);
-  return op;
+// The filters of GET /v1/jobs (api/list_query.cpp), as the server checks them.
+json ListJobsParams() {
+  const json str = {{"type", "string"}};
+  const json name = {{"type", "string"}, {"pattern", "^[A-Za-z0-9_.-]{1,64}$"}};
+  const json time = {{"type", "string"}, {"pattern", "^\\d{4}-\\d{2}-\\d{2}(T.*)?$"}};
+  return {
+      Param("state", "query", Ref("JobState"), "Only jobs in this state", false),
+      Param("kind", "query", Ref("KindName"), "Only jobs of this kind", false),
+      Param("tag", "query",
+            {{"type", "array"},
+             {"maxItems", 32},
+             {"items", {{"type", "string"}, {"minLength", 1}, {"maxLength", 64}}}},
+            "Only jobs carrying every one of these tags (repeat ?tag= for each, at most 32)",
+            false),
+      Param("name", "query", {{"type", "string"}, {"minLength", 1}, {"maxLength", 200}},
+            "Only jobs whose name contains this text", false),
+      Param("created_by", "query", name, "Only jobs submitted by this user", false),
+      Param("project", "query", name, "Only jobs of this project (within the token's scope)",
+            false),
+      Param("sweep", "query", {{"type", "string"}, {"pattern", "^[A-Za-z0-9_.-]{1,64}$"}},
+            "Only the points (child jobs) of this sweep", false),
+      Param("spec_hash", "query", {{"type", "string"}, {"pattern", "^[0-9a-f]{64}$"}},
+            "Only jobs with this spec_hash: the same computation", false),
+      Param("created_after", "query", time,
+            "Created at or after this RFC 3339 date or UTC date-time", false),
+      Param("created_before", "query", time,
+            "Created at or before this RFC 3339 date or UTC date-time (a bare date: its end)",
+            false),
+      Param("finished_after", "query", time, "Finished at or after this date or UTC date-time",
+            false),
+      Param("finished_before", "query", time,
+            "Finished at or before this date or UTC date-time (a bare date: its end)", false),
+      Param("where", "query", {{"type", "array"}, {"maxItems", 16}, {"items", str}},
+            "Field filters <JSON pointer><op><value>, pointer under /spec/ or /result/, op one of "
+            "= != < <= > >=, value a number, true, false, null or a \"quoted\" string (repeat "
+            "?where= for each, at most 16, all must hold)",
+            false),
+      Param("order_by", "query",
+            {{"type", "string"}, {"pattern", "^-?(created_at|started_at|finished_at|/result/.+)$"}},
+            "Sort key: created_at (default, newest first with -created_at), started_at, "
+            "finished_at or a /result/ JSON pointer; a leading - sorts descending",
+            false),
+      Param("view", "query", {{"enum", {"full", "summary"}}, {"default", "full"}},
+            "summary leaves out each job's spec", false),
+      Param("limit", "query",
+            {{"type", "integer"}, {"minimum", 1}, {"maximum", 1000}, {"default", 50}},
+            "Page size (jobs per page)", false),
+      Param("cursor", "query", str, "next_cursor of the previous page (opaque)", false)};
 }
 
 json JobPaths(const json& request_examples, const json& result_examples) {
+  const json id = IdParam("Job id");
   json paths = json::object();
   paths["/v1/jobs"]["post"] = Operation(
       "submitJob", "Submit a job",
       {{"202", JsonResponse("Accepted and queued; Location names the job", Ref("Job"))},
        {"200", JsonResponse("Idempotent replay: the job first created with this key", Ref("Job"))},
        {"400", ProblemResponse("Malformed JSON")},
-       {"413", ProblemResponse("Body too large")},
+       {"413", ProblemResponse("Body larger than --max-body-bytes")},
        {"415", ProblemResponse("Not JSON")},
-       {"422", ProblemResponse("Validation failed; errors[] names each field")}},
-      {Param("Idempotency-Key", "header",
-             {{"type", "string"}, {"minLength", 1}, {"maxLength", 200}},
-             "Same key + same body → the same job (200); another body → 422", false)});
+       {"422", ProblemResponse("Validation failed; errors[] names each field")},
+       {"429", ProblemResponse("This token submits faster than its rate limit; Retry-After says "
+                               "when to try again")}},
+      {IdempotencyKeyParam("job")});
   paths["/v1/jobs"]["post"]["requestBody"] = {
       {"required", true}, {"content", JsonContent(Ref("JobRequest"), request_examples)}};
   paths["/v1/jobs"]["get"] = Operation(
       "listJobs", "List jobs, newest first",
       {{"200", JsonResponse("A page of jobs", Ref("JobList"))},
-       {"422", ProblemResponse("Invalid query parameter")}},
-      {Param("state", "query", Ref("JobState"), "Only jobs in this state", false),
-       Param("kind", "query", Ref("KindName"), "Only jobs of this kind", false),
-       Param("tag", "query", {{"type", "string"}}, "Only jobs carrying this tag", false),
-       Param("limit", "query",
-             {{"type", "integer"}, {"minimum", 1}, {"maximum", 1000}, {"default", 50}}, "Page size",
-             false),
-       Param("cursor", "query", {{"type", "string"}}, "next_cursor of the previous page", false)});
-  paths["/v1/jobs/{id}"]["get"] = Operation(
-      "getJob", "Get a job (ETag; If-None-Match gives 304; Retry-After while live)",
-      {{"200", JsonResponse("The job", Ref("Job"))},
-       {"304", {{"description", "Not modified since the ETag sent in If-None-Match"}}},
-       {"404", ProblemResponse("No such job")}},
-      {kIdParam,
-       Param("If-None-Match", "header", {{"type", "string"}}, "An ETag from before", false)});
+       {"422", ProblemResponse("Invalid query parameter; errors[] names it as /query/<name>")}},
+      ListJobsParams());
+  paths["/v1/jobs/{id}"]["get"] =
+      Operation("getJob", "Get a job (ETag; If-None-Match gives 304; Retry-After while live)",
+                {{"200", JsonResponse("The job", Ref("Job"))},
+                 {"304", {{"description", "Not modified since the ETag sent in If-None-Match"}}},
+                 {"404", ProblemResponse("No such job (or another project's)")}},
+                {id, IfNoneMatchParam()});
   paths["/v1/jobs/{id}/result"]["get"] = Operation(
       "getJobResult", "Get a succeeded job's result (strong ETag, Cache-Control: immutable)",
-      {{"200", JsonResponse("The result", Ref("JobResult"), result_examples)},
+      {{"200",
+        {{"description",
+          "The result; with ?table= the part of it at that pointer, as CSV with Accept: text/csv"},
+         {"content",
+          {{"application/json", {{"schema", Ref("JobResult")}, {"examples", result_examples}}},
+           {"text/csv", {{"schema", {{"type", "string"}}}}}}}}},
        {"304", {{"description", "Not modified since the ETag sent in If-None-Match"}}},
        {"404", ProblemResponse("No such job")},
-       {"409", ProblemResponse("The job has not succeeded; the problem names its state")}},
-      {kIdParam,
-       Param("If-None-Match", "header", {{"type", "string"}}, "An ETag from before", false)});
+       {"409", ProblemResponse("The job has not succeeded; the problem names its state")},
+       {"422", ProblemResponse("?table= names no part of the result, or it is not a table")}},
+      {id, IfNoneMatchParam(),
+       Param("table", "query", {{"type", "string"}},
+             "A JSON pointer into the result (e.g. /sweeps/0/table): answer with that part only",
+             false)});
   paths["/v1/jobs/{id}/cancel"]["post"] = Operation(
       "cancelJob", "Cancel a job (no request body)",
       {{"200", JsonResponse("Was queued: now cancelled", Ref("Job"))},
        {"202",
         JsonResponse("Running: cancellation requested, takes effect within 1 s", Ref("Job"))},
+       {"403", ProblemResponse("A writer may cancel only its own jobs")},
        {"404", ProblemResponse("No such job")},
        {"409", ProblemResponse("Already finished")}},
-      {kIdParam});
+      {id});
   return paths;
 }
 
-// examples/<operationId>.json: {"status": N, "body": ...}, a real exchange; attached to that
-// response, with a description, tag and the security of every operation.
+std::string TagOf(const std::string& path) {
+  if (path.rfind("/v1/sweeps", 0) == 0) return "sweeps";
+  if (path == "/v1/compare" || path == "/v1/audit" || path == "/v1/whoami") return "team";
+  return path.rfind("/v1/jobs", 0) == 0 ? "jobs" : "catalogue";
+}
+
+// On a team server (--auth) every route but /healthz and /openapi.json needs a token (401), and
+// the writing routes and the audit log need a role the token may lack (403).
+void AddAuthResponses(const std::string& method, json& op) {
+  const std::string id = op["operationId"];
+  if (id == "getHealth" || id == "getOpenApi") return;
+  auto& responses = op["responses"];
+  if (!responses.contains("401"))
+    responses["401"] = ProblemResponse(
+        "Team server: no bearer token, or it is invalid or revoked (WWW-Authenticate: Bearer)");
+  if ((method != "get" || id == "listAudit") && !responses.contains("403"))
+    responses["403"] = ProblemResponse("Team server: the token's role may not do this");
+}
+
+// examples/<operationId>.json: {"status": N, "body": ...}, a real exchange, attached to that
+// response (a JSON body to the JSON media types, a text body to text/csv); each operation also
+// gets its tag, description and the team server's 401/403.
 void AttachExamples(json& paths) {
   for (auto& [path, item] : paths.items()) {
     for (auto& [method, op] : item.items()) {
-      (void)method;
-      op["tags"] = {path.rfind("/v1/jobs", 0) == 0 ? "jobs" : "catalogue"};
+      op["tags"] = {TagOf(path)};
       if (!op.contains("description")) op["description"] = op["summary"];
+      AddAuthResponses(method, op);
+      const json request = Example("requests/" + op["operationId"].get<std::string>());
+      if (!request.is_null() && op.contains("requestBody")) {
+        op["requestBody"]["content"]["application/json"]["examples"] = {
+            {"captured",
+             {{"summary", "The request of the captured exchange"}, {"value", request}}}};
+      }
       const json example = Example(op["operationId"].get<std::string>());
       if (example.is_null()) continue;
       auto& media = op["responses"][std::to_string(example["status"].get<int>())]["content"];
       for (auto& [type, content] : media.items()) {
-        (void)type;
-        if (!content.contains("examples"))
-          content["examples"] = {
-              {"captured", {{"summary", "A real response"}, {"value", example["body"]}}}};
+        const bool text = type.rfind("text/", 0) == 0;
+        if (content.contains("examples") || text != example["body"].is_string()) continue;
+        content["examples"] = {
+            {"captured", {{"summary", "A real response"}, {"value", example["body"]}}}};
       }
     }
   }
@@ -423,6 +465,8 @@ void AddServicePaths(json& paths) {
   paths["/openapi.json"]["get"] =
       Operation("getOpenApi", "This document",
                 {{"200", JsonResponse("OpenAPI 3.1", {{"type", "object"}})}, {"404", not_found}});
+  AddSweepPaths(paths);
+  AddTeamPaths(paths);
   AttachExamples(paths);
   // Every GET answers HEAD too (same headers, no body); OpenAPI lists it once per path here.
   for (auto& [path, item] : paths.items()) {
@@ -483,6 +527,8 @@ json BuildOpenApi(const jobs::KindRegistry& kinds) {
       {"anyOf", results},
       {"description", "The result of the job's kind (see GET /v1/kinds/{kind})"}};
   AddServiceSchemas(schemas, names);
+  AddSweepSchemas(schemas);
+  AddTeamSchemas(schemas);
   json paths = JobPaths(request_examples, result_examples);
   AddServicePaths(paths);
   return {
@@ -501,6 +547,9 @@ json BuildOpenApi(const jobs::KindRegistry& kinds) {
       {"security", {json::object(), {{"bearerAuth", json::array()}}}},
       {"tags",
        {{{"name", "jobs"}, {"description", "Submit, poll, read and cancel jobs"}},
+        {{"name", "sweeps"},
+         {"description", "Design studies: one request runs a kind over a set of points"}},
+        {{"name", "team"}, {"description", "Comparing runs, the audit log, the caller's token"}},
         {{"name", "catalogue"}, {"description", "Kinds, presets, health, metrics"}}}},
       {"paths", paths},
       {"components",

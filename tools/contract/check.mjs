@@ -3,6 +3,8 @@
 //   ajv (2020-12, strict) compiles every component schema and validates a real result of every
 //   kind (submitted from schemas/examples/<kind>.request.json, polled, read back) and every
 //   example the document carries;
+//   every sweep route exercised, each status documented and each body valid against the schema
+//   its operation documents; description and x-unit coverage (coverage.mjs) at 100 %;
 //   openapi-typescript generates types, client.ts compiles under tsc --strict, and the compiled
 //   client submits, polls and reads a result.
 // Prints the figures; exits non-zero if any check fails.
@@ -14,6 +16,7 @@ import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
 import Ajv2020 from "ajv/dist/2020.js";
 import addFormats from "ajv-formats";
+import { coverage } from "./coverage.mjs";
 
 const here = dirname(fileURLToPath(import.meta.url));
 const root = resolve(here, "../..");
@@ -136,32 +139,115 @@ async function realResults(url, validators) {
   console.log(`ajv strict: ${ok} of ${kinds.length} kinds' real results valid`);
 }
 
-// Share of spec and result properties with a description and an x-unit.
-function described(doc) {
-  const schemas = doc.components.schemas;
-  let total = 0, withDescription = 0, withUnit = 0;
-  const missing = [];
-  const walk = (node, path, seen) => {
-    if (!node || typeof node !== "object") return;
-    if (node.$ref) {
-      const name = node.$ref.split("/").pop();
-      if (!seen.has(name)) walk(schemas[name], path, new Set([...seen, name]));
-      return;
-    }
-    for (const [key, prop] of Object.entries(node.properties ?? {})) {
-      total += 1;
-      const target = prop.$ref ? schemas[prop.$ref.split("/").pop()] : prop;
-      if (prop.description || target?.description) withDescription += 1; else missing.push(`${path}/${key}`);
-      if (prop["x-unit"] !== undefined || target?.["x-unit"] !== undefined) withUnit += 1;
-      walk(prop, `${path}/${key}`, seen);
-    }
-    for (const k of ["items", "additionalProperties"]) if (typeof node[k] === "object") walk(node[k], `${path}/${k}`, seen);
-    for (const k of ["oneOf", "anyOf", "allOf"]) for (const s of node[k] ?? []) walk(s, path, seen);
+// A real exchange with the live server, checked against the document itself: the status must be
+// one the operation lists and the body must validate against that response's schema.
+function exchangeChecker(doc, ajv) {
+  const compiled = new Map();
+  const validatorFor = (schema) => {
+    const key = JSON.stringify(schema);
+    if (!compiled.has(key))
+      compiled.set(key, ajv.compile(JSON.parse(key.replaceAll('"#/components/schemas/', '"urn:cablessail:openapi#/$defs/'))));
+    return compiled.get(key);
   };
-  for (const name of Object.keys(schemas).filter((n) => /_(spec|result)$/.test(n))) walk(schemas[name], name, new Set([name]));
-  const pct = (n) => ((100 * n) / Math.max(total, 1)).toFixed(1);
-  console.log(`described spec+result properties: ${withDescription} of ${total} (${pct(withDescription)} %), with x-unit: ${withUnit} (${pct(withUnit)} %)`);
-  writeFileSync(join(out, "undescribed.txt"), missing.join("\n") + "\n");
+  let exchanges = 0;
+  const exchange = async (method, template, path, init = {}) => {
+    const op = doc.paths[template]?.[method.toLowerCase()];
+    const what = `${method} ${path}`;
+    if (!op) { fail(`${what}: ${method} ${template} is not in the document`); return {}; }
+    const r = await fetch(path.startsWith("http") ? path : `${exchange.url}${path}`, { method, ...init });
+    const text = await r.text();
+    exchanges += 1;
+    const response = op.responses[String(r.status)];
+    if (!response) { fail(`${what}: status ${r.status} is not documented (${Object.keys(op.responses)})`); return { status: r.status }; }
+    const type = (r.headers.get("content-type") ?? "").split(";")[0].trim();
+    const media = response.content?.[type];
+    if (text.length > 0 && !media) fail(`${what}: ${r.status} ${type} is not a documented media type`);
+    let body = text;
+    if (media && type.endsWith("json")) {
+      body = JSON.parse(text);
+      const validate = validatorFor(media.schema);
+      if (!validate(body)) {
+        fail(`${what} ${r.status} against its documented schema`);
+        console.log(JSON.stringify(validate.errors.slice(0, 5), null, 1));
+      }
+    }
+    return { status: r.status, body, headers: r.headers };
+  };
+  exchange.count = () => exchanges;
+  return exchange;
+}
+
+// Every example the document carries (captured exchanges, request bodies) against the schema of
+// the media type it is attached to.
+function documentExamples(doc, ajv) {
+  let checked = 0;
+  for (const [path, item] of Object.entries(doc.paths))
+    for (const [method, op] of Object.entries(item)) {
+      const media = [];
+      for (const [code, r] of Object.entries(op.responses ?? {}))
+        for (const [type, m] of Object.entries(r.content ?? {})) media.push([`${code} ${type}`, type, m]);
+      for (const [type, m] of Object.entries(op.requestBody?.content ?? {})) media.push([`request ${type}`, type, m]);
+      for (const [where, type, m] of media)
+        for (const [name, example] of Object.entries(m.examples ?? {})) {
+          if (!type.endsWith("json")) {
+            if (typeof example.value !== "string") fail(`${method} ${path} ${where} example ${name}: not text`);
+            continue;
+          }
+          const text = JSON.stringify(m.schema).replaceAll('"#/components/schemas/', '"urn:cablessail:openapi#/$defs/');
+          const validate = ajv.compile(JSON.parse(text));
+          checked += 1;
+          if (!validate(example.value)) {
+            fail(`${method} ${path} ${where} example ${name}`);
+            console.log(JSON.stringify(validate.errors.slice(0, 5), null, 1));
+          }
+        }
+    }
+  console.log(`ajv strict: ${checked} examples in the document validated against their schemas`);
+}
+
+// The sweep routes end to end on the live server; every response validated as documented.
+async function sweepExchanges(url, doc, ajv) {
+  const exchange = exchangeChecker(doc, ajv);
+  exchange.url = url;
+  const json = (body) => ({ headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
+  const request = JSON.parse(readFileSync(join(root, "schemas/examples/requests/submitSweep.json"), "utf8"));
+  const posted = await exchange("POST", "/v1/sweeps", "/v1/sweeps", json(request));
+  if (posted.status !== 202) return fail(`POST /v1/sweeps answered ${posted.status}`);
+  const id = posted.body.id, base = `/v1/sweeps/${id}`;
+  let sweep = posted.body;
+  for (let i = 0; i < 600 && (sweep.state === "queued" || sweep.state === "running"); ++i) {
+    await new Promise((r) => setTimeout(r, 100));
+    sweep = (await exchange("GET", "/v1/sweeps/{id}", base)).body;
+  }
+  if (sweep.state !== "succeeded") fail(`sweep ${id} ended ${sweep.state}`);
+  await exchange("GET", "/v1/sweeps/{id}", base, { headers: { "If-None-Match": "\"x\"" } });
+  await exchange("GET", "/v1/sweeps/{id}/table", base + "/table");
+  await exchange("GET", "/v1/sweeps/{id}/table", base + "/table", { headers: { Accept: "text/csv" } });
+  await exchange("GET", "/v1/sweeps/{id}/table.csv", base + "/table.csv");
+  await exchange("GET", "/v1/sweeps", "/v1/sweeps?kind=mission_check&limit=5");
+  await exchange("GET", "/v1/sweeps", "/v1/sweeps?state=succeeded");
+  await exchange("GET", "/v1/jobs", `/v1/jobs?sweep=${id}&view=summary`);
+  await exchange("POST", "/v1/sweeps/{id}/extend", base + "/extend", json({ axes: [{ path: request.axes[0].path, values: [4] }] }));
+  await exchange("POST", "/v1/sweeps/{id}/cancel", base + "/cancel");
+  await exchange("POST", "/v1/sweeps/{id}/retry", base + "/retry");
+  // The problems, as the server answers them.
+  const problems = [
+    ["GET", "/v1/sweeps/{id}", "/v1/sweeps/s0nosuchsweep", {}, 404],
+    ["GET", "/v1/sweeps/{id}/table", "/v1/sweeps/s0nosuchsweep/table", {}, 404],
+    ["POST", "/v1/sweeps/{id}/cancel", "/v1/sweeps/s0nosuchsweep/cancel", {}, 404],
+    ["GET", "/v1/sweeps", "/v1/sweeps?limit=0", {}, 422],
+    ["POST", "/v1/sweeps", "/v1/sweeps", { headers: { "Content-Type": "application/json" }, body: "{" }, 400],
+    ["POST", "/v1/sweeps", "/v1/sweeps", { headers: { "Content-Type": "text/plain" }, body: "{}" }, 415],
+    ["POST", "/v1/sweeps", "/v1/sweeps", json({ ...request, axes: [{ path: "/no_such_field", values: [1] }] }), 422],
+    ["POST", "/v1/sweeps", "/v1/sweeps", json({ ...request, axes: [{ path: request.axes[0].path, values: [-1] }] }), 422],
+    ["POST", "/v1/sweeps", "/v1/sweeps", { headers: { "Content-Type": "application/json" }, body: JSON.stringify({ ...request, name: "x".repeat(2 << 20) }) }, 413],
+    ["POST", "/v1/sweeps/{id}/extend", base + "/extend", json({ samples: 0 }), 422],
+  ];
+  for (const [method, template, path, init, want] of problems) {
+    const r = await exchange(method, template, path, init);
+    if (r.status !== want) fail(`${method} ${path}: answered ${r.status}, expected ${want}`);
+  }
+  console.log(`sweeps: ${exchange.count()} live exchanges, every status documented and every body valid against its schema`);
 }
 
 function typedClient(doc) {
@@ -190,7 +276,10 @@ try {
   await new Promise((r) => setTimeout(r, 100));
   const validators = compileAll(makeAjv(doc), doc);
   await realResults(server.url, validators);
-  described(doc);
+  documentExamples(doc, makeAjv(doc));
+  await sweepExchanges(server.url, doc, makeAjv(doc));
+  // Every property, parameter and response described, every physical number with an x-unit.
+  if (!coverage(doc)) fail("description or x-unit coverage below 100 %");
   if (typedClient(doc)) {
     const r = run("node", [join(out, "js/client.js"), server.url]);
     console.log(r.stdout.trim());
