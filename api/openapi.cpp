@@ -400,28 +400,50 @@ std::string TagOf(const std::string& path) {
   return path.rfind("/v1/jobs", 0) == 0 ? "jobs" : "catalogue";
 }
 
-// On a team server (--auth) every route but /healthz and /openapi.json needs a token (401), and
-// the writing routes and the audit log need a role the token may lack (403).
-void AddAuthResponses(const std::string& method, json& op) {
+// Answers every operation may give besides its own: 400 for a request httplib or the UTF-8 check
+// refuses; on a team server (--auth) 401 on every route but /healthz and /openapi.json, 403 where
+// the token's role falls short; on a state-changing request the cross-site guard's 403 (no JSON
+// body, no X-Requested-With, no token) and 503/507 when the store cannot write.
+void AddCommonResponses(const std::string& method, json& op) {
   const std::string id = op["operationId"];
-  if (id == "getHealth" || id == "getOpenApi") return;
   auto& responses = op["responses"];
+  if (!responses.contains("400"))
+    responses["400"] = ProblemResponse(
+        "Malformed request: broken HTTP, or a path, query or header that is not valid UTF-8 or "
+        "holds control characters");
+  if (id == "getHealth" || id == "getOpenApi") return;
   if (!responses.contains("401"))
     responses["401"] = ProblemResponse(
         "Team server: no bearer token, or it is invalid or revoked (WWW-Authenticate: Bearer)");
-  if ((method != "get" || id == "listAudit") && !responses.contains("403"))
+  const bool writes = method != "get";
+  if ((writes || id == "listAudit") && !responses.contains("403"))
     responses["403"] = ProblemResponse("Team server: the token's role may not do this");
+  if (!writes) return;
+  if (!op.contains("requestBody")) {
+    responses["403"]["description"] =
+        responses["403"]["description"].get<std::string>() +
+        "; on any server: no X-Requested-With header and no bearer token (cross-site guard)";
+    op["parameters"].push_back(Param(
+        "X-Requested-With", "header", {{"type", "string"}, {"minLength", 1}},
+        "Any value: a bodiless POST must carry it (or a bearer token) so that a browser cannot "
+        "send it cross-site; curl -X POST -H 'X-Requested-With: curl' ...",
+        false));
+  }
+  responses["503"] =
+      ProblemResponse("The database cannot be written now; nothing was stored (Retry-After: 5)");
+  responses["507"] =
+      ProblemResponse("The database's disk is full; nothing was stored (Retry-After: 5)");
 }
 
 // examples/<operationId>.json: {"status": N, "body": ...}, a real exchange, attached to that
 // response (a JSON body to the JSON media types, a text body to text/csv); each operation also
-// gets its tag, description and the team server's 401/403.
+// gets its tag, description and the common responses (AddCommonResponses).
 void AttachExamples(json& paths) {
   for (auto& [path, item] : paths.items()) {
     for (auto& [method, op] : item.items()) {
       op["tags"] = {TagOf(path)};
       if (!op.contains("description")) op["description"] = op["summary"];
-      AddAuthResponses(method, op);
+      AddCommonResponses(method, op);
       const json request = Example("requests/" + op["operationId"].get<std::string>());
       if (!request.is_null() && op.contains("requestBody")) {
         op["requestBody"]["content"]["application/json"]["examples"] = {

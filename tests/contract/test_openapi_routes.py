@@ -31,7 +31,8 @@ def router_routes():
 
 def call(url, method, body=None, content_type="application/json"):
     data = body.encode() if body is not None else None
-    headers = {"Content-Type": content_type} if data is not None else {}
+    # X-Requested-With: a bodiless POST needs it past the cross-site guard (else 403).
+    headers = {"Content-Type": content_type} if data is not None else {"X-Requested-With": "test"}
     req = urllib.request.Request(url, data=data, method=method, headers=headers)
     try:
         with urllib.request.urlopen(req, timeout=10) as r:

@@ -33,8 +33,9 @@ def write(name, value):
 def call(url, method="GET", body=None):
     """{"status", "body"} of one exchange; a text (CSV) body is kept as a string."""
     data = json.dumps(body).encode() if body is not None else None
-    req = urllib.request.Request(url, data=data, method=method,
-                                 headers={"Content-Type": "application/json"} if data else {})
+    # X-Requested-With: a bodiless POST (cancel, retry) needs it past the cross-site guard.
+    headers = {"Content-Type": "application/json"} if data else {"X-Requested-With": "capture"}
+    req = urllib.request.Request(url, data=data, method=method, headers=headers)
     try:
         with urllib.request.urlopen(req) as r:
             status, ctype, text = r.status, r.headers.get("Content-Type", ""), r.read()

@@ -228,13 +228,17 @@ async function sweepExchanges(url, doc, ajv) {
   await exchange("GET", "/v1/sweeps", "/v1/sweeps?state=succeeded");
   await exchange("GET", "/v1/jobs", `/v1/jobs?sweep=${id}&view=summary`);
   await exchange("POST", "/v1/sweeps/{id}/extend", base + "/extend", json({ axes: [{ path: request.axes[0].path, values: [4] }] }));
-  await exchange("POST", "/v1/sweeps/{id}/cancel", base + "/cancel");
-  await exchange("POST", "/v1/sweeps/{id}/retry", base + "/retry");
+  const bodiless = { headers: { "X-Requested-With": "check" } };
+  for (const action of ["cancel", "retry"]) {
+    const r = await exchange("POST", `/v1/sweeps/{id}/${action}`, `${base}/${action}`, bodiless);
+    if (r.status !== 202) fail(`POST ${base}/${action}: answered ${r.status}, expected 202`);
+  }
   // The problems, as the server answers them.
   const problems = [
     ["GET", "/v1/sweeps/{id}", "/v1/sweeps/s0nosuchsweep", {}, 404],
     ["GET", "/v1/sweeps/{id}/table", "/v1/sweeps/s0nosuchsweep/table", {}, 404],
-    ["POST", "/v1/sweeps/{id}/cancel", "/v1/sweeps/s0nosuchsweep/cancel", {}, 404],
+    ["POST", "/v1/sweeps/{id}/cancel", "/v1/sweeps/s0nosuchsweep/cancel", bodiless, 404],
+    ["POST", "/v1/sweeps/{id}/cancel", base + "/cancel", {}, 403],  // the cross-site guard
     ["GET", "/v1/sweeps", "/v1/sweeps?limit=0", {}, 422],
     ["POST", "/v1/sweeps", "/v1/sweeps", { headers: { "Content-Type": "application/json" }, body: "{" }, 400],
     ["POST", "/v1/sweeps", "/v1/sweeps", { headers: { "Content-Type": "text/plain" }, body: "{}" }, 415],
