@@ -10,8 +10,10 @@
 #include <set>
 #include <vector>
 
+#include "api/compression.hpp"
 #include "api/elastic_pool.hpp"
 #include "api/list_query.hpp"
+#include "api/static_assets.hpp"
 #include "api/sweep_json.hpp"
 #include "jobs/canonical.hpp"
 #include "jobs/compare.hpp"
@@ -202,6 +204,7 @@ struct HttpApi::Impl {
   json openapi;
   jobs::Authenticator authenticator;
   jobs::RateLimiter submit_limiter;
+  StaticAssets dashboard{options.web_root};  // answers GET / and its files after the routes
 
   static std::unique_ptr<httplib::Server> MakeServer(const ApiOptions& o) {
     if (o.tls_cert.empty()) return std::make_unique<httplib::Server>();
@@ -240,6 +243,7 @@ struct HttpApi::Impl {
          {"Referrer-Policy", "no-referrer"}});
     const auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {
       Dispatch(req, res);
+      LimitCompression(req, res);
     };
     // Bodies are read through our own receiver, so --max-body-bytes holds for chunked bodies too
     // (httplib checks the limit only against Content-Length).
@@ -267,6 +271,7 @@ struct HttpApi::Impl {
       // its own (not const), so the handlers read the body we collected from there.
       const_cast<httplib::Request&>(req).body = std::move(body);
       Dispatch(req, res);
+      LimitCompression(req, res);
     };
     // RFC 9112 §6.3: a request with neither Content-Length nor Transfer-Encoding has an empty
     // body. httplib 0.11 instead reads such a POST until the connection's read timeout (5 s) and
@@ -276,6 +281,7 @@ struct HttpApi::Impl {
       if (req.has_header("Content-Length") || req.has_header("Transfer-Encoding"))
         return httplib::Server::HandlerResponse::Unhandled;
       Dispatch(req, res);
+      LimitCompression(req, res);
       return httplib::Server::HandlerResponse::Handled;
     });
     for (const char* pattern : {".*"}) {
@@ -424,6 +430,8 @@ struct HttpApi::Impl {
       SendProblem(res, MakeProblem(Code::kMethodNotAllowed, MethodLabel(req.method) +
                                                                 " is not allowed on " + req.path +
                                                                 "; allowed: " + allow));
+    } else if (dashboard.Serve(req, res)) {
+      return "dashboard";
     } else {
       SendProblem(res, MakeProblem(Code::kNotFound, "no route " + req.path));
     }
