@@ -405,6 +405,7 @@ json JobPaths(const json& request_examples, const json& result_examples) {
 std::string TagOf(const std::string& path) {
   if (path.rfind("/v1/sweeps", 0) == 0) return "sweeps";
   if (path == "/v1/compare" || path == "/v1/audit" || path == "/v1/whoami") return "team";
+  if (path == "/" || path == "/favicon.svg" || path.rfind("/assets/", 0) == 0) return "dashboard";
   return path.rfind("/v1/jobs", 0) == 0 ? "jobs" : "catalogue";
 }
 
@@ -419,7 +420,7 @@ void AddCommonResponses(const std::string& method, json& op) {
     responses["400"] = ProblemResponse(
         "Malformed request: broken HTTP, or a path, query or header that is not valid UTF-8 or "
         "holds control characters");
-  if (id == "getHealth" || id == "getOpenApi") return;
+  if (id == "getHealth" || id == "getOpenApi" || id.rfind("getDashboard", 0) == 0) return;
   if (!responses.contains("401"))
     responses["401"] = ProblemResponse(
         "Team server: no bearer token, or it is invalid or revoked (WWW-Authenticate: Bearer)");
@@ -495,6 +496,32 @@ void AddServicePaths(json& paths) {
   paths["/openapi.json"]["get"] =
       Operation("getOpenApi", "This document",
                 {{"200", JsonResponse("OpenAPI 3.1", {{"type", "object"}})}, {"404", not_found}});
+  // The dashboard (api/static_assets.cpp): web/dist, answered after the API's routes.
+  const json page = {{"description", "The dashboard's page (ETag; If-None-Match gives 304)"},
+                     {"content", {{"text/html", {{"schema", {{"type", "string"}}}}}}}};
+  paths["/"]["get"] =
+      Operation("getDashboard", "The dashboard (web/, built by scripts/serve.sh)",
+                {{"200", page},
+                 {"304", {{"description", "Not modified since the ETag sent in If-None-Match"}}},
+                 {"404", ProblemResponse("The dashboard was not built (the problem says how)")}});
+  paths["/assets/{file}"]["get"] =
+      Operation("getDashboardAsset", "A hash-named script, style sheet or image of the dashboard",
+                {{"200",
+                  {{"description", "The file (Cache-Control: immutable; its name changes with it)"},
+                   {"content",
+                    {{"text/javascript", {{"schema", {{"type", "string"}}}}},
+                     {"text/css", {{"schema", {{"type", "string"}}}}}}}}},
+                 {"304", {{"description", "Not modified since the ETag sent in If-None-Match"}}},
+                 {"404", ProblemResponse("No such file")}},
+                {Param("file", "path", {{"type", "string"}, {"pattern", "^[A-Za-z0-9_.-]{1,200}$"}},
+                       "File name as the dashboard's page links it, e.g. index-3f2a9c.js", true)});
+  paths["/favicon.svg"]["get"] =
+      Operation("getDashboardIcon", "The dashboard's icon",
+                {{"200",
+                  {{"description", "The icon"},
+                   {"content", {{"image/svg+xml", {{"schema", {{"type", "string"}}}}}}}}},
+                 {"304", {{"description", "Not modified since the ETag sent in If-None-Match"}}},
+                 {"404", ProblemResponse("The dashboard was not built")}});
   AddSweepPaths(paths);
   AddTeamPaths(paths);
   AttachExamples(paths);
@@ -580,7 +607,8 @@ json BuildOpenApi(const jobs::KindRegistry& kinds) {
         {{"name", "sweeps"},
          {"description", "Design studies: one request runs a kind over a set of points"}},
         {{"name", "team"}, {"description", "Comparing runs, the audit log, the caller's token"}},
-        {{"name", "catalogue"}, {"description", "Kinds, presets, health, metrics"}}}},
+        {{"name", "catalogue"}, {"description", "Kinds, presets, health, metrics"}},
+        {{"name", "dashboard"}, {"description", "The browser dashboard's page and files"}}}},
       {"paths", paths},
       {"components",
        {{"schemas", schemas},

@@ -54,8 +54,10 @@ class OpenApiRoutes(unittest.TestCase):
         cls.server.stop()
 
     def documented(self):
+        """The API operations; the dashboard's (/, /assets/) answer outside the router table."""
         return {(m.upper(), p) for p, item in self.doc["paths"].items() for m in item
-                if m in ("get", "post", "put", "patch", "delete")}
+                if m in ("get", "post", "put", "patch", "delete")
+                and p not in ("/", "/favicon.svg") and not p.startswith("/assets/")}
 
     def test_router_table_found(self):
         routes = router_routes()
@@ -69,6 +71,14 @@ class OpenApiRoutes(unittest.TestCase):
     def test_every_documented_operation_is_routed(self):
         invented = sorted(self.documented() - router_routes())
         self.assertEqual(invented, [], "operations in /openapi.json the router does not have")
+
+    def test_dashboard_is_documented(self):
+        """The dashboard answers after the router table (api/static_assets.cpp): its page and
+        hash-named files are in the document too."""
+        self.assertIn("get", self.doc["paths"]["/"])
+        self.assertIn("get", self.doc["paths"]["/assets/{file}"])
+        status, _ = call(self.server.url + "/", "GET")
+        self.assertIn(str(status), self.doc["paths"]["/"]["get"]["responses"])
 
     def test_every_get_has_head(self):
         for path, item in self.doc["paths"].items():
