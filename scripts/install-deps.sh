@@ -8,7 +8,8 @@ packages=(build-essential cmake pkg-config curl
           libeigen3-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libsqlite3-dev)
 if [ "${1:-}" != "--serve" ]; then
   packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
-             prometheus)  # for promtool (tests/contract/test_metrics.py)
+             prometheus  # for promtool (tests/contract/test_metrics.py)
+             slurm-wlm munge)  # the Slurm executor's tests (deploy/slurm/up.sh starts them)
   # The contract checks (tools/contract) run on Node.js with npm; a machine that already has
   # both (from any source) keeps them, as Debian's npm would conflict with a bundled one.
   command -v node >/dev/null 2>&1 || packages+=(nodejs)
