@@ -111,6 +111,8 @@ json JobToJson(const JobRecord& job, bool with_spec) {
           {"sweep_id", OptString(job.sweep_id)},
           {"sweep_index", job.sweep_index >= 0 ? json(job.sweep_index) : json(nullptr)},
           {"reused_from", OptString(job.reused_from)},
+          {"executor", job.executor},
+          {"slurm_job_id", OptString(job.slurm_job_id)},
           {"links",
            {{"self", "/v1/jobs/" + job.id},
             {"result", "/v1/jobs/" + job.id + "/result"},
@@ -136,6 +138,13 @@ void JobService::Start() {
   }
   for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this] { WorkerLoop(); });
   heartbeat_ = std::thread([this] { HeartbeatLoop(); });
+  if (remote_) remote_->Start();
+}
+
+void JobService::AttachExecutor(std::unique_ptr<Executor> executor, ExecutorRouting routing) {
+  remote_ = std::move(executor);
+  routing_ = std::move(routing);
+  routing_.slurm_configured = remote_ != nullptr;
 }
 
 void JobService::Stop(double grace_s) {
@@ -152,14 +161,21 @@ void JobService::Stop(double grace_s) {
   wake_.notify_all();
   for (auto& w : workers_) w.join();
   if (heartbeat_.joinable()) heartbeat_.join();
+  if (remote_) remote_->Stop();  // what it handed out runs on; a restart re-attaches
 }
 
 std::variant<SubmitResult, Problem> JobService::Submit(
-    const json& body, const std::optional<std::string>& idempotency_key, const Principal& who) {
+    const json& request_body, const std::optional<std::string>& idempotency_key,
+    const Principal& who) {
+  json scratch;
+  const json& body = WithoutExecutor(request_body, scratch);
   auto parsed = ParseJobRequest(body, kinds_);
   if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
   auto& request = std::get<JobRequest>(parsed);
+  auto executor = ChooseExecutor(request_body, request.kind->name(), 0, routing_);
+  if (auto* problem = std::get_if<Problem>(&executor)) return *problem;
   NewJob job;
+  job.executor = std::get<std::string>(executor);
   job.kind = request.kind->name();
   job.spec = CanonicalJson(request.spec);
   job.spec_hash = request.spec_hash;
@@ -177,8 +193,16 @@ std::variant<SubmitResult, Problem> JobService::Submit(
                        "Idempotency-Key was already used with a different request body",
                        {{"", "differs from the request first sent with this Idempotency-Key"}});
   }
-  if (outcome.status == InsertOutcome::Status::kCreated) SignalWork();
+  if (outcome.status == InsertOutcome::Status::kCreated) Signal(job.executor);
   return SubmitResult{std::move(outcome.job), outcome.status == InsertOutcome::Status::kCreated};
+}
+
+void JobService::Signal(const std::string& executor) {
+  if (executor == "local") {
+    SignalWork();
+  } else if (remote_) {
+    remote_->Wake();
+  }
 }
 
 void JobService::SignalWork() {
@@ -214,11 +238,18 @@ void JobService::LinkReusable(const SweepDefinition& d, const std::string& proje
 }
 
 std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
-    const json& body, const std::optional<std::string>& idempotency_key, const Principal& who) {
+    const json& request_body, const std::optional<std::string>& idempotency_key,
+    const Principal& who) {
+  json scratch;
+  const json& body = WithoutExecutor(request_body, scratch);
   auto parsed = ParseSweepRequest(body, kinds_, SweepLimits{options_.max_sweep_points});
   if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
   auto& prepared = std::get<PreparedSweep>(parsed);
+  auto executor = ChooseExecutor(request_body, prepared.definition.kind,
+                                 prepared.definition.PointCount(), routing_);
+  if (auto* problem = std::get_if<Problem>(&executor)) return *problem;
   NewSweep sweep;
+  sweep.executor = std::get<std::string>(executor);
   sweep.kind = prepared.definition.kind;
   sweep.definition = prepared.definition.ToJson().dump();
   sweep.engine_version = EngineVersion();
@@ -244,7 +275,7 @@ std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
                        {{"", "differs from the request first sent with this Idempotency-Key"}});
   }
   const bool created = outcome.status == SweepInsertOutcome::Status::kCreated;
-  if (created) SignalWork();
+  if (created) Signal(sweep.executor);
   return SweepSubmitResult{std::move(*outcome.sweep), created};
 }
 
@@ -282,6 +313,7 @@ std::variant<SweepRecord, Problem> JobService::CancelSweep(const std::string& id
       if (auto it = running_.find(job_id); it != running_.end()) it->second->cancel = true;
     }
   }
+  if (remote_) remote_->Wake();  // scancel within one poll
   return *store_.GetSweep(id, who.scope());
 }
 
@@ -289,7 +321,10 @@ std::variant<SweepRecord, Problem> JobService::RetrySweep(const std::string& id,
                                                           const Principal& who) {
   auto allowed = SweepToChange(id, who);
   if (std::holds_alternative<Problem>(allowed)) return allowed;
-  if (store_.RetrySweep(id) > 0) SignalWork();
+  if (store_.RetrySweep(id) > 0) {
+    SignalWork();
+    if (remote_) remote_->Wake();
+  }
   return *store_.GetSweep(id, who.scope());
 }
 
@@ -310,11 +345,15 @@ std::variant<SweepRecord, Problem> JobService::ExtendSweep(const std::string& id
   more.project = record.project;
   more.created_by = record.created_by;
   more.children = ToNewChildren(prepared, record.project);
+  ListFilter first;  // new points run where the sweep's first ones did
+  first.sweep = id;
+  first.limit = 1;
+  if (const auto rows = store_.List(first); !rows.empty()) more.executor = rows[0].executor;
   if (!store_.ExtendSweep(id, record.points, more)) {
     return MakeProblem(Code::kConflict,
                        "sweep " + id + " was extended meanwhile; read it and retry");
   }
-  SignalWork();
+  Signal(more.executor);
   return *store_.GetSweep(id, who.scope());
 }
 
@@ -349,6 +388,7 @@ CancelOutcome JobService::Cancel(const std::string& id, const Principal& who) {
     std::lock_guard lock(mutex_);
     if (auto it = running_.find(id); it != running_.end()) it->second->cancel = true;
   }
+  if (remote_ && outcome != CancelOutcome::kNotFound) remote_->Wake();
   return outcome;
 }
 

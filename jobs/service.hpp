@@ -14,6 +14,7 @@
 #include <variant>
 #include <vector>
 
+#include "jobs/executor.hpp"
 #include "jobs/kind.hpp"
 #include "jobs/metrics.hpp"
 #include "jobs/store.hpp"
@@ -110,6 +111,11 @@ class JobService {
   Store& store() { return store_; }
   int worker_count() const { return static_cast<int>(workers_.size()); }
 
+  // Executors besides the local pool (issue 15): before Start(). Requests go to `executor` by
+  // `routing` or their own "executor" field; its rows are never claimed by the local workers.
+  void AttachExecutor(std::unique_ptr<Executor> executor, ExecutorRouting routing);
+  Executor* remote_executor() { return remote_.get(); }
+
  private:
   struct Running {
     std::atomic<double> progress{0.0};
@@ -126,6 +132,7 @@ class JobService {
   // The sweep if `who` may change it: not found outside its project, 403 for another's sweep.
   std::variant<SweepRecord, Problem> SweepToChange(const std::string& id, const Principal& who);
   void SignalWork();
+  void Signal(const std::string& executor);  // wakes whoever runs that executor's jobs
   // The collected columns of a sweep child's result (nullopt for plain jobs).
   std::optional<std::string> Collect(const JobRecord& job, const json& result);
   void HeartbeatLoop();
@@ -152,6 +159,8 @@ class JobService {
   int claims_in_flight_ = 0;        // workers between "claim" and "registered as running"
   std::vector<std::thread> workers_;
   std::thread heartbeat_;
+  std::unique_ptr<Executor> remote_;  // the Slurm executor, if configured
+  ExecutorRouting routing_;
   engine::mission::MissionMemo mission_memo_;  // shared by the workers (bounded, thread-safe)
   std::mutex collect_mutex_;
   std::map<std::string, std::vector<std::pair<std::string, std::string>>> collect_by_sweep_;

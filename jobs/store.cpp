@@ -136,6 +136,18 @@ ALTER TABLE sweeps ADD COLUMN project TEXT NOT NULL DEFAULT 'default';
 ALTER TABLE sweeps ADD COLUMN created_by TEXT NOT NULL DEFAULT 'local';
 CREATE INDEX sweeps_by_project ON sweeps(project, seq);
 )SQL",
+    // 6: executors (issue 15). Which executor runs a job (local workers claim only 'local'
+    // rows); for Slurm the folder of its spec/result files under the shared directory and its
+    // Slurm id ("<array job>_<task>", or "<job>" for a single batch job), so a restart
+    // re-attaches to what it had submitted instead of submitting it again.
+    R"SQL(
+ALTER TABLE jobs ADD COLUMN executor TEXT NOT NULL DEFAULT 'local';
+ALTER TABLE jobs ADD COLUMN slurm_submission TEXT;
+ALTER TABLE jobs ADD COLUMN slurm_job_id TEXT;
+CREATE INDEX jobs_by_executor ON jobs(executor, state, seq) WHERE executor <> 'local';
+CREATE INDEX jobs_by_slurm_submission ON jobs(slurm_submission) WHERE slurm_submission IS NOT NULL;
+CREATE INDEX jobs_by_slurm_job_id ON jobs(slurm_job_id) WHERE slurm_job_id IS NOT NULL;
+)SQL",
 };
 
 }  // namespace
@@ -143,7 +155,7 @@ CREATE INDEX sweeps_by_project ON sweeps(project, seq);
 const char* const kJobColumns =
     "seq, id, kind, state, progress, spec, spec_hash, engine_version, name, tags, created_at, "
     "started_at, finished_at, attempt, error, lease_owner, lease_expires_at, cancel_requested, "
-    "timeout_s, version, sweep_id, sweep_index, reused_from, live, project, created_by, note";
+    "timeout_s, version, sweep_id, sweep_index, reused_from, live, project, created_by, note, executor, slurm_job_id";
 
 JobRecord ReadJob(const Statement& s) {
   JobRecord r;
@@ -174,6 +186,8 @@ JobRecord ReadJob(const Statement& s) {
   r.project = s.Text(24);
   r.created_by = s.Text(25);
   r.note = s.OptText(26);
+  r.executor = s.Text(27);
+  r.slurm_job_id = s.OptText(28);
   return r;
 }
 
@@ -400,8 +414,8 @@ InsertOutcome Store::Insert(const NewJob& job) {
     nlohmann::json tags = job.tags;
     auto s = db.Prepare(
         "INSERT INTO jobs (id, kind, state, spec, spec_hash, engine_version, name, tags, "
-        "created_at, timeout_s, idempotency_key, request_hash, project, created_by) "
-        "VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
+        "created_at, timeout_s, idempotency_key, request_hash, project, created_by, executor) "
+        "VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
     const std::string id = NewJobId();
     s.Bind(1, id)
         .Bind(2, job.kind)
@@ -415,7 +429,8 @@ InsertOutcome Store::Insert(const NewJob& job) {
         .Bind(10, job.idempotency_key ? std::optional<std::string>(ScopedKey(job)) : std::nullopt)
         .Bind(11, job.request_hash)
         .Bind(12, job.project)
-        .Bind(13, job.created_by);
+        .Bind(13, job.created_by)
+        .Bind(14, job.executor);
     s.Run();
     const std::int64_t seq = sqlite3_last_insert_rowid(db.raw());
     ReplaceTags(db, seq, job.tags);
@@ -469,7 +484,7 @@ std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, doubl
       std::string("UPDATE jobs SET state = 'running', attempt = attempt + 1, "
                   "started_at = ?1, lease_owner = ?2, lease_expires_at = ?3, "
                   "version = version + 1 WHERE seq = (SELECT seq FROM jobs WHERE state = "
-                  "'queued' AND (sweep_id IS NULL OR sweep_id NOT IN (" +
+                  "'queued' AND executor = 'local' AND (sweep_id IS NULL OR sweep_id NOT IN (" +
                   std::string(kSaturatedSweeps) + ")) ORDER BY seq LIMIT 1) RETURNING ") +
       kJobColumns);
   s.Bind(1, Rfc3339Now()).Bind(2, owner).Bind(3, UnixNow() + lease_s);
@@ -570,6 +585,8 @@ void IndexResultNumbers(Connection& db, std::int64_t rowid, const std::string& r
   }
 }
 
+}  // namespace
+
 bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) {
   if (f.state == "queued") return RequeueIn(db, f.id, owner);
   if (!Finish(db, f.id, owner, f.state, f.error)) return false;
@@ -585,8 +602,6 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
   }
   return true;
 }
-
-}  // namespace
 
 Store::FinishOutcome Store::FinishAndClaim(const Finish* finish, const std::string& owner,
                                            double lease_s, bool claim) {

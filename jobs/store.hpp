@@ -50,6 +50,8 @@ struct JobRecord {
   std::optional<std::string> sweep_id;
   int sweep_index = -1;
   std::optional<std::string> reused_from;
+  std::string executor = "local";  // local | slurm (jobs/executor.hpp)
+  std::optional<std::string> slurm_job_id;
 };
 
 struct NewJob {
@@ -60,6 +62,7 @@ struct NewJob {
   std::optional<std::string> idempotency_key;
   std::string request_hash;
   std::string project = "default", created_by = "local";
+  std::string executor = "local";
 };
 
 struct InsertOutcome {
@@ -138,6 +141,7 @@ struct NewSweep {
   std::optional<std::string> idempotency_key;
   std::string request_hash;
   std::vector<NewSweepChild> children;
+  std::string executor = "local";  // the children's
 };
 
 using SweepCounts = SweepProgress;
@@ -267,6 +271,14 @@ class Store {
   // Jobs whose lease expired go back to queued, or fail as worker_lost after max_attempts.
   // Returns how many were requeued and failed.
   std::pair<int, int> RecoverExpired(int max_attempts);
+
+  // For an executor that keeps its bookkeeping in this database (jobs/slurm_store.cpp): a write
+  // through the group-committing writer, a read on a WAL snapshot.
+  void WriteWith(const std::function<void(Connection&)>& op) { Write(op); }
+  template <typename F>
+  auto ReadWith(F&& f) {
+    return Read(std::forward<F>(f));
+  }
 
  private:
   using WriteOp = std::function<void(Connection&)>;

@@ -12,7 +12,9 @@ namespace cablessail::jobs {
 
 // SELECT list of a job row, in ReadJob's order.
 extern const char* const kJobColumns;
-constexpr int kJobColumnCount = 27;
+constexpr int kJobColumnCount = 29;
+// Finishes a running job held by `owner` (store.cpp; also used by the Slurm executor's ingest).
+bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner);
 JobRecord ReadJob(const Statement& s);
 std::optional<JobRecord> SelectJob(Connection& db, const std::string& id, const Scope& scope);
 

@@ -80,10 +80,10 @@ void InsertChildren(Connection& db, const std::string& sweep_id, const NewSweep&
   static constexpr const char* kInsert =
       "INSERT INTO jobs (id, kind, state, spec, spec_hash, engine_version, created_at, timeout_s, "
       "sweep_id, sweep_index, sweep_point, reused_from, collected, progress, started_at, "
-      "finished_at, project, created_by) VALUES (?1, ?2, CASE WHEN ?11 IS NULL THEN 'queued' "
-      "ELSE 'succeeded' END, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, CASE WHEN ?11 IS NULL "
-      "THEN 0 ELSE 1 END, CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END, CASE WHEN ?11 IS NULL THEN "
-      "NULL ELSE ?6 END, ?13, ?14)";
+      "finished_at, project, created_by, executor) VALUES (?1, ?2, CASE WHEN ?11 IS NULL THEN "
+      "'queued' ELSE 'succeeded' END, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, CASE WHEN ?11 IS "
+      "NULL THEN 0 ELSE 1 END, CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END, CASE WHEN ?11 IS NULL "
+      "THEN NULL ELSE ?6 END, ?13, ?14, ?15)";
   const std::string now = Rfc3339Now();
   for (const auto& c : children) {
     auto s = db.Prepare(kInsert);  // cached: reset and cleared for each row
@@ -100,7 +100,8 @@ void InsertChildren(Connection& db, const std::string& sweep_id, const NewSweep&
         .Bind(11, c.reused_from)
         .Bind(12, c.collected)
         .Bind(13, sweep.project)
-        .Bind(14, sweep.created_by);
+        .Bind(14, sweep.created_by)
+        .Bind(15, sweep.executor);
     s.Run();
   }
 }

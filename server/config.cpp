@@ -88,6 +88,47 @@ const std::map<std::string, std::pair<Setter, std::string>>& Options() {
        {[](Config& c, const std::string& v) { c.api.tls_cert = v; },
         "PEM certificate (chain): serve HTTPS in-process (with --tls-key)"}},
       {"tls-key", {[](Config& c, const std::string& v) { c.api.tls_key = v; }, "PEM private key"}},
+      {"executor",
+       {[](Config& c, const std::string& v) {
+          if (v != "local" && v != "slurm") throw std::invalid_argument(v);
+          c.executor = v;
+        },
+        "local (the worker pool) or slurm: sweeps of --slurm-route-min-points or more and the "
+        "kinds of --slurm-route-kinds go to Slurm, as does any request with \"executor\": "
+        "\"slurm\" (local)"}},
+      {"slurm-partition",
+       {[](Config& c, const std::string& v) { c.slurm.partition = v; },
+        "with --executor slurm: the partition jobs go to (required)"}},
+      {"slurm-shared-dir",
+       {[](Config& c, const std::string& v) { c.slurm.shared_dir = v; },
+        "with --executor slurm: a directory the server and every node see, for spec and "
+        "result files (required)"}},
+      {"slurm-max-array",
+       {[](Config& c, const std::string& v) { c.slurm.max_array = ToInt(v); },
+        "array tasks per sbatch at most (1000)"}},
+      {"slurm-chunk",
+       {[](Config& c, const std::string& v) { c.slurm.chunk = ToInt(v); },
+        "sweep children per array task (10)"}},
+      {"slurm-account",
+       {[](Config& c, const std::string& v) { c.slurm.account = v; }, "sbatch --account"}},
+      {"slurm-time-limit",
+       {[](Config& c, const std::string& v) { c.slurm.time_limit = v; },
+        "sbatch --time per task, Slurm's syntax (e.g. 30:00)"}},
+      {"slurm-poll-s",
+       {[](Config& c, const std::string& v) { c.slurm.poll_s = ToDouble(v); },
+        "how often squeue and the result files are read (0.5)"}},
+      {"slurm-route-min-points",
+       {[](Config& c, const std::string& v) { c.routing.min_sweep_points = ToInt(v); },
+        "sweeps with at least this many points go to Slurm (100)"}},
+      {"slurm-route-kinds",
+       {[](Config& c, const std::string& v) {
+          c.routing.kinds.clear();
+          std::stringstream in(v);
+          for (std::string k; std::getline(in, k, ',');) {
+            if (!k.empty()) c.routing.kinds.insert(k);
+          }
+        },
+        "comma-separated kinds whose jobs always go to Slurm (nn_fk)"}},
       {"synchronous",
        {[](Config& c, const std::string& v) {
           if (v != "full" && v != "normal") throw std::invalid_argument(v);
@@ -179,6 +220,14 @@ std::string ParseServeArgs(const std::vector<std::string>& args, Config& config)
            "job. --auth off is allowed only on loopback (127.0.0.1, ::1, localhost); use --auth "
            "required and create tokens with `cablessail token create`";
   }
+  if (config.executor == "slurm") {
+    if (config.slurm.partition.empty() || config.slurm.shared_dir.empty())
+      return "--executor slurm needs --slurm-partition and --slurm-shared-dir";
+    if (config.slurm.max_array < 1 || config.slurm.chunk < 1 || config.slurm.poll_s <= 0)
+      return "slurm-max-array and slurm-chunk must be >= 1, slurm-poll-s > 0";
+    if (config.routing.min_sweep_points < 1) return "slurm-route-min-points must be >= 1";
+  }
+  config.slurm.max_attempts = config.service.max_attempts;
   config.service.heartbeat_s = std::min(0.5, config.service.lease_s / 4);
   return "";
 }

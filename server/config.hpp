@@ -6,6 +6,7 @@
 
 #include "api/http_api.hpp"
 #include "jobs/service.hpp"
+#include "jobs/slurm_executor.hpp"
 #include "jobs/store.hpp"
 
 namespace cablessail::server {
@@ -18,6 +19,9 @@ struct Config {
   jobs::StoreOptions store;
   jobs::ServiceOptions service;
   api::ApiOptions api;
+  std::string executor = "local";  // local | slurm (then `slurm` and `routing` apply)
+  jobs::SlurmOptions slurm;
+  jobs::ExecutorRouting routing;
 };
 
 // Parses `serve` arguments. Returns an error message, empty on success.

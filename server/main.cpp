@@ -8,12 +8,15 @@
 #include <functional>
 #include <iostream>
 #include <iterator>
+#include <memory>
 #include <sstream>
 #include <thread>
 
 #include "api/http_api.hpp"
 #include "jobs/request.hpp"
 #include "server/admin.hpp"
+#include "jobs/slurm_executor.hpp"
+#include "jobs/slurm_files.hpp"
 #include "jobs/sweep.hpp"
 #include "server/client.hpp"
 #include "server/config.hpp"
@@ -27,6 +30,8 @@ constexpr const char* kUsage =
     "       cablessail run FILE|- [--csv] [--threads N]\n"
     "                                    run one job (or sweep) request in-process; result JSON\n"
     "                                    (or the sweep's table, JSON or CSV) on stdout\n"
+    "       cablessail run-chunk DIR TASK   one Slurm array task: the children of "
+    "DIR/task-TASK.json\n"
     "       cablessail submit|get|list|result|cancel|watch ...   client of a server (see: "
     "cablessail help)\n"
     "       cablessail token create|list|revoke ...   API tokens (see: cablessail token)\n"
@@ -54,6 +59,10 @@ int Serve(const std::vector<std::string>& args) {
   try {
     jobs::Store store(config.db_path, config.store);
     jobs::JobService service(store, jobs::BuiltinKinds(), config.service);
+    if (config.executor == "slurm") {
+      service.AttachExecutor(std::make_unique<jobs::SlurmExecutor>(store, config.slurm),
+                             config.routing);
+    }
     api::HttpApi http(service, config.api);
     const int port = http.Bind(config.host, config.port);
     if (port < 0) {
@@ -70,7 +79,7 @@ int Serve(const std::vector<std::string>& args) {
     std::cout << "cablessail " << jobs::EngineVersion() << " listening on "
               << (config.api.tls_cert.empty() ? "http://" : "https://") << config.host
               << ":" << port << " (db " << config.db_path << ", " << service.worker_count()
-              << " workers, auth " << (config.api.auth_required ? "required" : "off") << ")"
+              << " workers, executor " << config.executor << ", auth " << (config.api.auth_required ? "required" : "off") << ")"
               << std::endl;
     http.Listen();
     // Stop accepting first, then let running jobs finish within the grace period.
@@ -180,6 +189,22 @@ int Run(std::vector<std::string> args) {
   return 0;
 }
 
+// What a Slurm array task runs (jobs/slurm_executor.hpp): exit 0 when every child has a result
+// file, 1 when one could not be written, 2 on a usage error.
+int RunChunkCommand(const std::vector<std::string>& args) {
+  if (args.size() != 2 || args[1].empty() ||
+      args[1].find_first_not_of("0123456789") != std::string::npos) {
+    std::cerr << "usage: cablessail run-chunk DIR TASK\n";
+    return 2;
+  }
+  try {
+    return jobs::RunChunk(args[0], std::stoi(args[1]), jobs::BuiltinKinds());
+  } catch (const std::exception& e) {
+    std::cerr << "cablessail run-chunk: " << e.what() << "\n";
+    return 1;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -192,6 +217,7 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (command == "serve") return Serve(args);
   if (command == "run") return Run(args);
+  if (command == "run-chunk") return RunChunkCommand(args);
   if (cablessail::server::IsClientCommand(command))
     return cablessail::server::RunClient(command, args);
   if (command == "token") return cablessail::server::TokenCommand(args);
