@@ -87,6 +87,24 @@ if(CABLESSAIL_BUILD_TESTS)
     add_dependencies(test_api cablessail)
     target_compile_definitions(test_api PRIVATE CABLESSAIL_BINARY="$<TARGET_FILE:cablessail>")
   endif()
+  # The Slurm executor against a real two-node Slurm on this machine (deploy/slurm/up.sh, a
+  # fixture; down.sh runs after them even when they fail). They share the cluster, so they run
+  # one at a time (RESOURCE_LOCK), beside the other tests.
+  file(GLOB SLURM_TEST_SOURCES CONFIGURE_DEPENDS tests/slurm/*.cpp)
+  if(SLURM_TEST_SOURCES AND TARGET cablessail)
+    add_executable(test_slurm ${SLURM_TEST_SOURCES})
+    target_link_libraries(test_slurm PRIVATE cablessail_api GTest::gtest GTest::gtest_main)
+    target_include_directories(test_slurm PRIVATE ${CMAKE_SOURCE_DIR})
+    add_dependencies(test_slurm cablessail)
+    target_compile_definitions(test_slurm PRIVATE CABLESSAIL_BINARY="$<TARGET_FILE:cablessail>"
+                                                  CABLESSAIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    gtest_discover_tests(test_slurm DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED slurm RESOURCE_LOCK slurm)
+    add_test(NAME slurm_up COMMAND bash -c "[ -n \"$CABLESSAIL_NO_SLURM\" ] || bash ${CMAKE_SOURCE_DIR}/deploy/slurm/up.sh")
+    add_test(NAME slurm_down COMMAND bash ${CMAKE_SOURCE_DIR}/deploy/slurm/down.sh)
+    set_tests_properties(slurm_up PROPERTIES FIXTURES_SETUP slurm TIMEOUT 300)
+    set_tests_properties(slurm_down PROPERTIES FIXTURES_CLEANUP slurm TIMEOUT 120)
+  endif()
   # Tests that talk HTTP to a live server from Python (Debian's python3, standard library only):
   # the README's curl lines run verbatim, and the Python client.
   find_package(Python3 COMPONENTS Interpreter)

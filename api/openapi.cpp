@@ -140,6 +140,8 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
         "sweep_id",
         "sweep_index",
         "reused_from",
+        "executor",
+        "slurm_job_id",
         "spec_hash",
         "engine_version",
         "created_at",
@@ -183,6 +185,17 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
           {"description",
            "The succeeded job whose result this one links to "
            "(same spec_hash and engine); null otherwise"}}},
+        {"executor",
+         {{"type", "string"},
+          {"enum", {"local", "slurm"}},
+          {"description",
+           "Where it runs: local (the server's workers) or slurm (a Slurm batch job or array "
+           "task); chosen by the server's routing or the request's \"executor\""}}},
+        {"slurm_job_id",
+         {{"type", {"string", "null"}},
+          {"description",
+           "The Slurm job that runs it: \"<array job>_<task>\" for a sweep child, \"<job>\" "
+           "for a single job; null until submitted and for local jobs"}}},
         {"phase",
          {{"type", {"string", "null"}},
           {"description",
@@ -466,7 +479,13 @@ json BuildOpenApi(const jobs::KindRegistry& kinds) {
                                  {"minLength", 1},
                                  {"maxLength", 200},
                                  {"description", "Free label shown with the job"}}},
-                               {"tags", Ref("Tags")}}}};
+                               {"tags", Ref("Tags")},
+                               {"executor",
+                                {{"type", "string"},
+                                 {"enum", {"local", "slurm"}},
+                                 {"description",
+                                  "Run it here or on Slurm (422 if this server has no Slurm "
+                                  "executor); default: the server's routing rule"}}}}}};
     requests.push_back(Ref(request_name));
     results.push_back(Ref(result_name));
     if (const auto example = Example(kind->name() + ".request"); !example.is_null())

@@ -261,6 +261,9 @@ void SlurmExecutor::CancelTasks(const std::map<std::string, SlurmJob>& jobs) {
     }
   }
   if (argv.size() == 1) return;
+  std::string list;
+  for (size_t i = 1; i < argv.size(); ++i) list += " " + argv[i];
+  Log("scancel" + list + " (their children were cancelled)");
   const auto r = RunProcess(argv, options_.command_timeout_s);
   stats_.scancelled += static_cast<std::int64_t>(argv.size() - 1);
   if (!r.ok()) {
