@@ -51,6 +51,8 @@ void Log(const std::string& message) {
 SlurmExecutor::SlurmExecutor(Store& store, SlurmOptions options)
     : store_(store), options_(std::move(options)) {
   if (options_.binary.empty()) options_.binary = ThisExecutable();
+  options_.binary = fs::absolute(options_.binary).string();  // tasks run in their own folder
+  options_.shared_dir = fs::absolute(options_.shared_dir).string();
   options_.chunk = std::max(1, options_.chunk);
   options_.max_array = std::max(1, options_.max_array);
 }
@@ -185,6 +187,7 @@ void SlurmExecutor::Tick() {
 }
 
 void SlurmExecutor::Ingest(const std::vector<SlurmLiveRow>& rows, std::set<std::string>& ingested) {
+  const auto start = std::chrono::steady_clock::now();
   std::map<std::string, std::vector<const SlurmLiveRow*>> by_sub;
   for (const auto& r : rows) {
     if (r.slurm_job_id) by_sub[r.submission].push_back(&r);
@@ -217,7 +220,10 @@ void SlurmExecutor::Ingest(const std::vector<SlurmLiveRow>& rows, std::set<std::
       ingested.insert(r->id);
     }
   }
+  const auto read = std::chrono::steady_clock::now();
   stats_.ingested += IngestSlurmResults(store_, batch);
+  stats_.files_s += std::chrono::duration<double>(read - start).count();
+  stats_.store_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - read).count();
 }
 
 void SlurmExecutor::Track(const std::vector<SlurmLiveRow>& rows,

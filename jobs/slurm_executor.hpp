@@ -45,7 +45,9 @@ struct SlurmOptions {
 struct SlurmStats {
   std::atomic<std::int64_t> submissions{0}, children_submitted{0}, ingested{0}, rejected{0},
       requeued{0}, scancelled{0}, polls{0}, command_failures{0};
-  std::atomic<double> bookkeeping_s{0.0};  // time spent ingesting and tracking children
+  std::atomic<double> bookkeeping_s{0.0};  // wall time ingesting and tracking children
+  std::atomic<double> files_s{0.0};        // of which reading and checking result files
+  std::atomic<double> store_s{0.0};        // of which the store's writes of finished children
 };
 
 class SlurmExecutor : public Executor {
