@@ -24,13 +24,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 json MarginSweep(int points, const char* executor) {
-  return {{"kind", "mission_check"},
-          {"executor", executor},
-          {"base", {{"spacecraft", "solar_cruiser"}, {"control", "attitude"},
-                    {"roll_method", "none"}}},
-          {"axes", {{{"path", "/margin"}, {"range", {{"from", 1}, {"to", 3}, {"points", points}}}}}},
-          {"collect", {{"outcome", "/outcome"}, {"tension_n", "/required_tension_n"}}},
-          {"reuse", "never"}};
+  return {
+      {"kind", "mission_check"},
+      {"executor", executor},
+      {"base", {{"spacecraft", "solar_cruiser"}, {"control", "attitude"}, {"roll_method", "none"}}},
+      {"axes", {{{"path", "/margin"}, {"range", {{"from", 1}, {"to", 3}, {"points", points}}}}}},
+      {"collect", {{"outcome", "/outcome"}, {"tension_n", "/required_tension_n"}}},
+      {"reuse", "never"}};
 }
 
 struct Timing {
@@ -82,8 +82,8 @@ double IngestPerChildMs(const std::string& dir, const std::string& binary, int p
     std::filesystem::create_directories(sub);
     for (size_t t = 0; t * k < claim.children.size(); ++t) {
       const auto first = claim.children.begin() + static_cast<long>(t * k);
-      const auto last = claim.children.begin() +
-                        static_cast<long>(std::min(claim.children.size(), (t + 1) * k));
+      const auto last =
+          claim.children.begin() + static_cast<long>(std::min(claim.children.size(), (t + 1) * k));
       WriteTaskFile(sub + "/" + TaskFileName(static_cast<int>(t)), {first, last});
       RunChunk(sub, static_cast<int>(t), BuiltinKinds());
       for (auto c = first; c != last; ++c) ids.emplace_back(c->id, "bench_" + std::to_string(t));
@@ -94,13 +94,15 @@ double IngestPerChildMs(const std::string& dir, const std::string& binary, int p
   const auto start = Clock::now();
   executor.Tick();
   const double s_total = std::chrono::duration<double>(Clock::now() - start).count();
-  if (executor.stats().ingested != points) std::fprintf(stderr, "ingested %lld of %d\n",
-      static_cast<long long>(executor.stats().ingested.load()), points);
-  std::printf("one poll ingesting %d finished children (idle CPU): %.3f ms per child "
-              "(result files %.3f ms, store writes %.3f ms; local workers pay the store writes "
-              "too)\n",
-              points, 1e3 * s_total / points, 1e3 * executor.stats().files_s / points,
-              1e3 * executor.stats().store_s / points);
+  if (executor.stats().ingested != points)
+    std::fprintf(stderr, "ingested %lld of %d\n",
+                 static_cast<long long>(executor.stats().ingested.load()), points);
+  std::printf(
+      "one poll ingesting %d finished children (idle CPU): %.3f ms per child "
+      "(result files %.3f ms, store writes %.3f ms; local workers pay the store writes "
+      "too)\n",
+      points, 1e3 * s_total / points, 1e3 * executor.stats().files_s / points,
+      1e3 * executor.stats().store_s / points);
   return 1e3 * s_total / points;
 }
 

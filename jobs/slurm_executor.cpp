@@ -33,8 +33,8 @@ std::string Quoted(const std::string& s) {
 // Slurm states after which a task does not run again (REQUEUED and PENDING come back).
 bool Terminal(const std::string& state) {
   static const std::set<std::string> kEnded = {
-      "COMPLETED", "FAILED",    "CANCELLED",     "TIMEOUT",   "NODE_FAIL", "OUT_OF_MEMORY",
-      "PREEMPTED", "BOOT_FAIL", "DEADLINE",      "SPECIAL_EXIT", "REVOKED"};
+      "COMPLETED", "FAILED",    "CANCELLED", "TIMEOUT",      "NODE_FAIL", "OUT_OF_MEMORY",
+      "PREEMPTED", "BOOT_FAIL", "DEADLINE",  "SPECIAL_EXIT", "REVOKED"};
   return kEnded.count(state) > 0;
 }
 
@@ -179,8 +179,10 @@ void SlurmExecutor::Tick() {
       for (const auto& [id, job] : *jobs) active |= job.comment == sub && !Terminal(job.state);
     }
     std::error_code ec;
-    if (!active) fs::remove_all(Dir(sub), ec);
-    else subs.insert(sub);
+    if (!active)
+      fs::remove_all(Dir(sub), ec);
+    else
+      subs.insert(sub);
   }
   live_subs_ = std::move(subs);
   SubmitQueued();
@@ -246,8 +248,10 @@ void SlurmExecutor::Track(const std::vector<SlurmLiveRow>& rows,
   }
   if (!lost.empty()) {
     stats_.requeued += static_cast<std::int64_t>(lost.size());
-    Log(std::to_string(lost.size()) + " child(ren) ended in Slurm without a result; requeued "
-        "(or failed after " + std::to_string(options_.max_attempts) + " attempts)");
+    Log(std::to_string(lost.size()) +
+        " child(ren) ended in Slurm without a result; requeued "
+        "(or failed after " +
+        std::to_string(options_.max_attempts) + " attempts)");
   }
   EndSlurmChildren(store_, lost, SlurmEnd::kLost, options_.max_attempts);
   EndSlurmChildren(store_, timed_out, SlurmEnd::kTimeout, options_.max_attempts);
@@ -297,10 +301,14 @@ bool SlurmExecutor::SubmitClaim(const SlurmClaim& claim) {
   const std::string script = dir + "/task.sh";
   std::ofstream(script) << "#!/bin/sh\nexec " << Quoted(options_.binary) << " run-chunk "
                         << Quoted(dir) << " \"${SLURM_ARRAY_TASK_ID:-0}\"\n";
-  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=" + std::string(kJobName),
+  std::vector<std::string> argv = {"sbatch",
+                                   "--parsable",
+                                   "--job-name=" + std::string(kJobName),
                                    "--comment=" + claim.submission,
-                                   "--partition=" + options_.partition, "--chdir=" + dir,
-                                   "--ntasks=1", "--cpus-per-task=1"};
+                                   "--partition=" + options_.partition,
+                                   "--chdir=" + dir,
+                                   "--ntasks=1",
+                                   "--cpus-per-task=1"};
   if (!options_.account.empty()) argv.push_back("--account=" + options_.account);
   if (!options_.time_limit.empty()) argv.push_back("--time=" + options_.time_limit);
   if (claim.sweep_id) {
@@ -327,8 +335,7 @@ bool SlurmExecutor::SubmitClaim(const SlurmClaim& claim) {
   }
   std::vector<std::pair<std::string, std::string>> ids;
   for (int i = 0; i < n; ++i) {
-    ids.emplace_back(claim.children[i].id,
-                     claim.sweep_id ? id + "_" + std::to_string(i / k) : id);
+    ids.emplace_back(claim.children[i].id, claim.sweep_id ? id + "_" + std::to_string(i / k) : id);
   }
   RecordSlurmIds(store_, ids);
   ++stats_.submissions;

@@ -9,7 +9,8 @@ namespace {
 
 constexpr double kNeverExpires = 9e15;  // seconds since 1970: Slurm tracks these rows, not leases
 
-std::string ProblemText(const std::string& type, const std::string& detail, const std::string& reason) {
+std::string ProblemText(const std::string& type, const std::string& detail,
+                        const std::string& reason) {
   return json{{"type", "urn:cablessail:problem:" + type},
               {"title", "Job failed"},
               {"status", reason == "timeout" ? 422 : 500},
@@ -142,11 +143,10 @@ void EndSlurmChildren(Store& store, const std::vector<std::pair<std::string, std
   if (ids.empty()) return;
   store.WriteWith([&](Connection& db) {
     const std::string now = Rfc3339Now();
-    const std::string lost = ProblemText(
-        "worker-lost",
-        "its Slurm task ended without a result file " + std::to_string(max_attempts) +
-            " time(s); giving up",
-        "worker_lost");
+    const std::string lost = ProblemText("worker-lost",
+                                         "its Slurm task ended without a result file " +
+                                             std::to_string(max_attempts) + " time(s); giving up",
+                                         "worker_lost");
     const std::string timeout =
         ProblemText("timeout", "its Slurm task reached its time limit (TIMEOUT)", "timeout");
     for (const auto& [id, slurm_id] : ids) {
@@ -171,8 +171,7 @@ void EndSlurmChildren(Store& store, const std::vector<std::pair<std::string, std
               "version = version + 1 WHERE id = ?4 AND slurm_job_id = ?5 AND state IN "
               "('queued', 'running')")
             .Bind(1, std::string(how == SlurmEnd::kTimeout ? "failed" : "cancelled"))
-            .Bind(2, how == SlurmEnd::kTimeout ? std::optional<std::string>(timeout)
-                                               : std::nullopt)
+            .Bind(2, how == SlurmEnd::kTimeout ? std::optional<std::string>(timeout) : std::nullopt)
             .Bind(3, now)
             .Bind(4, id)
             .Bind(5, slurm_id)

@@ -155,7 +155,8 @@ CREATE INDEX jobs_by_slurm_job_id ON jobs(slurm_job_id) WHERE slurm_job_id IS NO
 const char* const kJobColumns =
     "seq, id, kind, state, progress, spec, spec_hash, engine_version, name, tags, created_at, "
     "started_at, finished_at, attempt, error, lease_owner, lease_expires_at, cancel_requested, "
-    "timeout_s, version, sweep_id, sweep_index, reused_from, live, project, created_by, note, executor, slurm_job_id";
+    "timeout_s, version, sweep_id, sweep_index, reused_from, live, project, created_by, note, "
+    "executor, slurm_job_id";
 
 JobRecord ReadJob(const Statement& s) {
   JobRecord r;

@@ -14,10 +14,10 @@
 
 #include "api/http_api.hpp"
 #include "jobs/request.hpp"
-#include "server/admin.hpp"
 #include "jobs/slurm_executor.hpp"
 #include "jobs/slurm_files.hpp"
 #include "jobs/sweep.hpp"
+#include "server/admin.hpp"
 #include "server/client.hpp"
 #include "server/config.hpp"
 
@@ -77,10 +77,10 @@ int Serve(const std::vector<std::string>& args) {
       http.Stop();
     });
     std::cout << "cablessail " << jobs::EngineVersion() << " listening on "
-              << (config.api.tls_cert.empty() ? "http://" : "https://") << config.host
-              << ":" << port << " (db " << config.db_path << ", " << service.worker_count()
-              << " workers, executor " << config.executor << ", auth " << (config.api.auth_required ? "required" : "off") << ")"
-              << std::endl;
+              << (config.api.tls_cert.empty() ? "http://" : "https://") << config.host << ":"
+              << port << " (db " << config.db_path << ", " << service.worker_count()
+              << " workers, executor " << config.executor << ", auth "
+              << (config.api.auth_required ? "required" : "off") << ")" << std::endl;
     http.Listen();
     // Stop accepting first, then let running jobs finish within the grace period.
     service.Stop(config.shutdown_grace_s);

@@ -78,8 +78,7 @@ TEST(ExecutorRouting, RuleAndPerRequestChoice) {
   EXPECT_EQ(std::get<std::string>(ChooseExecutor(plain, "nn_fk", 0, slurm)), "slurm");
   EXPECT_EQ(std::get<std::string>(ChooseExecutor(plain, "mission_check", 99, slurm)), "local");
   EXPECT_EQ(std::get<std::string>(ChooseExecutor(plain, "mission_check", 100, slurm)), "slurm");
-  EXPECT_EQ(std::get<std::string>(
-                ChooseExecutor({{"executor", "local"}}, "nn_fk", 0, slurm)),
+  EXPECT_EQ(std::get<std::string>(ChooseExecutor({{"executor", "local"}}, "nn_fk", 0, slurm)),
             "local");
   const auto refused = ChooseExecutor({{"executor", "slurm"}}, "poly_fit", 0, none);
   ASSERT_TRUE(std::holds_alternative<Problem>(refused));

@@ -82,14 +82,16 @@ std::map<std::string, std::pair<std::string, std::string>> SlurmTasks() {
 
 // A mission_check sweep over the margin: `points` children of a few ms each.
 json MarginSweep(int points) {
-  return {{"kind", "mission_check"},
-          {"base", {{"spacecraft", "solar_cruiser"}, {"control", "attitude"},
-                    {"roll_method", "none"}}},
-          {"axes", {{{"path", "/margin"}, {"range", {{"from", 1}, {"to", 3}, {"points", points}}}}}},
-          {"collect",
-           {{"outcome", "/outcome"}, {"tension_n", "/required_tension_n"},
-            {"stroke_m", "/cable_displacement_m"}, {"binding", "/binding/pitch_yaw"}}},
-          {"reuse", "never"}};
+  return {
+      {"kind", "mission_check"},
+      {"base", {{"spacecraft", "solar_cruiser"}, {"control", "attitude"}, {"roll_method", "none"}}},
+      {"axes", {{{"path", "/margin"}, {"range", {{"from", 1}, {"to", 3}, {"points", points}}}}}},
+      {"collect",
+       {{"outcome", "/outcome"},
+        {"tension_n", "/required_tension_n"},
+        {"stroke_m", "/cable_displacement_m"},
+        {"binding", "/binding/pitch_yaw"}}},
+      {"reuse", "never"}};
 }
 
 // Rows of a table without the job ids (which differ between two servers).
@@ -147,7 +149,8 @@ class SlurmExecutorTest : public ::testing::Test {
     ASSERT_TRUE(g_slurm_up) << "deploy/slurm/up.sh failed: " << g_slurm_error;
   }
   std::unique_ptr<ServerProcess> Serve(const std::string& db, std::vector<std::string> args = {}) {
-    std::vector<std::string> all = {"--executor", "slurm", "--slurm-partition", "debug",
+    std::vector<std::string> all = {"--executor",         "slurm",
+                                    "--slurm-partition",  "debug",
                                     "--slurm-shared-dir", dir.File("shared")};
     all.insert(all.end(), args.begin(), args.end());
     return std::make_unique<ServerProcess>(db, all, dir.File("server.err"));
@@ -292,12 +295,17 @@ TEST_F(SlurmExecutorTest, CancelOfARunningSweepScancelsItsRunningTasks) {
   auto server = Serve(dir.File("slurm.db"), {"--slurm-chunk", "1"});
   auto c = server->Client();
   // nn_fk children train for about a minute: they are running when the cancel comes.
-  const json body = {
-      {"kind", "nn_fk"},
-      {"executor", "slurm"},
-      {"base", {{"boom", {{"preset", "solar_cruiser"}}}, {"model", "ccsub"}, {"samples", 20000},
-                {"layers", 2}, {"nodes", 32}, {"epochs", 200}, {"optimizer", "adam"}}},
-      {"axes", {{{"path", "/seed"}, {"values", {1, 2}}}}}};
+  const json body = {{"kind", "nn_fk"},
+                     {"executor", "slurm"},
+                     {"base",
+                      {{"boom", {{"preset", "solar_cruiser"}}},
+                       {"model", "ccsub"},
+                       {"samples", 20000},
+                       {"layers", 2},
+                       {"nodes", 32},
+                       {"epochs", 200},
+                       {"optimizer", "adam"}}},
+                     {"axes", {{{"path", "/seed"}, {"values", {1, 2}}}}}};
   const std::string id = Post(c, "/v1/sweeps", body)["id"];
   std::set<std::string> tasks;
   ASSERT_TRUE(WaitUntil(
@@ -393,9 +401,9 @@ TEST_F(SlurmExecutorTest, AServiceKilledMidSweepReattachesAndRunsNothingTwice) {
   }
   int arrays = 0;
   for (const auto& [sid, state_node] : SlurmTasks()) {
-    arrays += sid.rfind(slurm_ids.begin()->second.substr(0, slurm_ids.begin()->second.find('_')) +
-                            "_",
-                        0) == 0;
+    arrays +=
+        sid.rfind(slurm_ids.begin()->second.substr(0, slurm_ids.begin()->second.find('_')) + "_",
+                  0) == 0;
   }
   EXPECT_EQ(arrays, 5);
 }
