@@ -9,6 +9,7 @@ packages=(build-essential cmake pkg-config curl
 if [ "${1:-}" != "--serve" ]; then
   packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
              prometheus  # for promtool (tests/contract/test_metrics.py)
+             nginx clang  # nginx: deploy/nginx and its probe test; clang: the libFuzzer target
              slurm-wlm munge)  # the Slurm executor's tests (deploy/slurm/up.sh starts them)
   # The contract checks (tools/contract) run on Node.js with npm; a machine that already has
   # both (from any source) keeps them, as Debian's npm would conflict with a bundled one.
