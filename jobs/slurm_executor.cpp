@@ -105,8 +105,9 @@ void SlurmExecutor::Loop() {
 
 std::optional<std::map<std::string, SlurmExecutor::SlurmJob>> SlurmExecutor::Query() {
   // -r: one line per array task; -t all: ended ones too (within MinJobAge).
-  const auto r = RunProcess({"squeue", "-h", "-r", "-t", "all", "-n", kJobName, "-o", "%i|%T|%k"},
-                            options_.command_timeout_s);
+  const auto r =
+      RunProcess({"squeue", "-h", "-r", "-t", "all", "-n", kJobName, "-o", "%i|%T|%r|%k"},
+                 options_.command_timeout_s);
   if (!r.ok()) {
     ++stats_.command_failures;
     Log("squeue failed: " + r.err);
@@ -116,9 +117,10 @@ std::optional<std::map<std::string, SlurmExecutor::SlurmJob>> SlurmExecutor::Que
   std::istringstream in(r.out);
   std::string line;
   while (std::getline(in, line)) {
-    const auto a = line.find('|'), b = line.find('|', a + 1);
-    if (a == std::string::npos || b == std::string::npos) continue;
-    jobs[line.substr(0, a)] = {line.substr(a + 1, b - a - 1), line.substr(b + 1)};
+    const auto a = line.find('|'), b = line.find('|', a + 1), c = line.find('|', b + 1);
+    if (a == std::string::npos || b == std::string::npos || c == std::string::npos) continue;
+    jobs[line.substr(0, a)] = {line.substr(a + 1, b - a - 1), line.substr(b + 1, c - b - 1),
+                               line.substr(c + 1)};
   }
   return jobs;
 }
@@ -231,7 +233,7 @@ void SlurmExecutor::Ingest(const std::vector<SlurmLiveRow>& rows, std::set<std::
 void SlurmExecutor::Track(const std::vector<SlurmLiveRow>& rows,
                           const std::map<std::string, SlurmJob>& jobs) {
   std::vector<std::pair<std::string, std::string>> lost, timed_out, cancelled;
-  std::set<std::string> running;
+  std::set<std::string> running, requeued_by_slurm;
   for (const auto& r : rows) {
     if (!r.slurm_job_id) continue;  // being submitted by this thread, or adopted at Start
     const auto it = jobs.find(*r.slurm_job_id);
@@ -242,6 +244,12 @@ void SlurmExecutor::Track(const std::vector<SlurmLiveRow>& rows,
       lost.emplace_back(r.id, *r.slurm_job_id);
     } else if (it->second.state == "TIMEOUT") {
       timed_out.emplace_back(r.id, *r.slurm_job_id);
+    } else if (r.state == "running" && it->second.state == "PENDING" &&
+               it->second.reason == "BeginTime") {
+      // Slurm requeued a task that was running (its node failed) and holds it back ~2 min
+      // (we never pass --begin): resubmit its children now, to the nodes that are up.
+      lost.emplace_back(r.id, *r.slurm_job_id);
+      requeued_by_slurm.insert(*r.slurm_job_id);
     } else if (Running(it->second.state) && r.state == "queued") {
       running.insert(*r.slurm_job_id);
     }
@@ -254,6 +262,15 @@ void SlurmExecutor::Track(const std::vector<SlurmLiveRow>& rows,
         std::to_string(options_.max_attempts) + " attempts)");
   }
   EndSlurmChildren(store_, lost, SlurmEnd::kLost, options_.max_attempts);
+  if (!requeued_by_slurm.empty()) {
+    std::vector<std::string> argv = {"scancel"};
+    argv.insert(argv.end(), requeued_by_slurm.begin(), requeued_by_slurm.end());
+    std::string list;
+    for (const auto& t : requeued_by_slurm) list += " " + t;
+    Log("requeued by Slurm after a node failure:" + list +
+        "; cancelled there, their children go out again");
+    if (!RunProcess(argv, options_.command_timeout_s).ok()) ++stats_.command_failures;
+  }
   EndSlurmChildren(store_, timed_out, SlurmEnd::kTimeout, options_.max_attempts);
   EndSlurmChildren(store_, cancelled, SlurmEnd::kCancelled, options_.max_attempts);
   MarkSlurmRunning(store_, {running.begin(), running.end()});

@@ -66,7 +66,7 @@ class SlurmExecutor : public Executor {
 
  private:
   struct SlurmJob {
-    std::string state, comment;
+    std::string state, reason, comment;
   };
   // Our jobs' states by Slurm id ("123_4", "123"); nullopt when squeue failed.
   std::optional<std::map<std::string, SlurmJob>> Query();

@@ -101,11 +101,11 @@ json RowsWithoutIds(const json& table) {
   return rows;
 }
 
-// Occupies both nodes with a sleeping job each, so what is submitted next stays PENDING.
+// Occupies nodes with a sleeping job each, so what is submitted next stays PENDING there.
 class Blockers {
  public:
-  Blockers() {
-    for (const char* node : {"n1", "n2"}) {
+  explicit Blockers(std::vector<std::string> nodes = {"n1", "n2"}) {
+    for (const auto& node : nodes) {
       const auto r = Cmd({"sbatch", "--parsable", "--job-name=blocker", "--exclusive", "-w", node,
                           "-o", "/dev/null", "--wrap", "sleep 300"});
       ids_.push_back(r.out.substr(0, r.out.find_first_of(";\n")));
@@ -113,7 +113,7 @@ class Blockers {
     WaitUntil(
         [&] {
           const auto r = Cmd({"squeue", "-h", "-n", "blocker", "-t", "R", "-o", "%i"});
-          return std::count(r.out.begin(), r.out.end(), '\n') == 2;
+          return std::count(r.out.begin(), r.out.end(), '\n') == static_cast<long>(ids_.size());
         },
         20s);
   }
@@ -406,6 +406,76 @@ TEST_F(SlurmExecutorTest, AServiceKilledMidSweepReattachesAndRunsNothingTwice) {
                   0) == 0;
   }
   EXPECT_EQ(arrays, 5);
+}
+
+TEST_F(SlurmExecutorTest, ASlurmdKilledMidArrayRequeuesItsChildrenAndTheyFinish) {
+  Blockers n1_busy({"n1"});  // the array starts on n2
+  auto server = Serve(dir.File("slurm.db"), {"--slurm-chunk", "1"});
+  auto c = server->Client();
+  const json body = {{"kind", "nn_fk"},
+                     {"executor", "slurm"},
+                     {"base",
+                      {{"boom", {{"preset", "solar_cruiser"}}},
+                       {"model", "ccsub"},
+                       {"samples", 2000},
+                       {"layers", 2},
+                       {"nodes", 32},
+                       {"epochs", 60},
+                       {"optimizer", "adam"}}},
+                     {"axes", {{{"path", "/seed"}, {"values", {1, 2}}}}},
+                     {"collect", {{"loss", "/validation_loss"}}}};
+  const std::string id = Post(c, "/v1/sweeps", body)["id"];
+  std::set<std::string> tasks;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        tasks.clear();
+        for (const auto& j : Children(c, id)) {
+          if (j["state"] == "running") tasks.insert(j["slurm_job_id"].get<std::string>());
+        }
+        return tasks.size() == 2;
+      },
+      20s));
+  // "Node n2 dies": its slurmd, and the task processes under it, killed with SIGKILL.
+  const std::string base =
+      getenv("CABLESSAIL_SLURM_BASE") ? getenv("CABLESSAIL_SLURM_BASE") : "/tmp/cablessail-slurm";
+  std::ifstream pid_file(base + "/run/slurmd-n2.pid");
+  pid_t slurmd = 0;
+  pid_file >> slurmd;
+  ASSERT_GT(slurmd, 0);
+  const auto ids = Cmd({"squeue", "-h", "-r", "-n", "cablessail", "-o", "%A %N"});
+  std::vector<std::string> kill = {"kill", "-9", std::to_string(slurmd)};
+  std::istringstream lines(ids.out);
+  for (std::string job, node; lines >> job >> node;) {
+    const auto ps = Cmd({"ps", "-eo", "pid=,ppid=,args="});
+    std::istringstream procs(ps.out);
+    std::string stepd;
+    for (std::string line; std::getline(procs, line);) {
+      if (line.find("slurmstepd: [" + job + ".batch]") != std::string::npos) {
+        stepd = std::to_string(std::stol(line));
+      }
+    }
+    if (stepd.empty()) continue;
+    kill.push_back(stepd);
+    std::istringstream again(ps.out);
+    for (std::string line; std::getline(again, line);) {
+      std::istringstream f(line);
+      std::string pid, ppid;
+      f >> pid >> ppid;
+      if (ppid == stepd) kill.push_back(pid);
+    }
+  }
+  ASSERT_TRUE(Cmd(kill).ok());
+  n1_busy.Release();
+  const json s = WaitForSweep(c, id, {"succeeded", "failed"}, 150s);
+  Cmd({"bash", std::string(CABLESSAIL_SOURCE_DIR) + "/deploy/slurm/up.sh"}, 120);  // n2 back
+  ASSERT_EQ(s["state"], "succeeded") << ServerLog();
+  for (const auto& j : Children(c, id)) {
+    EXPECT_EQ(j["attempt"], 2) << "resubmitted once";
+    EXPECT_EQ(tasks.count(j["slurm_job_id"]), 0u) << "ran under a new Slurm id";
+    EXPECT_TRUE(
+        Get(c, "/v1/jobs/" + j["id"].get<std::string>() + "/result")["summary"].is_string());
+  }
+  EXPECT_NE(ServerLog().find("after a node failure"), std::string::npos) << ServerLog();
 }
 
 }  // namespace
