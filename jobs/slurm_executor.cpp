@@ -158,7 +158,10 @@ void SlurmExecutor::Adopt(const std::map<std::string, SlurmJob>& jobs) {
 
 void SlurmExecutor::Tick() {
   ++stats_.polls;
+  // A cancel woke us: scancel what the last squeue showed active before asking squeue again.
+  if (!last_jobs_.empty()) CancelTasks(last_jobs_);
   const auto jobs = Query();
+  if (jobs) last_jobs_ = *jobs;
   const auto start = std::chrono::steady_clock::now();
   const auto rows = LiveSlurmRows(store_);
   std::set<std::string> ingested;
@@ -172,7 +175,7 @@ void SlurmExecutor::Tick() {
   if (jobs) Track(pending, *jobs);
   stats_.bookkeeping_s +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (jobs) CancelTasks(*jobs);
+  if (jobs) CancelTasks(*jobs);  // tasks submitted since the last poll
   // Folders of submissions with nothing left to track.
   for (const auto& sub : live_subs_) {
     if (subs.count(sub)) continue;
@@ -284,9 +287,11 @@ void SlurmExecutor::CancelTasks(const std::map<std::string, SlurmJob>& jobs) {
   std::vector<std::string> argv = {"scancel"};
   for (const auto& [sub, ids] : active) {
     for (const auto& task : TasksToCancel(store_, sub)) {
-      if (ids.count(task)) argv.push_back(task);
+      if (ids.count(task) && !scancelled_.count(task)) argv.push_back(task);
     }
   }
+  if (scancelled_.size() > 100000) scancelled_.clear();  // a bound; a repeat scancel is harmless
+  scancelled_.insert(argv.begin() + 1, argv.end());
   if (argv.size() == 1) return;
   std::string list;
   for (size_t i = 1; i < argv.size(); ++i) list += " " + argv[i];

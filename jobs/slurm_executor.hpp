@@ -87,8 +87,10 @@ class SlurmExecutor : public Executor {
   SlurmStats stats_;
   std::map<std::string, std::vector<std::pair<std::string, std::string>>> collect_;
   std::map<std::string, std::optional<int>> max_parallel_;
-  std::set<std::string> rejected_;   // result files already reported invalid
-  std::set<std::string> live_subs_;  // submissions with live children at the last poll
+  std::set<std::string> rejected_;             // result files already reported invalid
+  std::set<std::string> live_subs_;            // submissions with live children at the last poll
+  std::map<std::string, SlurmJob> last_jobs_;  // the last squeue, for a prompt scancel
+  std::set<std::string> scancelled_;           // tasks already sent scancel
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stopping_ = false, woken_ = false;

@@ -417,10 +417,10 @@ TEST_F(SlurmExecutorTest, ASlurmdKilledMidArrayRequeuesItsChildrenAndTheyFinish)
                      {"base",
                       {{"boom", {{"preset", "solar_cruiser"}}},
                        {"model", "ccsub"},
-                       {"samples", 2000},
+                       {"samples", 20000},  // ~10 s per child: running when the node dies
                        {"layers", 2},
                        {"nodes", 32},
-                       {"epochs", 60},
+                       {"epochs", 400},
                        {"optimizer", "adam"}}},
                      {"axes", {{{"path", "/seed"}, {"values", {1, 2}}}}},
                      {"collect", {{"loss", "/validation_loss"}}}};
@@ -442,28 +442,20 @@ TEST_F(SlurmExecutorTest, ASlurmdKilledMidArrayRequeuesItsChildrenAndTheyFinish)
   pid_t slurmd = 0;
   pid_file >> slurmd;
   ASSERT_GT(slurmd, 0);
-  const auto ids = Cmd({"squeue", "-h", "-r", "-n", "cablessail", "-o", "%A %N"});
+  const auto ids = Cmd({"squeue", "-h", "-r", "-n", "cablessail", "-o", "%A"});
   std::vector<std::string> kill = {"kill", "-9", std::to_string(slurmd)};
-  std::istringstream lines(ids.out);
-  for (std::string job, node; lines >> job >> node;) {
-    const auto ps = Cmd({"ps", "-eo", "pid=,ppid=,args="});
-    std::istringstream procs(ps.out);
-    std::string stepd;
-    for (std::string line; std::getline(procs, line);) {
-      if (line.find("slurmstepd: [" + job + ".batch]") != std::string::npos) {
-        stepd = std::to_string(std::stol(line));
-      }
+  const auto ps = Cmd({"ps", "-eo", "pid=,args="});
+  std::istringstream procs(ps.out);
+  for (std::string line; std::getline(procs, line);) {
+    // The tasks' slurmstepd and the run-chunk processes (n1 is blocked: all of ours are on n2).
+    bool ours = line.find("run-chunk " + dir.File("shared")) != std::string::npos;
+    std::istringstream jobs(ids.out);
+    for (std::string job; jobs >> job;) {
+      ours |= line.find("slurmstepd: [" + job + ".") != std::string::npos;
     }
-    if (stepd.empty()) continue;
-    kill.push_back(stepd);
-    std::istringstream again(ps.out);
-    for (std::string line; std::getline(again, line);) {
-      std::istringstream f(line);
-      std::string pid, ppid;
-      f >> pid >> ppid;
-      if (ppid == stepd) kill.push_back(pid);
-    }
+    if (ours) kill.push_back(std::to_string(std::stol(line)));
   }
+  ASSERT_GE(kill.size(), 5u) << ps.out;  // slurmd, two stepd, two run-chunk
   ASSERT_TRUE(Cmd(kill).ok());
   n1_busy.Release();
   const json s = WaitForSweep(c, id, {"succeeded", "failed"}, 150s);
