@@ -70,6 +70,9 @@ target_compile_definitions(cablessail_jobs PUBLIC CABLESSAIL_VERSION="${PROJECT_
 add_library(cablessail_api STATIC ${API_SOURCES})
 target_link_libraries(cablessail_api PUBLIC cablessail_jobs PkgConfig::HTTPLIB OpenSSL::SSL
                                              OpenSSL::Crypto)
+# Where `serve` finds the dashboard without --web-root when no web/dist sits beside its build dir.
+set_source_files_properties(api/static_assets.cpp PROPERTIES COMPILE_DEFINITIONS
+                            CABLESSAIL_WEB_ROOT="${CMAKE_SOURCE_DIR}/web/dist")
 
 # server: thin main wiring it together.
 add_executable(cablessail server/main.cpp server/config.cpp server/client.cpp server/admin.cpp)
@@ -144,7 +147,10 @@ if(CABLESSAIL_BUILD_TESTS)
     add_test(NAME cli_client
              COMMAND ${Python3_EXECUTABLE} -m unittest -v test_cli
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
-    set_tests_properties(readme_curl_lines python_client metrics_promtool cli_client
+    add_test(NAME openapi_routes
+             COMMAND ${Python3_EXECUTABLE} -m unittest -v test_openapi_routes
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
+    set_tests_properties(readme_curl_lines python_client metrics_promtool cli_client openapi_routes
                          PROPERTIES TIMEOUT 300
                          ENVIRONMENT "CABLESSAIL_BINARY=$<TARGET_FILE:cablessail>;PYTHONDONTWRITEBYTECODE=1")
   endif()

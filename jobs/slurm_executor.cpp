@@ -216,10 +216,12 @@ void SlurmExecutor::Ingest(const std::vector<SlurmLiveRow>& rows, std::set<std::
         }
         continue;
       }
-      batch.push_back({r->id, *r->slurm_job_id, *result, std::nullopt});
+      batch.push_back({r->id, *r->slurm_job_id, *result, std::nullopt, std::nullopt});
       if (result->state == "succeeded") {
-        try {
-          batch.back().collected = Collect(r->sweep_id, result->payload);
+        try {  // one parse for the collected columns and the result-number index
+          const json doc = json::parse(result->payload);
+          batch.back().numbers = Store::NumbersOf(doc);
+          batch.back().collected = Collect(r->sweep_id, doc);
         } catch (const std::exception& e) {  // the result stands; its table row shows nulls
           Log(std::string("collecting sweep columns failed: ") + e.what());
         }
@@ -366,7 +368,7 @@ bool SlurmExecutor::SubmitClaim(const SlurmClaim& claim) {
 }
 
 std::optional<std::string> SlurmExecutor::Collect(const std::optional<std::string>& sweep_id,
-                                                  const std::string& result) {
+                                                  const json& result) {
   if (!sweep_id) return std::nullopt;
   auto it = collect_.find(*sweep_id);
   if (it == collect_.end()) {
@@ -375,7 +377,7 @@ std::optional<std::string> SlurmExecutor::Collect(const std::optional<std::strin
     if (collect_.size() > 1000) collect_.clear();  // a bound, not an LRU
     it = collect_.emplace(*sweep_id, SweepDefinition::FromJson(json::parse(*text)).collect).first;
   }
-  return CollectValues(json::parse(result), it->second).dump();
+  return CollectValues(result, it->second).dump();
 }
 
 std::optional<int> SlurmExecutor::MaxParallel(const std::optional<std::string>& sweep_id) {

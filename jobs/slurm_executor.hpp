@@ -77,7 +77,7 @@ class SlurmExecutor : public Executor {
   void SubmitQueued();
   bool SubmitClaim(const SlurmClaim& claim);
   std::optional<std::string> Collect(const std::optional<std::string>& sweep_id,
-                                     const std::string& result);
+                                     const json& result);
   std::optional<int> MaxParallel(const std::optional<std::string>& sweep_id);
   void Loop();
   std::string Dir(const std::string& submission) const;

@@ -45,6 +45,7 @@ struct SlurmIngest {
   std::string id, slurm_job_id;
   ChildResult result;
   std::optional<std::string> collected;
+  std::optional<Store::ResultNumbers> numbers;  // of the result, from the document parsed here
 };
 // Finishes each child from its result file (if still live under that Slurm id); returns how many.
 int IngestSlurmResults(Store& store, const std::vector<SlurmIngest>& results);

@@ -143,6 +143,9 @@ const std::map<std::string, std::pair<Setter, std::string>>& Options() {
           }
         },
         "comma-separated kinds whose jobs always go to Slurm (nn_fk)"}},
+      {"web-root",
+       {[](Config& c, const std::string& v) { c.api.web_root = v; },
+        "the dashboard's built files, served at / (web/dist beside the build directory)"}},
       {"synchronous",
        {[](Config& c, const std::string& v) {
           if (v != "full" && v != "normal") throw std::invalid_argument(v);

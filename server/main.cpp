@@ -13,7 +13,9 @@
 #include <thread>
 
 #include "api/http_api.hpp"
+#include "api/static_assets.hpp"
 #include "jobs/request.hpp"
+#include "jobs/service.hpp"
 #include "jobs/slurm_executor.hpp"
 #include "jobs/slurm_files.hpp"
 #include "jobs/sweep.hpp"
@@ -60,6 +62,7 @@ int Serve(const std::vector<std::string>& args) {
   try {
     jobs::Store store(config.db_path, config.store);
     jobs::JobService service(store, jobs::BuiltinKinds(), config.service);
+    if (config.api.web_root.empty()) config.api.web_root = api::DefaultWebRoot("/proc/self/exe");
     if (config.executor == "slurm") {
       service.AttachExecutor(std::make_unique<jobs::SlurmExecutor>(store, config.slurm),
                              config.routing);
@@ -235,6 +238,7 @@ int RunChunkCommand(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  cablessail::jobs::KeepFreedMemoryForReuse();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     std::cerr << kUsage;
