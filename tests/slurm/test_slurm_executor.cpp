@@ -210,12 +210,19 @@ TEST_F(SlurmExecutorTest, ArrayTasksSpreadOverBothNodesInChunksOfK) {
   EXPECT_EQ(per_task.size(), 10u);
   for (const auto& [task, n] : per_task) EXPECT_EQ(n, 3) << task;
   std::set<std::string> nodes;
-  for (const auto& [id, state_node] : SlurmTasks()) {
-    if (id.rfind(array + "_", 0) == 0) {
-      EXPECT_EQ(state_node.first, "COMPLETED") << id;
-      nodes.insert(state_node.second);
-    }
-  }
+  // A task's results are in before its process has quite left Slurm (COMPLETING).
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        nodes.clear();
+        bool all_completed = true;
+        for (const auto& [id, state_node] : SlurmTasks()) {
+          if (id.rfind(array + "_", 0) != 0) continue;
+          all_completed &= state_node.first == "COMPLETED";
+          nodes.insert(state_node.second);
+        }
+        return all_completed;
+      },
+      10s));
   EXPECT_EQ(nodes, (std::set<std::string>{"n1", "n2"}));
 }
 
