@@ -16,7 +16,8 @@ if [ "${1:-}" != "--serve" ]; then
   packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
              prometheus  # for promtool (tests/contract/test_metrics.py)
              nginx clang  # nginx: deploy/nginx and its probe test; clang: the libFuzzer target
-             chromium)    # headless, for the dashboard's browser tests (web/tests/browser)
+             chromium     # headless, for the dashboard's browser tests (web/tests/browser)
+             slurm-wlm munge)  # the Slurm executor's tests (deploy/slurm/up.sh starts them)
 fi
 missing=()
 for p in "${packages[@]}"; do
