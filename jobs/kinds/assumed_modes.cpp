@@ -1,12 +1,11 @@
 // Kind assumed_modes (thesis §3.3): the boom as a uniform cantilever of its length, E·Lyy and
-// ρ·A, n clamped-free assumed modes, step tension response, equilibrium, decay envelope
-// (engine/modes), compared with the statics models at the same tension.
+// ρ·A, n clamped-free assumed modes, step tension response, equilibrium, decay envelope,
+// compared with beam theory, the statics models and the thesis. JSON <->
+// engine::modes::ModesStudySpec; the physics is engine/modes/study.hpp (RunModesStudy).
 #include <cmath>
-#include <numbers>
 #include <sstream>
 
-#include "engine/boom/statics.hpp"
-#include "engine/modes/assumed_modes.hpp"
+#include "engine/modes/study.hpp"
 #include "jobs/kinds/boom_json.hpp"
 #include "jobs/kinds/kinds.hpp"
 
@@ -16,10 +15,6 @@ namespace {
 using engine::FieldErrors;
 namespace modes = engine::modes;
 namespace boom = engine::boom;
-
-constexpr double kThesisEquilibriumM = 1.8450;  // thesis §3.3, Solar Cruiser boom, 2 N
-// NASA TRAC "hollow disk" radii (thesis Table 2.5 geometry; see schemas/common.json, nasa_trac).
-constexpr double kTracOuterRadiusM = 11.39486e-3, kTracInnerRadiusM = 5.04486e-3;
 
 double MassPerLength(const json& spec, const boom::BoomSpec& b) {
   if (spec.contains("mass_per_length_kg_m")) return spec["mass_per_length_kg_m"];
@@ -67,6 +62,61 @@ json VectorJson(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
 
+modes::ModesStudySpec StudyFromJson(const json& spec) {
+  modes::ModesStudySpec s;
+  s.boom = BoomFromJson(spec["boom"]);
+  s.beam = BeamFromJson(spec);
+  s.modes = spec["modes"];
+  s.damping = DampingFromJson(spec["damping"]);
+  s.load = LoadFromJson(spec);
+  s.tension_n = spec["tension_n"];
+  s.transient = TransientFromJson(spec);
+  for (const auto& name : spec["compare_models"]) s.compare_models.push_back(ModelFromJson(name));
+  s.thesis_comparison = spec["boom"].value("preset", "") == "solar_cruiser";
+  return s;
+}
+
+json StaticsJson(const json& name, const modes::StaticsComparison& c) {
+  if (!c.converged) return {{"model", name}, {"converged", false}, {"message", c.message}};
+  return {{"model", name},
+          {"converged", true},
+          {"tip_deflection_m", c.tip_deflection_m},
+          {"x1_m", c.x1_m},
+          {"assumed_modes_minus_statics_m", c.assumed_modes_minus_statics_m},
+          {"modal_truncation_m", c.modal_truncation_m},
+          {"beam_theory_minus_statics_m", c.beam_theory_minus_statics_m},
+          {"relative_difference", c.relative_difference}};
+}
+
+json ThesisJson(const modes::ThesisComparison& t, const modes::ModesStudy& study,
+                const modes::BeamSpec& beam) {
+  const double eq = study.response.equilibrium_m, bt = study.beam_theory_m;
+  std::ostringstream note;
+  note << "The thesis reports 1.8450 m for 2 N on the Solar Cruiser boom and could not match "
+          "its statics model. With the tendon as a tip moment T·r on EI = E·Lyy ("
+       << beam.bending_stiffness_nm2 << " N·m²) the assumed modes give " << eq
+       << " m at this tension (beam theory " << bt
+       << " m; the rest is modal truncation), in line with the statics models (their "
+          "difference from beam theory is the geometric nonlinearity, small at u/L = "
+       << bt / beam.length_m << "). 1.8450 m would need EI = " << t.ei_needed_tip_moment_nm2
+       << " N·m² under a tip moment, or EI = " << t.ei_needed_tip_force_nm2
+       << " N·m² if the tension were applied as a transverse tip force. A 2 N transverse tip "
+          "force on E·π(ro⁴ − ri⁴) with the TRAC hollow-disk radii 11.39486/5.04486 mm (4× the "
+          "hollow-disk I) gives "
+       << t.hypothesis_tip_force_hollow_disk_4x_m
+       << " m with these modes: consistent with the thesis' number, so a plausible "
+          "(unconfirmed) "
+          "reading is that its code applied the tension as a tip force and used that area "
+          "moment. Not used by this model.";
+  return {{"thesis_equilibrium_m", t.thesis_equilibrium_m},
+          {"this_equilibrium_m", eq},
+          {"ratio_thesis_to_this", t.ratio_thesis_to_this},
+          {"ei_needed_tip_moment_nm2", t.ei_needed_tip_moment_nm2},
+          {"ei_needed_tip_force_nm2", t.ei_needed_tip_force_nm2},
+          {"hypothesis_tip_force_hollow_disk_4x_m", t.hypothesis_tip_force_hollow_disk_4x_m},
+          {"note", note.str()}};
+}
+
 class AssumedModesKind final : public JobKind {
  public:
   AssumedModesKind()
@@ -105,82 +155,17 @@ class AssumedModesKind final : public JobKind {
   }
 
   json DoRun(const json& spec, const RunContext& context) const override {
-    const auto b = BoomFromJson(spec["boom"]);
+    const auto study = modes::RunModesStudy(StudyFromJson(spec), context.progress);
+    const auto& model = study.model;
+    const auto& r = study.response;
     const auto beam = BeamFromJson(spec);
     const int n = spec["modes"];
     const double tension = spec["tension_n"];
-    const auto load = LoadFromJson(spec);
-    const auto model = modes::BuildModalModel(beam, n, DampingFromJson(spec["damping"]));
-    const auto force = modes::GeneralizedForce(model, load, tension, b.cable_radius_m);
-    const auto r = modes::SimulateStep(model, force, TransientFromJson(spec),
-                                       [&](double f) { return context.progress(0.8 * f); });
-
-    // Beam theory for the same load (the n-mode value converges to it).
-    const double L = beam.length_m, EI = beam.bending_stiffness_nm2;
-    const double beam_theory = load == modes::TendonLoad::kTipMoment
-                                   ? tension * b.cable_radius_m * L * L / (2.0 * EI)
-                                   : tension * L * L * L / (3.0 * EI);
-    // The statics models at the same tension (one direct tendon at 0 deg).
+    const double beam_theory = study.beam_theory_m;
     json statics = json::array();
-    boom::StaticsLoad sl;
-    sl.tendons.push_back(
-        {boom::TendonRouting::kDirect, 0.0, 0.0, boom::Handedness::kRight, tension});
-    for (const auto& name : spec["compare_models"]) {
-      const auto res = boom::SolveStatics(b, sl, ModelFromJson(name));
-      if (!res.verdict.converged) {
-        statics.push_back(
-            {{"model", name}, {"converged", false}, {"message", res.verdict.message}});
-        continue;
-      }
-      statics.push_back({{"model", name},
-                         {"converged", true},
-                         {"tip_deflection_m", res.tip_deflection_m},
-                         {"x1_m", res.tip.position_m.x()},
-                         {"assumed_modes_minus_statics_m", r.equilibrium_m - res.tip_deflection_m},
-                         {"modal_truncation_m", r.equilibrium_m - beam_theory},
-                         {"beam_theory_minus_statics_m", beam_theory - res.tip_deflection_m},
-                         {"relative_difference",
-                          (r.equilibrium_m - res.tip_deflection_m) / res.tip_deflection_m}});
-    }
-    if (!context.progress(0.9)) throw engine::Cancelled{};
-
-    // The thesis' 1.8450 m (Solar Cruiser, 2 N): what each reading of the tendon load needs.
-    json thesis = nullptr;
-    if (spec["boom"].value("preset", "") == "solar_cruiser") {
-      const double ei_moment = tension * b.cable_radius_m * L * L / (2.0 * kThesisEquilibriumM);
-      const double ei_force = tension * L * L * L / (3.0 * kThesisEquilibriumM);
-      const double i_hypothesis =
-          std::numbers::pi * (std::pow(kTracOuterRadiusM, 4) - std::pow(kTracInnerRadiusM, 4));
-      modes::BeamSpec h = beam;
-      h.bending_stiffness_nm2 = b.material.youngs_modulus_pa * i_hypothesis;
-      const auto hm = modes::BuildModalModel(h, n, DampingFromJson(spec["damping"]));
-      const double u_h = modes::StaticTipDeflection(
-          hm, modes::GeneralizedForce(hm, modes::TendonLoad::kTipForce, tension, 0.0));
-      std::ostringstream note;
-      note << "The thesis reports 1.8450 m for 2 N on the Solar Cruiser boom and could not match "
-              "its statics model. With the tendon as a tip moment T·r on EI = E·Lyy ("
-           << EI << " N·m²) the assumed modes give " << r.equilibrium_m
-           << " m at this tension (beam theory " << beam_theory
-           << " m; the rest is modal truncation), in line with the statics models (their "
-              "difference from beam theory is the geometric nonlinearity, small at u/L = "
-           << beam_theory / L << "). 1.8450 m would need EI = " << ei_moment
-           << " N·m² under a tip moment, or EI = " << ei_force
-           << " N·m² if the tension were applied as a transverse tip force. A 2 N transverse tip "
-              "force on E·π(ro⁴ − ri⁴) with the TRAC hollow-disk radii 11.39486/5.04486 mm (4× the "
-              "hollow-disk I) gives "
-           << u_h
-           << " m with these modes: consistent with the thesis' number, so a plausible "
-              "(unconfirmed) "
-              "reading is that its code applied the tension as a tip force and used that area "
-              "moment. Not used by this model.";
-      thesis = {{"thesis_equilibrium_m", kThesisEquilibriumM},
-                {"this_equilibrium_m", r.equilibrium_m},
-                {"ratio_thesis_to_this", kThesisEquilibriumM / r.equilibrium_m},
-                {"ei_needed_tip_moment_nm2", ei_moment},
-                {"ei_needed_tip_force_nm2", ei_force},
-                {"hypothesis_tip_force_hollow_disk_4x_m", u_h},
-                {"note", note.str()}};
-    }
+    for (size_t i = 0; i < study.statics.size(); ++i)
+      statics.push_back(StaticsJson(spec["compare_models"][i], study.statics[i]));
+    const json thesis = study.thesis ? ThesisJson(*study.thesis, study, beam) : json(nullptr);
 
     json rows = json::array();
     const auto& env = r.envelope;
@@ -223,7 +208,7 @@ class AssumedModesKind final : public JobKind {
           {"bending_stiffness_nm2", beam.bending_stiffness_nm2},
           {"mass_per_length_kg_m", beam.mass_per_length_kg_m},
           {"tendon_load", spec["tendon_load"]},
-          {"generalized_force", VectorJson(force)}}},
+          {"generalized_force", VectorJson(study.force)}}},
         {"envelope",
          {{"valid", env.valid},
           {"b", env.valid ? json(env.b) : json(nullptr)},
