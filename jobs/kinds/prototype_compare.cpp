@@ -1,12 +1,15 @@
 // Kind prototype_compare (thesis §4.4, §5.6): the chapter-4 prototypes on a 0.25 in winch, the
 // model at the motor set points against the measured equilibria (Table 4.8, shipped with its
 // provenance in engine/prototype/measurements.cpp), the model at the measured torques (Table
-// 4.9), the cable-stretch position ratios (Table 5.9) and a fitted elastic cable law.
+// 4.9), the cable-stretch position ratios (Table 5.9) and a fitted elastic cable law. JSON <->
+// engine::prototype::CompareSpec; model runs and model-vs-measured errors are
+// engine/prototype/study.hpp (RunPrototypeStudy).
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <type_traits>
 
-#include "engine/prototype/prototype_compare.hpp"
+#include "engine/prototype/study.hpp"
 #include "jobs/kinds/boom_json.hpp"
 #include "jobs/kinds/kinds.hpp"
 
@@ -48,7 +51,62 @@ json Row(const proto::EquilibriumRow& r) {
           {"torque_nm", r.torque_nm}};
 }
 
-json Relative(double a, double b) { return b != 0.0 ? json((a - b) / b) : json(nullptr); }
+template <typename T>
+json Opt(const std::optional<T>& v) {
+  if (!v) return nullptr;
+  if constexpr (std::is_same_v<T, proto::EquilibriumRow>) {
+    return Row(*v);
+  } else {
+    return *v;
+  }
+}
+
+json SetPointJson(double set_point_rev, const proto::CompareResult& r,
+                  const proto::MeasuredComparison& c, size_t i) {
+  const auto& cmp = c.set_points[i];
+  json row = {{"set_point_rev", set_point_rev},
+              {"motor_rad", set_point_rev * kTwoPi},
+              {"simulated", Point(r.at_set_points[i])},
+              {"fitted_tip_deflection_m", r.fitted_tip_at_set_points_m[i]},
+              {"thesis_simulated", Opt(cmp.thesis_simulated)},
+              {"measured", Opt(cmp.measured)},
+              {"error", nullptr}};
+  if (cmp.error) {
+    row["error"] = {{"tip_deflection_m", cmp.error->tip_deflection_m},
+                    {"tip_deflection_relative", Opt(cmp.error->tip_deflection_relative)},
+                    {"torque_nm", cmp.error->torque_nm},
+                    {"torque_relative", Opt(cmp.error->torque_relative)}};
+  }
+  return row;
+}
+
+json ElasticJson(const proto::CompareSpec& s, const proto::CompareResult& r,
+                 const proto::MeasuredComparison& c) {
+  const auto& e = r.elastic;
+  json elastic = {{"valid", e.valid}, {"message", e.message}};
+  if (!e.valid) return elastic;
+  json rows = json::array();
+  for (size_t i = 0; i < s.measured.size(); ++i) {
+    rows.push_back({{"motor_rad", s.measured[i].motor_rad},
+                    {"tension_n", r.at_measured_torques[i].tension_n},
+                    {"stretch_m", e.stretch_m[i]},
+                    {"predicted", Point(e.predicted[i])},
+                    {"measured", Row(s.measured[i])}});
+  }
+  elastic.update({{"slack_m", e.slack_m},
+                  {"compliance_m_per_n", e.compliance_m_per_n},
+                  {"ea_n", e.ea_n},
+                  {"cable_free_length_m", s.cable_free_length_m},
+                  {"stretch_rms_residual_m", e.stretch_rms_residual_m},
+                  {"no_slack",
+                   {{"compliance_m_per_n", e.compliance_no_slack_m_per_n},
+                    {"ea_n", Opt(c.ea_no_slack_n)},
+                    {"stretch_rms_residual_m", e.stretch_rms_residual_no_slack_m}}},
+                  {"tip_rms_residual_m", e.tip_rms_residual_m},
+                  {"torque_rms_residual_nm", e.torque_rms_residual_nm},
+                  {"rows", rows}});
+  return elastic;
+}
 
 class PrototypeCompareKind final : public JobKind {
  public:
@@ -78,109 +136,48 @@ class PrototypeCompareKind final : public JobKind {
   json DoRun(const json& spec, const RunContext& context) const override {
     const auto s = SpecFromJson(spec);
     const auto data = *proto::FindPrototypeData(spec["prototype"].get<std::string>());
-    const auto r = proto::RunPrototypeCompare(s, context.progress);
+    const auto study = proto::RunPrototypeStudy(s, data, context.progress);
+    const auto& r = study.model;
+    const auto& c = study.comparison;
     if (!r.verdict.converged) throw JobFailure{"did_not_converge", r.verdict.message};
 
-    // Measured and thesis rows line up with the set points only for the data set's own ones.
-    const bool aligned = s.set_points_rev == data.set_points_rev;
     json set_points = json::array();
-    double tip_err = 0, thesis_tip_err = 0, torque_err = 0, thesis_torque_err = 0;
-    int compared = 0;
-    for (size_t i = 0; i < s.set_points_rev.size(); ++i) {
-      const auto& p = r.at_set_points[i];
-      json row = {{"set_point_rev", s.set_points_rev[i]},
-                  {"motor_rad", s.set_points_rev[i] * kTwoPi},
-                  {"simulated", Point(p)},
-                  {"fitted_tip_deflection_m", r.fitted_tip_at_set_points_m[i]},
-                  {"thesis_simulated", nullptr},
-                  {"measured", nullptr},
-                  {"error", nullptr}};
-      if (aligned && i < data.thesis_simulated.size())
-        row["thesis_simulated"] = Row(data.thesis_simulated[i]);
-      if (aligned && i < s.measured.size()) {
-        const auto& m = s.measured[i];
-        row["measured"] = Row(m);
-        if (p.solved) {
-          row["error"] = {
-              {"tip_deflection_m", p.tip_deflection_m - m.tip_deflection_m},
-              {"tip_deflection_relative", Relative(p.tip_deflection_m, m.tip_deflection_m)},
-              {"torque_nm", p.torque_nm - m.torque_nm},
-              {"torque_relative", Relative(p.torque_nm, m.torque_nm)}};
-          tip_err += p.tip_deflection_m - m.tip_deflection_m;
-          torque_err += p.torque_nm - m.torque_nm;
-          if (i < data.thesis_simulated.size()) {
-            thesis_tip_err += data.thesis_simulated[i].tip_deflection_m - m.tip_deflection_m;
-            thesis_torque_err += data.thesis_simulated[i].torque_nm - m.torque_nm;
-          }
-          ++compared;
-        }
-      }
-      set_points.push_back(std::move(row));
-    }
+    for (size_t i = 0; i < s.set_points_rev.size(); ++i)
+      set_points.push_back(SetPointJson(s.set_points_rev[i], r, c, i));
     json disagreement = nullptr;
-    if (compared > 0) {
-      disagreement = {{"set_points_compared", compared},
-                      {"mean_tip_error_m", tip_err / compared},
-                      {"thesis_mean_tip_error_m", thesis_tip_err / compared},
-                      {"mean_torque_error_nm", torque_err / compared},
-                      {"thesis_mean_torque_error_nm", thesis_torque_err / compared}};
+    if (c.disagreement) {
+      const auto& d = *c.disagreement;
+      disagreement = {{"set_points_compared", d.set_points_compared},
+                      {"mean_tip_error_m", d.mean_tip_error_m},
+                      {"thesis_mean_tip_error_m", d.thesis_mean_tip_error_m},
+                      {"mean_torque_error_nm", d.mean_torque_error_nm},
+                      {"thesis_mean_torque_error_nm", d.thesis_mean_torque_error_nm}};
     }
-
     json at_torque = json::array();
     for (size_t i = 0; i < s.measured.size(); ++i) {
-      const auto& m = s.measured[i];
-      const auto& p = r.at_measured_torques[i];
-      json row = {
-          {"measured", Row(m)}, {"simulated", Point(p)}, {"thesis", nullptr}, {"error", nullptr}};
-      if (i < data.thesis_at_measured_torque.size())
-        row["thesis"] = Row(data.thesis_at_measured_torque[i]);
-      if (p.solved)
-        row["error"] = {{"tip_deflection_m", p.tip_deflection_m - m.tip_deflection_m},
-                        {"motor_rad", p.motor_rad - m.motor_rad}};
+      const auto& t = c.at_measured_torques[i];
+      json row = {{"measured", Row(s.measured[i])},
+                  {"simulated", Point(r.at_measured_torques[i])},
+                  {"thesis", Opt(t.thesis)},
+                  {"error", nullptr}};
+      if (t.error)
+        row["error"] = {{"tip_deflection_m", t.error->tip_deflection_m},
+                        {"motor_rad", t.error->motor_rad}};
       at_torque.push_back(std::move(row));
     }
-
     json stretch = json::array();
     for (size_t i = 0; i < r.stretch_points.size(); ++i) {
       const auto& m = s.measured[i];
       const auto& p = r.stretch_points[i];
-      json thesis_ratio = nullptr;
-      for (const auto& t : data.thesis_stretch)
-        if (std::abs(t.set_point_rad - m.motor_rad) < 2e-3) thesis_ratio = t.position_ratio;
       stretch.push_back({{"motor_rad", m.motor_rad},
                          {"measured_tip_deflection_m", m.tip_deflection_m},
                          {"model_motor_rad", p.solved ? json(p.motor_rad) : json(nullptr)},
                          {"position_ratio", p.solved ? json(r.position_ratio[i]) : json(nullptr)},
-                         {"thesis_position_ratio", thesis_ratio},
+                         {"thesis_position_ratio", Opt(c.thesis_position_ratio[i])},
                          {"message", p.message}});
     }
-
     const auto& e = r.elastic;
-    json elastic = {{"valid", e.valid}, {"message", e.message}};
-    if (e.valid) {
-      json rows = json::array();
-      for (size_t i = 0; i < s.measured.size(); ++i) {
-        rows.push_back({{"motor_rad", s.measured[i].motor_rad},
-                        {"tension_n", r.at_measured_torques[i].tension_n},
-                        {"stretch_m", e.stretch_m[i]},
-                        {"predicted", Point(e.predicted[i])},
-                        {"measured", Row(s.measured[i])}});
-      }
-      elastic.update({{"slack_m", e.slack_m},
-                      {"compliance_m_per_n", e.compliance_m_per_n},
-                      {"ea_n", e.ea_n},
-                      {"cable_free_length_m", s.cable_free_length_m},
-                      {"stretch_rms_residual_m", e.stretch_rms_residual_m},
-                      {"no_slack",
-                       {{"compliance_m_per_n", e.compliance_no_slack_m_per_n},
-                        {"ea_n", e.compliance_no_slack_m_per_n > 0
-                                     ? json(s.cable_free_length_m / e.compliance_no_slack_m_per_n)
-                                     : json(nullptr)},
-                        {"stretch_rms_residual_m", e.stretch_rms_residual_no_slack_m}}},
-                      {"tip_rms_residual_m", e.tip_rms_residual_m},
-                      {"torque_rms_residual_nm", e.torque_rms_residual_nm},
-                      {"rows", rows}});
-    }
+    const json elastic = ElasticJson(s, r, c);
 
     json sweep_rows = json::array();
     for (size_t k = 0; k < r.sweep_tension_n.size(); ++k)
@@ -194,9 +191,10 @@ class PrototypeCompareKind final : public JobKind {
     std::ostringstream summary;
     summary << spec["prototype"].get<std::string>() << " (" << spec["model"].get<std::string>()
             << "): " << s.set_points_rev.size() << " set points";
-    if (compared > 0) {
-      summary << "; model tip deflection exceeds the measured by " << 1e3 * tip_err / compared
-              << " mm on average (thesis " << 1e3 * thesis_tip_err / compared << " mm)";
+    if (c.disagreement) {
+      summary << "; model tip deflection exceeds the measured by "
+              << 1e3 * c.disagreement->mean_tip_error_m << " mm on average (thesis "
+              << 1e3 * c.disagreement->thesis_mean_tip_error_m << " mm)";
     } else {
       summary << "; no measurements for this prototype";
     }
@@ -222,7 +220,7 @@ class PrototypeCompareKind final : public JobKind {
           {"measured_rows", data.measured.size()},
           {"winch_radius_m", data.winch_radius_m},
           {"provenance", data.provenance},
-          {"aligned_with_set_points", aligned}}},
+          {"aligned_with_set_points", c.aligned}}},
         {"verdict", VerdictToJson(r.verdict)},
         {"summary", summary.str()}};
   }
