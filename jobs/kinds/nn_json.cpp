@@ -57,12 +57,6 @@ std::vector<std::string> Names(const json& j, std::size_t size, const std::strin
 
 }  // namespace
 
-Eigen::MatrixXd NetworkModel::Predict(const Eigen::MatrixXd& inputs) const {
-  const Eigen::MatrixXd scaled = input.Apply(inputs);
-  const auto y = engine::nn::Predict(net, scaled.cast<float>());
-  return output.Invert(y.cast<double>());
-}
-
 json NetworkToJson(const NetworkModel& model) {
   json layers = json::array();
   for (int l = 0; l < model.net.layers(); ++l) {

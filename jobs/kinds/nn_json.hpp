@@ -10,18 +10,11 @@
 #include <vector>
 
 #include "engine/common/status.hpp"
-#include "engine/nn/mlp.hpp"
+#include "engine/nn/fk_training.hpp"
 
 namespace cablessail::jobs {
 
-struct NetworkModel {
-  engine::nn::Mlp<float> net{std::vector<int>{1, 1}};
-  engine::nn::Standardizer input, output;
-  std::vector<std::string> input_names, output_names;
-
-  // Raw (SI) inputs, features × samples → raw outputs.
-  Eigen::MatrixXd Predict(const Eigen::MatrixXd& inputs) const;
-};
+using NetworkModel = engine::nn::RegressionNetwork;
 
 nlohmann::json NetworkToJson(const NetworkModel& model);
 // Checks shapes and finiteness; errors name paths relative to the weights object ("/layers/2").
