@@ -9,6 +9,7 @@
 #include <limits>
 #include <utility>
 
+#include "engine/common/dormand_prince.hpp"
 #include "engine/common/roots.hpp"
 
 namespace cablessail::engine::motor {
@@ -432,61 +433,22 @@ class Model {
   mutable long evals_ = 0;
 };
 
-// Dormand–Prince 5(4) tableau.
-constexpr double kA21 = 1.0 / 5.0;
-constexpr double kA31 = 3.0 / 40.0, kA32 = 9.0 / 40.0;
-constexpr double kA41 = 44.0 / 45.0, kA42 = -56.0 / 15.0, kA43 = 32.0 / 9.0;
-constexpr double kA51 = 19372.0 / 6561.0, kA52 = -25360.0 / 2187.0, kA53 = 64448.0 / 6561.0,
-                 kA54 = -212.0 / 729.0;
-constexpr double kA61 = 9017.0 / 3168.0, kA62 = -355.0 / 33.0, kA63 = 46732.0 / 5247.0,
-                 kA64 = 49.0 / 176.0, kA65 = -5103.0 / 18656.0;
-constexpr double kB1 = 35.0 / 384.0, kB3 = 500.0 / 1113.0, kB4 = 125.0 / 192.0,
-                 kB5 = -2187.0 / 6784.0, kB6 = 11.0 / 84.0;
-constexpr double kE1 = 71.0 / 57600.0, kE3 = -71.0 / 16695.0, kE4 = 71.0 / 1920.0,
-                 kE5 = -17253.0 / 339200.0, kE6 = 22.0 / 525.0, kE7 = -1.0 / 40.0;
-
+// The motor model's Dormand–Prince 5(4) step (engine/common/dormand_prince.hpp) in a fixed
+// friction phase; the energy quadratures are integrated but not error-controlled.
 class Stepper {
  public:
-  Stepper(const Model& model, double rtol, double atol) : model_(model), rtol_(rtol), atol_(atol) {}
+  Stepper(const Model& model, double rtol, double atol)
+      : model_(model), dp_(rtol, atol, kNControlled) {}
 
   // One step of size h from (y0, k1 = f(y0)); writes y1 and k7 = f(y1); returns the scaled error
   // norm (max over the controlled states).
   double Step(const State& y0, const State& k1, double h, Phase ph, State& y1, State& k7) {
-    State tmp;
-    for (int i = 0; i < kN; ++i) tmp[i] = y0[i] + h * kA21 * k1[i];
-    model_.Rhs(tmp, ph, k2_);
-    for (int i = 0; i < kN; ++i) tmp[i] = y0[i] + h * (kA31 * k1[i] + kA32 * k2_[i]);
-    model_.Rhs(tmp, ph, k3_);
-    for (int i = 0; i < kN; ++i)
-      tmp[i] = y0[i] + h * (kA41 * k1[i] + kA42 * k2_[i] + kA43 * k3_[i]);
-    model_.Rhs(tmp, ph, k4_);
-    for (int i = 0; i < kN; ++i) {
-      tmp[i] = y0[i] + h * (kA51 * k1[i] + kA52 * k2_[i] + kA53 * k3_[i] + kA54 * k4_[i]);
-    }
-    model_.Rhs(tmp, ph, k5_);
-    for (int i = 0; i < kN; ++i) {
-      tmp[i] = y0[i] +
-               h * (kA61 * k1[i] + kA62 * k2_[i] + kA63 * k3_[i] + kA64 * k4_[i] + kA65 * k5_[i]);
-    }
-    model_.Rhs(tmp, ph, k6_);
-    for (int i = 0; i < kN; ++i) {
-      y1[i] = y0[i] + h * (kB1 * k1[i] + kB3 * k3_[i] + kB4 * k4_[i] + kB5 * k5_[i] + kB6 * k6_[i]);
-    }
-    model_.Rhs(y1, ph, k7);
-    double err = 0.0;
-    for (int i = 0; i < kNControlled; ++i) {
-      const double e = h * (kE1 * k1[i] + kE3 * k3_[i] + kE4 * k4_[i] + kE5 * k5_[i] +
-                            kE6 * k6_[i] + kE7 * k7[i]);
-      const double sc = atol_ + rtol_ * std::max(std::abs(y0[i]), std::abs(y1[i]));
-      err = std::max(err, std::abs(e) / sc);
-    }
-    return err;
+    return dp_.Step([&](const State& y, State& dy) { model_.Rhs(y, ph, dy); }, y0, k1, h, y1, k7);
   }
 
  private:
   const Model& model_;
-  double rtol_, atol_;
-  State k2_{}, k3_{}, k4_{}, k5_{}, k6_{};
+  DormandPrince54<kN> dp_;
 };
 
 struct LimitTracker {
@@ -545,70 +507,71 @@ LinearStability Linearise(const Model& model, const State& y, const std::vector<
 
 }  // namespace
 
-MotorRunResult RunMotor(const MotorRunSpec& spec, const ProgressCallback& progress,
-                        FieldErrors* errors) {
-  MotorRunResult res;
-  {
-    FieldErrors e = spec.Validate();
-    if (!e.empty()) {
-      res.verdict.message = "invalid spec: " + e.front().path + " " + e.front().message;
-      if (errors) *errors = std::move(e);
-      return res;
-    }
-  }
-  Model model(spec);
-  const IntegratorOptions& opt = spec.integrator;
-  Stepper stepper(model, opt.relative_tolerance, opt.absolute_tolerance);
-  const double t_end = spec.duration_s;
-  const double ts = spec.controller.sample_time_s;
+namespace {
 
-  State y{};
-  y[kTheta] = spec.initial_position_rad;
-  y[kOmega] = model.ideal() ? 0.0 : spec.initial_velocity_rad_s;
-  y[kPf] = spec.initial_position_rad;
-  Phase ph;
-  if (model.discrete()) model.Tick(y);
-  if (!model.ideal()) {
-    if (y[kOmega] != 0.0) {
-      ph.dir = y[kOmega] > 0.0 ? 1 : -1;
-    } else {
-      const double tnet = model.NetTorque(y);
-      ph.stuck = std::abs(tnet) < model.static_friction();
-      ph.dir = tnet >= 0.0 ? 1 : -1;
-    }
+constexpr long kMaxFrictionEvents = 1'000'000;  // then friction is handled without events
+
+// One motor run: the integration state and what is observed along it. Integrate() alternates
+// DOPRI5 steps (Stepper), step control (Reject / NextStepSize), the friction-event locator
+// (FrictionEvents / Locate) and the observer (Observe, output samples); Finish() writes the
+// summary, stability, limits, warnings and text.
+class MotorRun {
+ public:
+  MotorRun(const MotorRunSpec& spec, const ProgressCallback& progress)
+      : spec_(spec),
+        progress_(progress),
+        model_(spec),
+        opt_(spec.integrator),
+        stepper_(model_, opt_.relative_tolerance, opt_.absolute_tolerance),
+        t_end_(spec.duration_s),
+        ts_(spec.controller.sample_time_s),
+        track_band_(spec.mode == MotorMode::kPosition),
+        band_(std::max(spec.settling_band_fraction *
+                           std::abs(spec.setpoint.position_rad - spec.initial_position_rad),
+                       1e-9)) {}
+
+  MotorRunResult Run() {
+    if (!Start()) return std::move(res_);
+    Integrate();
+    Finish();
+    return std::move(res_);
   }
-  const State y_start = y;
-  {
+
+ private:
+  enum class EventOutcome { kNone, kRetry, kEvent };
+
+  // Initial state and friction phase; false (with the verdict) if the model is not finite there.
+  bool Start() {
+    y_[kTheta] = spec_.initial_position_rad;
+    y_[kOmega] = model_.ideal() ? 0.0 : spec_.initial_velocity_rad_s;
+    y_[kPf] = spec_.initial_position_rad;
+    if (model_.discrete()) model_.Tick(y_);
+    if (!model_.ideal()) {
+      if (y_[kOmega] != 0.0) {
+        ph_.dir = y_[kOmega] > 0.0 ? 1 : -1;
+      } else {
+        const double tnet = model_.NetTorque(y_);
+        ph_.stuck = std::abs(tnet) < model_.static_friction();
+        ph_.dir = tnet >= 0.0 ? 1 : -1;
+      }
+    }
+    y_start_ = y_;
     State f0;
-    model.Rhs(y, ph, f0);
+    model_.Rhs(y_, ph_, f0);
     bool finite = true;
     for (double v : f0) finite = finite && std::isfinite(v);
-    if (!finite || !std::isfinite(model.LoadTorque(y[kTheta]))) {
-      res.verdict.message = "the model is not finite at the initial state (check the load)";
-      res.summary_text =
-          std::string(MotorModeName(spec.mode)) + " mode: FAILED: " + res.verdict.message;
-      return res;
+    if (!finite || !std::isfinite(model_.LoadTorque(y_[kTheta]))) {
+      res_.verdict.message = "the model is not finite at the initial state (check the load)";
+      res_.summary_text =
+          std::string(MotorModeName(spec_.mode)) + " mode: FAILED: " + res_.verdict.message;
+      return false;
     }
+    sum_.total_inertia_kg_m2 = model_.inertia();
+    return true;
   }
 
-  LimitTracker lim_current{{"safe_current", "A", spec.limits.safe_current_a}};
-  LimitTracker lim_regen_cont{{"regen_continuous", "W", spec.limits.regen_continuous_w}};
-  LimitTracker lim_regen_peak{{"regen_peak", "W", spec.limits.regen_peak_w}};
-  LimitTracker lim_supply{{"supply_power", "W", spec.limits.supply_power_w}};
-  MotorRunSummary& sum = res.summary;
-  sum.total_inertia_kg_m2 = model.inertia();
-  // Settling: position mode is tracked at every accepted step against the set point; the other
-  // modes settle toward their final position, known only at the end (output samples are used).
-  const bool track_band = spec.mode == MotorMode::kPosition;
-  const double band = std::max(spec.settling_band_fraction *
-                                   std::abs(spec.setpoint.position_rad - spec.initial_position_rad),
-                               1e-9);
-  double last_outside_s = -1.0, first_inside_s = 0.0;
-  bool inside_after_outside = true;
-
-  const double radius = spec.winch.radius_m;
-  auto make_sample = [&](double t, const State& s) {
-    const Point pt = model.Evaluate(s, ph, nullptr);
+  MotorSample MakeSample(double t, const State& s) const {
+    const Point pt = model_.Evaluate(s, ph_, nullptr);
     MotorSample m;
     m.t_s = t;
     m.position_rad = s[kTheta];
@@ -620,284 +583,315 @@ MotorRunResult RunMotor(const MotorRunSpec& spec, const ProgressCallback& progre
     m.torque_nm = pt.te;
     m.load_torque_nm = pt.tl;
     m.friction_torque_nm = pt.bf;
-    m.cable_tension_n = pt.tl / radius;
+    m.cable_tension_n = pt.tl / spec_.winch.radius_m;
     m.mech_power_w = pt.pmech;
     m.loss_power_w = pt.ploss;
     m.input_power_w = pt.pin;
-    if (!spec.load.tip_deflection_poly_m.empty()) {
-      m.tip_deflection_m = Horner(spec.load.tip_deflection_poly_m, pt.tl);
+    if (!spec_.load.tip_deflection_poly_m.empty()) {
+      m.tip_deflection_m = Horner(spec_.load.tip_deflection_poly_m, pt.tl);
     }
-    m.stuck = ph.stuck;
+    m.stuck = ph_.stuck;
     return m;
-  };
-  auto observe = [&](double t, const State& s, double dt) {
-    const Point pt = model.Evaluate(s, ph, nullptr);
+  }
+
+  // Peaks, limits and (position mode) the settling band, at every accepted step and event.
+  void Observe(double t, const State& s, double dt) {
+    const Point pt = model_.Evaluate(s, ph_, nullptr);
     const double imag = std::hypot(pt.id, pt.iq);
-    sum.peak_velocity_rad_s = std::max(sum.peak_velocity_rad_s, std::abs(pt.omega));
-    sum.peak_current_a = std::max(sum.peak_current_a, imag);
-    sum.peak_iq_a = std::max(sum.peak_iq_a, std::abs(pt.iq));
-    sum.peak_mech_power_w = std::max(sum.peak_mech_power_w, std::abs(pt.pmech));
-    sum.peak_loss_power_w = std::max(sum.peak_loss_power_w, pt.ploss);
-    sum.peak_input_power_w = std::max(sum.peak_input_power_w, pt.pin);
-    lim_current.Observe(imag, t, dt);
-    lim_regen_cont.Observe(std::max(0.0, -pt.pin), t, dt);
-    lim_regen_peak.Observe(std::max(0.0, -pt.pin), t, dt);
-    lim_supply.Observe(pt.pin, t, dt);
-    if (track_band && std::abs(s[kTheta] - spec.setpoint.position_rad) > band) {
-      last_outside_s = t;
-      inside_after_outside = false;
-    } else if (track_band && !inside_after_outside) {
-      first_inside_s = t;
-      inside_after_outside = true;
+    sum_.peak_velocity_rad_s = std::max(sum_.peak_velocity_rad_s, std::abs(pt.omega));
+    sum_.peak_current_a = std::max(sum_.peak_current_a, imag);
+    sum_.peak_iq_a = std::max(sum_.peak_iq_a, std::abs(pt.iq));
+    sum_.peak_mech_power_w = std::max(sum_.peak_mech_power_w, std::abs(pt.pmech));
+    sum_.peak_loss_power_w = std::max(sum_.peak_loss_power_w, pt.ploss);
+    sum_.peak_input_power_w = std::max(sum_.peak_input_power_w, pt.pin);
+    lim_current_.Observe(imag, t, dt);
+    lim_regen_cont_.Observe(std::max(0.0, -pt.pin), t, dt);
+    lim_regen_peak_.Observe(std::max(0.0, -pt.pin), t, dt);
+    lim_supply_.Observe(pt.pin, t, dt);
+    if (track_band_ && std::abs(s[kTheta] - spec_.setpoint.position_rad) > band_) {
+      last_outside_s_ = t;
+      inside_after_outside_ = false;
+    } else if (track_band_ && !inside_after_outside_) {
+      first_inside_s_ = t;
+      inside_after_outside_ = true;
     }
-  };
+  }
 
-  const long n_out = static_cast<long>(std::llround(std::ceil(t_end / spec.output_dt_s - 1e-9)));
-  res.series.reserve(static_cast<size_t>(n_out) + 1);
-  res.series.push_back(make_sample(0.0, y));
-  observe(0.0, y, 0.0);
+  double OutTime(long k) const {
+    return std::min(t_end_, static_cast<double>(k) * spec_.output_dt_s);
+  }
+  double TickTime(long k) const { return static_cast<double>(k) * ts_; }
 
-  long out_k = 1;
-  auto out_time = [&](long k) {
-    return std::min(t_end, static_cast<double>(k) * spec.output_dt_s);
-  };
-  long tick_k = 1;
-  auto tick_time = [&](long k) { return static_cast<double>(k) * ts; };
+  void Report(double fraction) {
+    if (!progress_ || !(fraction > last_reported_)) return;
+    last_reported_ = fraction;
+    if (!progress_(fraction)) throw Cancelled{};
+  }
 
-  State k1, y1, k7;
-  model.Rhs(y, ph, k1);
-  double t = 0.0;
-  double h = std::min(opt.initial_step_s, opt.max_step_s);
-  double err_prev = 1e-4;
-  const long max_events = 1'000'000;
-  bool failed = false;
+  void Fail(std::string message) {
+    res_.verdict.message = std::move(message);
+    failed_ = true;
+  }
 
-  // False position (Illinois, engine/common/roots.hpp) on the step size for g crossing zero inside
-  // (0, h_full].
-  auto locate = [&](const State& y0, const State& k1_0, double h_full, double g0, double g1,
-                    auto g_of) {
-    State ym = y1, km;
-    const auto root = FindRootIllinois(
-        [&](double hm) {
-          stepper.Step(y0, k1_0, hm, ph, ym, km);
-          return g_of(ym);
-        },
-        0.0, h_full, g0, g1, 80,
-        [&](double, double gm, double a, double b) {
-          return std::abs(gm) <= 1e-13 || (b - a) <= 1e-15 * std::max(1.0, t);
-        });
-    return std::make_pair(root.evaluations > 0 ? root.x : h_full, ym);
-  };
-
-  double last_reported = -1.0;
-  auto report = [&](double fraction) {
-    if (!progress || !(fraction > last_reported)) return;
-    last_reported = fraction;
-    if (!progress(fraction)) throw Cancelled{};
-  };
-  auto log_event = [&](double t_ev, FrictionEvent::Kind kind, double theta, double tnet) {
-    if (res.friction_events.size() < kMaxLoggedFrictionEvents) {
-      res.friction_events.push_back({t_ev, kind, theta, tnet});
+  void Integrate() {
+    const long n_out =
+        static_cast<long>(std::llround(std::ceil(t_end_ / spec_.output_dt_s - 1e-9)));
+    res_.series.reserve(static_cast<size_t>(n_out) + 1);
+    res_.series.push_back(MakeSample(0.0, y_));
+    Observe(0.0, y_, 0.0);
+    model_.Rhs(y_, ph_, k1_);
+    h_ = std::min(opt_.initial_step_s, opt_.max_step_s);
+    while (t_ < t_end_) {
+      double t_stop = OutTime(out_k_);
+      if (model_.discrete()) t_stop = std::min(t_stop, TickTime(tick_k_));
+      const double remaining = t_stop - t_;
+      const bool capped = h_ >= remaining;
+      const double hs = capped ? remaining : h_;
+      if (hs <= 1e-14 * std::max(1.0, t_) && !capped) {
+        Fail(Format("step size underflow at t = %.6g s", t_));
+        break;
+      }
+      const double err = stepper_.Step(y_, k1_, hs, ph_, y1_, k7_);
+      if (!(err <= 1.0)) {
+        Reject(err, hs);
+        continue;
+      }
+      ++sum_.steps;
+      if ((sum_.steps & 4095) == 0) Report(t_ / t_end_);
+      if (sum_.steps > opt_.max_steps) {
+        Fail(Format("step budget exhausted at t = %.6g s", t_));
+        break;
+      }
+      NextStepSize(err, hs, capped);
+      if (Diverged()) {
+        Fail(Format("the simulation diverged at t = %.6g s", t_ + hs));
+        break;
+      }
+      // A sign change of the event function inside the step that the end points do not show
+      // (ω dipping through zero and back, or a torque spike through ±Bs,max): look at the cubic
+      // Hermite interpolant of the step and retry shorter if it crosses.
+      const EventOutcome ev =
+          !model_.ideal() && HiddenCrossing(hs) ? EventOutcome::kRetry : FrictionEvents(hs);
+      if (ev == EventOutcome::kRetry) {
+        h_ = 0.25 * hs;
+        --sum_.steps;
+        continue;
+      }
+      if (ev == EventOutcome::kEvent) {
+        model_.Rhs(y_, ph_, k1_);
+        continue;
+      }
+      Advance(capped, t_stop, hs);
     }
-  };
-  auto hermite = [](double a, double b, double fa, double fb, double h_step, double u) {
+  }
+
+  // Step control: shrink after a rejected step (error norm > 1).
+  void Reject(double err, double hs) {
+    ++sum_.rejected_steps;
+    const double fac = std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -0.2)) : 0.2;
+    h_ = hs * fac;
+  }
+
+  // Step size for the next step (PI controller, Gustafsson / Hairer DOPRI5 constants).
+  void NextStepSize(double err, double hs, bool capped) {
+    const double e = std::max(err, 1e-10);
+    double fac = 0.9 * std::pow(e, -0.17) * std::pow(err_prev_, 0.04);
+    fac = std::clamp(fac, 0.2, 5.0);
+    err_prev_ = e;
+    // A step shortened to land on an output time or tick says nothing about the step size
+    // the solution allows: do not let it shrink the next one.
+    h_ = std::min(opt_.max_step_s, capped ? std::max(h_, hs * fac) : hs * fac);
+  }
+
+  bool Diverged() const {
+    bool finite = true;
+    for (double v : y1_) finite = finite && std::isfinite(v);
+    return !finite || std::abs(y1_[kOmega]) > 1e6 || std::abs(y1_[kIq]) > 1e6 ||
+           std::abs(y1_[kTheta]) > 1e9;
+  }
+
+  static double Hermite(double a, double b, double fa, double fb, double h_step, double u) {
     const double u2 = u * u, u3 = u2 * u;
     return (2 * u3 - 3 * u2 + 1) * a + (u3 - 2 * u2 + u) * h_step * fa + (-2 * u3 + 3 * u2) * b +
            (u3 - u2) * h_step * fb;
-  };
-  auto hidden_crossing = [&](const State& a, const State& fa, const State& b, const State& fb,
-                             double h_step) {
-    const double bs = model.static_friction();
+  }
+
+  bool HiddenCrossing(double h_step) const {
+    const State &a = y_, &fa = k1_, &b = y1_, &fb = k7_;
+    const double bs = model_.static_friction();
     for (int k = 1; k < 8; ++k) {
       const double u = k / 8.0;
-      if (!ph.stuck) {
-        if (ph.dir * a[kOmega] > 0.0 && ph.dir * b[kOmega] > 0.0 &&
-            ph.dir * hermite(a[kOmega], b[kOmega], fa[kOmega], fb[kOmega], h_step, u) < 0.0) {
+      if (!ph_.stuck) {
+        if (ph_.dir * a[kOmega] > 0.0 && ph_.dir * b[kOmega] > 0.0 &&
+            ph_.dir * Hermite(a[kOmega], b[kOmega], fa[kOmega], fb[kOmega], h_step, u) < 0.0) {
           return true;
         }
       } else {
         State m = a;
-        m[kId] = hermite(a[kId], b[kId], fa[kId], fb[kId], h_step, u);
-        m[kIq] = hermite(a[kIq], b[kIq], fa[kIq], fb[kIq], h_step, u);
-        if (bs - std::abs(model.NetTorque(b)) > 0.0 && bs - std::abs(model.NetTorque(m)) < 0.0) {
+        m[kId] = Hermite(a[kId], b[kId], fa[kId], fb[kId], h_step, u);
+        m[kIq] = Hermite(a[kIq], b[kIq], fa[kIq], fb[kIq], h_step, u);
+        if (bs - std::abs(model_.NetTorque(b)) > 0.0 && bs - std::abs(model_.NetTorque(m)) < 0.0) {
           return true;
         }
       }
     }
     return false;
-  };
+  }
 
-  while (t < t_end) {
-    double t_stop = out_time(out_k);
-    if (model.discrete()) t_stop = std::min(t_stop, tick_time(tick_k));
-    const double remaining = t_stop - t;
-    const bool capped = h >= remaining;
-    const double hs = capped ? remaining : h;
-    if (hs <= 1e-14 * std::max(1.0, t) && !capped) {
-      res.verdict.message = Format("step size underflow at t = %.6g s", t);
-      failed = true;
-      break;
-    }
-    const double err = stepper.Step(y, k1, hs, ph, y1, k7);
-    if (!(err <= 1.0)) {
-      ++sum.rejected_steps;
-      const double fac = std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -0.2)) : 0.2;
-      h = hs * fac;
-      continue;
-    }
-    ++sum.steps;
-    if ((sum.steps & 4095) == 0) report(t / t_end);
-    if (sum.steps > opt.max_steps) {
-      res.verdict.message = Format("step budget exhausted at t = %.6g s", t);
-      failed = true;
-      break;
-    }
-    // Step size for the next step (PI controller, Gustafsson / Hairer DOPRI5 constants).
-    {
-      const double e = std::max(err, 1e-10);
-      double fac = 0.9 * std::pow(e, -0.17) * std::pow(err_prev, 0.04);
-      fac = std::clamp(fac, 0.2, 5.0);
-      err_prev = e;
-      // A step shortened to land on an output time or tick says nothing about the step size
-      // the solution allows: do not let it shrink the next one.
-      h = std::min(opt.max_step_s, capped ? std::max(h, hs * fac) : hs * fac);
-    }
+  // False position (Illinois, engine/common/roots.hpp) on the step size for g crossing zero
+  // inside (0, h_full] of the step from (y_, k1_).
+  template <typename G>
+  std::pair<double, State> Locate(double h_full, double g0, double g1, const G& g_of) {
+    State ym = y1_, km;
+    const auto root = FindRootIllinois(
+        [&](double hm) {
+          stepper_.Step(y_, k1_, hm, ph_, ym, km);
+          return g_of(ym);
+        },
+        0.0, h_full, g0, g1, 80,
+        [&](double, double gm, double a, double b) {
+          return std::abs(gm) <= 1e-13 || (b - a) <= 1e-15 * std::max(1.0, t_);
+        });
+    return std::make_pair(root.evaluations > 0 ? root.x : h_full, ym);
+  }
 
-    {
-      bool finite = true;
-      for (double v : y1) finite = finite && std::isfinite(v);
-      if (!finite || std::abs(y1[kOmega]) > 1e6 || std::abs(y1[kIq]) > 1e6 ||
-          std::abs(y1[kTheta]) > 1e9) {
-        res.verdict.message = Format("the simulation diverged at t = %.6g s", t + hs);
-        failed = true;
-        break;
-      }
+  void LogEvent(double t_ev, FrictionEvent::Kind kind, double theta, double tnet) {
+    if (res_.friction_events.size() < kMaxLoggedFrictionEvents) {
+      res_.friction_events.push_back({t_ev, kind, theta, tnet});
     }
+  }
 
-    // A sign change of the event function inside the step that the end points do not show
-    // (ω dipping through zero and back, or a torque spike through ±Bs,max): look at the cubic
-    // Hermite interpolant of the step and retry shorter if it crosses.
-    if (!model.ideal() && hidden_crossing(y, k1, y1, k7, hs)) {
-      h = 0.25 * hs;
-      --sum.steps;
-      continue;
-    }
-
-    // Friction events.
-    bool event = false;
-    if (!model.ideal() && sum.stick_events + sum.breakaway_events < max_events) {
-      if (!ph.stuck) {
-        const double g0 = ph.dir * y[kOmega];
-        const double g1 = ph.dir * y1[kOmega];
-        if (g1 < 0.0 && g0 <= 0.0) {
-          // Left rest and came back within one step (only right after a breakaway): retry shorter.
-          h = 0.25 * hs;
-          --sum.steps;
-          continue;
-        }
-        if (g1 < 0.0 && g0 > 0.0) {
-          auto [he, ye] =
-              locate(y, k1, hs, g0, g1, [&](const State& s) { return ph.dir * s[kOmega]; });
-          const double t_ev = t + he;
-          ye[kOmega] = 0.0;
-          const double tnet = model.NetTorque(ye);
-          if (std::abs(tnet) < model.static_friction()) {
-            ph.stuck = true;
-            ++sum.stick_events;
-            log_event(t_ev, FrictionEvent::Kind::kStick, ye[kTheta], tnet);
-          } else {
-            ph.dir = tnet > 0.0 ? 1 : -1;
-            ++sum.breakaway_events;
-            log_event(t_ev, FrictionEvent::Kind::kReversal, ye[kTheta], tnet);
-          }
-          observe(t_ev, ye, he);
-          t = t_ev;
-          y = ye;
-          event = true;
-        }
+  // Stick (ω reaches 0 with |net torque| < Bs), reversal, or breakaway (|net torque| reaches Bs)
+  // inside the accepted step: moves to the event and switches the phase.
+  EventOutcome FrictionEvents(double hs) {
+    if (model_.ideal() || sum_.stick_events + sum_.breakaway_events >= kMaxFrictionEvents)
+      return EventOutcome::kNone;
+    if (!ph_.stuck) {
+      const double g0 = ph_.dir * y_[kOmega];
+      const double g1 = ph_.dir * y1_[kOmega];
+      // Left rest and came back within one step (only right after a breakaway): retry shorter.
+      if (g1 < 0.0 && g0 <= 0.0) return EventOutcome::kRetry;
+      if (!(g1 < 0.0 && g0 > 0.0)) return EventOutcome::kNone;
+      auto [he, ye] = Locate(hs, g0, g1, [&](const State& s) { return ph_.dir * s[kOmega]; });
+      const double t_ev = t_ + he;
+      ye[kOmega] = 0.0;
+      const double tnet = model_.NetTorque(ye);
+      if (std::abs(tnet) < model_.static_friction()) {
+        ph_.stuck = true;
+        ++sum_.stick_events;
+        LogEvent(t_ev, FrictionEvent::Kind::kStick, ye[kTheta], tnet);
       } else {
-        const double bs = model.static_friction();
-        const double g1 = bs - std::abs(model.NetTorque(y1));
-        if (g1 <= 0.0) {
-          const double g0 = bs - std::abs(model.NetTorque(y));
-          auto [he, ye] = locate(y, k1, hs, g0, g1,
-                                 [&](const State& s) { return bs - std::abs(model.NetTorque(s)); });
-          const double tnet = model.NetTorque(ye);
-          ph.stuck = false;
-          ph.dir = tnet > 0.0 ? 1 : -1;
-          ++sum.breakaway_events;
-          log_event(t + he, FrictionEvent::Kind::kBreakaway, ye[kTheta], tnet);
-          observe(t + he, ye, he);
-          t += he;
-          y = ye;
-          event = true;
-        }
+        ph_.dir = tnet > 0.0 ? 1 : -1;
+        ++sum_.breakaway_events;
+        LogEvent(t_ev, FrictionEvent::Kind::kReversal, ye[kTheta], tnet);
       }
+      Observe(t_ev, ye, he);
+      t_ = t_ev;
+      y_ = ye;
+      return EventOutcome::kEvent;
     }
-    if (event) {
-      model.Rhs(y, ph, k1);
-      continue;
-    }
+    const double bs = model_.static_friction();
+    const double g1 = bs - std::abs(model_.NetTorque(y1_));
+    if (!(g1 <= 0.0)) return EventOutcome::kNone;
+    const double g0 = bs - std::abs(model_.NetTorque(y_));
+    auto [he, ye] =
+        Locate(hs, g0, g1, [&](const State& s) { return bs - std::abs(model_.NetTorque(s)); });
+    const double tnet = model_.NetTorque(ye);
+    ph_.stuck = false;
+    ph_.dir = tnet > 0.0 ? 1 : -1;
+    ++sum_.breakaway_events;
+    LogEvent(t_ + he, FrictionEvent::Kind::kBreakaway, ye[kTheta], tnet);
+    Observe(t_ + he, ye, he);
+    t_ += he;
+    y_ = ye;
+    return EventOutcome::kEvent;
+  }
 
-    t = capped ? t_stop : t + hs;
-    y = y1;
-    k1 = k7;
-    observe(t, y, hs);
-    if (capped) {
-      if (model.discrete() && t == tick_time(tick_k)) {
-        model.Tick(y);
-        ++tick_k;
-        model.Rhs(y, ph, k1);
-      }
-      if (t == out_time(out_k)) {
-        res.series.push_back(make_sample(t, y));
-        ++out_k;
-        report(t / t_end);
-      }
+  // Accepts the step; at a tick runs the discrete controller, at an output time takes a sample.
+  void Advance(bool capped, double t_stop, double hs) {
+    t_ = capped ? t_stop : t_ + hs;
+    y_ = y1_;
+    k1_ = k7_;
+    Observe(t_, y_, hs);
+    if (!capped) return;
+    if (model_.discrete() && t_ == TickTime(tick_k_)) {
+      model_.Tick(y_);
+      ++tick_k_;
+      model_.Rhs(y_, ph_, k1_);
+    }
+    if (t_ == OutTime(out_k_)) {
+      res_.series.push_back(MakeSample(t_, y_));
+      ++out_k_;
+      Report(t_ / t_end_);
     }
   }
 
-  // Summary.
-  const MotorSample last = make_sample(t, y);
-  sum.final_position_rad = last.position_rad;
-  sum.final_velocity_rad_s = last.velocity_rad_s;
-  sum.final_id_a = last.id_a;
-  sum.final_iq_a = last.iq_a;
-  sum.final_load_torque_nm = last.load_torque_nm;
-  sum.final_torque_nm = last.torque_nm;
-  sum.stuck_at_end = ph.stuck;
-  const bool position_mode = spec.mode == MotorMode::kPosition;
-  sum.target_position_rad = position_mode ? spec.setpoint.position_rad : last.position_rad;
-  sum.final_position_error_rad =
-      position_mode ? spec.setpoint.position_rad - last.position_rad : 0.0;
-  if (track_band) {
-    if (inside_after_outside) {
-      sum.settling_time_s = last_outside_s < 0.0 ? 0.0 : first_inside_s;
+  void Finish() {
+    const MotorSample last = MakeSample(t_, y_);
+    sum_.final_position_rad = last.position_rad;
+    sum_.final_velocity_rad_s = last.velocity_rad_s;
+    sum_.final_id_a = last.id_a;
+    sum_.final_iq_a = last.iq_a;
+    sum_.final_load_torque_nm = last.load_torque_nm;
+    sum_.final_torque_nm = last.torque_nm;
+    sum_.stuck_at_end = ph_.stuck;
+    const bool position_mode = spec_.mode == MotorMode::kPosition;
+    sum_.target_position_rad = position_mode ? spec_.setpoint.position_rad : last.position_rad;
+    sum_.final_position_error_rad =
+        position_mode ? spec_.setpoint.position_rad - last.position_rad : 0.0;
+    Settling();
+    Energy();
+    sum_.rhs_evaluations = model_.evaluations();
+    sum_.stability = Stability();
+    if (model_.discrete()) sum_.stability.note += " (discrete sampling not included)";
+    res_.limits = {lim_current_.check, lim_regen_cont_.check, lim_regen_peak_.check,
+                   lim_supply_.check};
+    for (LimitCheck& c : res_.limits) c.excess = c.exceeded ? c.peak - c.limit : 0.0;
+    if (!failed_) {
+      res_.verdict.converged = true;
+      res_.verdict.message = "reached the end of the run";
     }
-  } else {
-    const double band_final = std::max(
-        spec.settling_band_fraction * std::abs(sum.target_position_rad - spec.initial_position_rad),
-        1e-9);
+    res_.verdict.iterations =
+        static_cast<int>(std::min<long>(sum_.steps, std::numeric_limits<int>::max()));
+    res_.verdict.residual = sum_.energy.balance_relative;
+    Warnings();
+    res_.summary_text = SummaryText();
+  }
+
+  // Position mode is tracked at every accepted step against the set point; the other modes settle
+  // toward their final position, known only at the end (output samples are used).
+  void Settling() {
+    if (track_band_) {
+      if (inside_after_outside_)
+        sum_.settling_time_s = last_outside_s_ < 0.0 ? 0.0 : first_inside_s_;
+      return;
+    }
+    const double band_final =
+        std::max(spec_.settling_band_fraction *
+                     std::abs(sum_.target_position_rad - spec_.initial_position_rad),
+                 1e-9);
     std::optional<double> settle = 0.0;
-    for (size_t i = 0; i < res.series.size(); ++i) {
-      if (std::abs(res.series[i].position_rad - sum.target_position_rad) > band_final) {
-        settle =
-            i + 1 < res.series.size() ? std::optional<double>(res.series[i + 1].t_s) : std::nullopt;
+    const auto& series = res_.series;
+    for (size_t i = 0; i < series.size(); ++i) {
+      if (std::abs(series[i].position_rad - sum_.target_position_rad) > band_final) {
+        settle = i + 1 < series.size() ? std::optional<double>(series[i + 1].t_s) : std::nullopt;
       }
     }
-    sum.settling_time_s = settle;
+    sum_.settling_time_s = settle;
   }
-  {
-    MotorEnergy& e = sum.energy;
-    e.input_j = y[kEin];
-    e.copper_loss_j = y[kEloss];
-    e.mechanical_j = y[kEmech];
-    e.friction_j = y[kEfric];
-    e.load_work_j = y[kEload];
-    if (!model.ideal()) {
-      e.magnetic_change_j = model.MagneticEnergy(y) - model.MagneticEnergy(y_start);
-      const double w1 = ph.stuck ? 0.0 : y[kOmega];
-      e.kinetic_change_j = 0.5 * model.inertia() * (w1 * w1 - y_start[kOmega] * y_start[kOmega]);
+
+  // Energy balance over the run from the quadrature states.
+  void Energy() {
+    MotorEnergy& e = sum_.energy;
+    e.input_j = y_[kEin];
+    e.copper_loss_j = y_[kEloss];
+    e.mechanical_j = y_[kEmech];
+    e.friction_j = y_[kEfric];
+    e.load_work_j = y_[kEload];
+    if (!model_.ideal()) {
+      e.magnetic_change_j = model_.MagneticEnergy(y_) - model_.MagneticEnergy(y_start_);
+      const double w1 = ph_.stuck ? 0.0 : y_[kOmega];
+      e.kinetic_change_j = 0.5 * model_.inertia() * (w1 * w1 - y_start_[kOmega] * y_start_[kOmega]);
     }
     e.balance_residual_j = e.input_j - (e.copper_loss_j + e.magnetic_change_j + e.friction_j +
                                         e.load_work_j + e.kinetic_change_j);
@@ -905,101 +899,129 @@ MotorRunResult RunMotor(const MotorRunSpec& spec, const ProgressCallback& progre
                                    std::abs(e.mechanical_j), std::abs(e.load_work_j), 1e-300});
     e.balance_relative = std::abs(e.balance_residual_j) / scale;
   }
-  sum.rhs_evaluations = model.evaluations();
 
   // Linear stability about the target equilibrium (position mode) or the final state.
-  {
-    State ye = y;
+  LinearStability Stability() const {
+    State ye = y_;
     std::vector<int> idx;
-    if (model.ideal()) {
+    if (model_.ideal()) {
       idx = {kTheta};
     } else {
       idx = {kTheta, kOmega, kId, kIq};
-      if (spec.mode != MotorMode::kVoltage) idx.insert(idx.end(), {kXd, kXq});
-      if (position_mode) {
+      if (spec_.mode != MotorMode::kVoltage) idx.insert(idx.end(), {kXd, kXq});
+      if (spec_.mode == MotorMode::kPosition) {
         const double iq =
-            model.LoadTorque(spec.setpoint.position_rad) / spec.motor.torque_constant_nm_per_a;
+            model_.LoadTorque(spec_.setpoint.position_rad) / spec_.motor.torque_constant_nm_per_a;
         ye = State{};
-        ye[kTheta] = spec.setpoint.position_rad;
+        ye[kTheta] = spec_.setpoint.position_rad;
         ye[kIq] = iq;
-        ye[kXq] = spec.motor.resistance_ohm * iq;
+        ye[kXq] = spec_.motor.resistance_ohm * iq;
         ye[kXw] = iq;
-        ye[kPf] = spec.setpoint.position_rad;
+        ye[kPf] = spec_.setpoint.position_rad;
         idx.push_back(kXw);
-        if (spec.controller.input_filter_enabled) idx.insert(idx.end(), {kPf, kVf});
+        if (spec_.controller.input_filter_enabled) idx.insert(idx.end(), {kPf, kVf});
       } else {
         ye[kOmega] = 0.0;
       }
     }
     // Linearise with the continuous controller even when the run used the discrete loop.
-    MotorRunSpec cont = spec;
+    MotorRunSpec cont = spec_;
     cont.controller.timing = ControlTiming::kContinuous;
-    Model lin(cont);
-    sum.stability = Linearise(lin, ye, idx);
-    if (model.discrete()) sum.stability.note += " (discrete sampling not included)";
+    const Model lin(cont);
+    return Linearise(lin, ye, idx);
   }
 
-  res.limits = {lim_current.check, lim_regen_cont.check, lim_regen_peak.check, lim_supply.check};
-  for (LimitCheck& c : res.limits) c.excess = c.exceeded ? c.peak - c.limit : 0.0;
-
-  if (!failed) {
-    res.verdict.converged = true;
-    res.verdict.message = "reached the end of the run";
-  }
-  res.verdict.iterations =
-      static_cast<int>(std::min<long>(sum.steps, std::numeric_limits<int>::max()));
-  res.verdict.residual = sum.energy.balance_relative;
-  if (spec.mode == MotorMode::kTorque &&
-      std::abs(spec.setpoint.current_a) > spec.controller.current_limit_a) {
-    res.warnings.push_back("the current set point is above the current limit and was clamped to " +
-                           Format("%.6g A", spec.controller.current_limit_a));
-  }
-  if (spec.mode == MotorMode::kVoltage && !spec.ideal_motor) {
-    const double vlim = spec.controller.voltage_limit_v ? *spec.controller.voltage_limit_v
-                                                        : spec.motor.MaxPhaseVoltageV();
-    if (std::hypot(spec.setpoint.voltage_d_v, spec.setpoint.voltage_q_v) > vlim) {
-      res.warnings.push_back("the voltage set point is above the voltage limit and was scaled to " +
-                             Format("%.6g V", vlim));
+  void Warnings() {
+    auto& w = res_.warnings;
+    if (spec_.mode == MotorMode::kTorque &&
+        std::abs(spec_.setpoint.current_a) > spec_.controller.current_limit_a) {
+      w.push_back("the current set point is above the current limit and was clamped to " +
+                  Format("%.6g A", spec_.controller.current_limit_a));
+    }
+    if (spec_.mode == MotorMode::kVoltage && !spec_.ideal_motor) {
+      const double vlim = spec_.controller.voltage_limit_v ? *spec_.controller.voltage_limit_v
+                                                           : spec_.motor.MaxPhaseVoltageV();
+      if (std::hypot(spec_.setpoint.voltage_d_v, spec_.setpoint.voltage_q_v) > vlim) {
+        w.push_back("the voltage set point is above the voltage limit and was scaled to " +
+                    Format("%.6g V", vlim));
+      }
+    }
+    AppendLoadRangeWarnings(spec_.load, res_.series, w);
+    if (sum_.stick_events + sum_.breakaway_events >= kMaxFrictionEvents) {
+      w.push_back("friction event budget exhausted; friction handled without events after that");
+    }
+    if (sum_.stability.computed && !sum_.stability.stable) {
+      w.push_back(
+          Format("the linearised closed loop is not stable (largest pole real part %.4g 1/s)",
+                 sum_.stability.max_real_part_per_s));
+    }
+    if (!spec_.winch.InertiaFromGeometry() && spec_.winch.InertiaKgM2() > 1e-3) {
+      w.push_back("the winch inertia was set to " + Format("%.6g", spec_.winch.InertiaKgM2()) +
+                  " kg m^2, far above what a 12.91 g, 0.25 in winch can have (the thesis' "
+                  "printed 0.66164 reads as kg mm^2)");
     }
   }
-  AppendLoadRangeWarnings(spec.load, res.series, res.warnings);
-  if (sum.stick_events + sum.breakaway_events >= max_events) {
-    res.warnings.push_back(
-        "friction event budget exhausted; friction handled without events after that");
-  }
-  if (sum.stability.computed && !sum.stability.stable) {
-    res.warnings.push_back(
-        Format("the linearised closed loop is not stable (largest pole real part %.4g 1/s)",
-               sum.stability.max_real_part_per_s));
-  }
-  if (!spec.winch.InertiaFromGeometry() && spec.winch.InertiaKgM2() > 1e-3) {
-    res.warnings.push_back(
-        "the winch inertia was set to " + Format("%.6g", spec.winch.InertiaKgM2()) +
-        " kg m^2, far above what a 12.91 g, 0.25 in winch can have (the thesis' printed 0.66164 "
-        "reads as kg mm^2)");
+
+  std::string SummaryText() const {
+    std::string s = std::string(MotorModeName(spec_.mode)) + " mode";
+    if (model_.ideal()) s += " (ideal motor)";
+    if (model_.discrete()) s += ", ODrive discrete loop";
+    s += Format(", %.6g s", t_) + ": final position " + Format("%.6g rad", sum_.final_position_rad);
+    if (spec_.mode == MotorMode::kPosition)
+      s += Format(" (error %.3g rad)", sum_.final_position_error_rad);
+    s += sum_.settling_time_s ? Format(", settled at %.4g s", *sum_.settling_time_s)
+                              : ", not settled";
+    s += Format("; peak current %.4g A", sum_.peak_current_a) +
+         Format(", final iq %.4g A", sum_.final_iq_a) +
+         Format("; peak mechanical power %.4g W", sum_.peak_mech_power_w) +
+         Format(", peak copper loss %.4g W", sum_.peak_loss_power_w);
+    for (const LimitCheck& c : res_.limits) {
+      if (c.exceeded) {
+        s += "; exceeds " + c.name + " " + Format("%.4g ", c.limit) + c.unit + " from " +
+             Format("%.4g s", c.first_exceeded_s) + " by " + Format("%.4g ", c.excess) + c.unit;
+      }
+    }
+    if (!res_.verdict.converged) s += "; FAILED: " + res_.verdict.message;
+    for (const std::string& w : res_.warnings) s += "; warning: " + w;
+    return s;
   }
 
-  // Human summary.
-  std::string s = std::string(MotorModeName(spec.mode)) + " mode";
-  if (model.ideal()) s += " (ideal motor)";
-  if (model.discrete()) s += ", ODrive discrete loop";
-  s += Format(", %.6g s", t) + ": final position " + Format("%.6g rad", sum.final_position_rad);
-  if (position_mode) s += Format(" (error %.3g rad)", sum.final_position_error_rad);
-  s += sum.settling_time_s ? Format(", settled at %.4g s", *sum.settling_time_s) : ", not settled";
-  s += Format("; peak current %.4g A", sum.peak_current_a) +
-       Format(", final iq %.4g A", sum.final_iq_a) +
-       Format("; peak mechanical power %.4g W", sum.peak_mech_power_w) +
-       Format(", peak copper loss %.4g W", sum.peak_loss_power_w);
-  for (const LimitCheck& c : res.limits) {
-    if (c.exceeded) {
-      s += "; exceeds " + c.name + " " + Format("%.4g ", c.limit) + c.unit + " from " +
-           Format("%.4g s", c.first_exceeded_s) + " by " + Format("%.4g ", c.excess) + c.unit;
-    }
+  const MotorRunSpec& spec_;
+  const ProgressCallback& progress_;
+  Model model_;
+  const IntegratorOptions& opt_;
+  Stepper stepper_;
+  const double t_end_, ts_;
+  const bool track_band_;
+  const double band_;
+  MotorRunResult res_;
+  MotorRunSummary& sum_ = res_.summary;
+  LimitTracker lim_current_{{"safe_current", "A", spec_.limits.safe_current_a}};
+  LimitTracker lim_regen_cont_{{"regen_continuous", "W", spec_.limits.regen_continuous_w}};
+  LimitTracker lim_regen_peak_{{"regen_peak", "W", spec_.limits.regen_peak_w}};
+  LimitTracker lim_supply_{{"supply_power", "W", spec_.limits.supply_power_w}};
+  State y_{}, y_start_{}, k1_{}, y1_{}, k7_{};
+  Phase ph_;
+  double t_ = 0.0, h_ = 0.0, err_prev_ = 1e-4;
+  long out_k_ = 1, tick_k_ = 1;
+  bool failed_ = false;
+  double last_outside_s_ = -1.0, first_inside_s_ = 0.0;
+  bool inside_after_outside_ = true;
+  double last_reported_ = -1.0;
+};
+
+}  // namespace
+
+MotorRunResult RunMotor(const MotorRunSpec& spec, const ProgressCallback& progress,
+                        FieldErrors* errors) {
+  FieldErrors e = spec.Validate();
+  if (!e.empty()) {
+    MotorRunResult res;
+    res.verdict.message = "invalid spec: " + e.front().path + " " + e.front().message;
+    if (errors) *errors = std::move(e);
+    return res;
   }
-  if (!res.verdict.converged) s += "; FAILED: " + res.verdict.message;
-  for (const std::string& w : res.warnings) s += "; warning: " + w;
-  res.summary_text = s;
-  return res;
+  return MotorRun(spec, progress).Run();
 }
 
 }  // namespace cablessail::engine::motor
