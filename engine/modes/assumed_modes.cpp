@@ -272,67 +272,57 @@ LogLineFit FitUpperLogLine(const std::vector<double>& t, const std::vector<doubl
   return fit;
 }
 
-TransientResult SimulateStep(const ModalModel& model, const Eigen::VectorXd& force,
-                             const TransientSpec& spec, const ProgressCallback& progress) {
-  TransientResult r;
-  const int n = model.modes;
-  const Eigen::VectorXd g = model.modes_m_orthonormal.transpose() * force;
-  const Eigen::VectorXd w = model.modes_m_orthonormal.transpose() * model.tip_shape;
-  Eigen::VectorXd e0(n);
-  for (int i = 0; i < n; ++i)
-    e0[i] = -g[i] / (model.frequencies_rad_s[i] * model.frequencies_rad_s[i]);
-  r.equilibrium_m = -w.dot(e0);
-  const double ueq = r.equilibrium_m;
-  const double* omega = model.frequencies_rad_s.data();
-  const double* zeta = model.damping_ratios.data();
+namespace {
 
-  // Output series: exact closed form at the output times.
-  r.time_s.resize(spec.output_samples);
-  r.tip_m.resize(spec.output_samples);
-  for (int j = 0; j < spec.output_samples; ++j) {
-    const double t = spec.duration_s * j / (spec.output_samples - 1);
+// The step response in the decoupled modes: e_i(0) = e0_i, ė_i(0) = 0, y = u_eq + Σ w_i e_i.
+struct StepResponse {
+  int n = 0;
+  Eigen::VectorXd w, e0;
+  const double* omega = nullptr;
+  const double* zeta = nullptr;
+  double ueq = 0.0;
+
+  // Exact tip deflection at any t (closed form).
+  double TipAt(double t) const {
     double y = ueq;
     for (int i = 0; i < n; ++i) {
-      double e, v;
-      ModeResponse(omega[i], zeta[i], e0[i], 0.0, t, e, v);
-      y += w[i] * e;
+      double ei, vi;
+      ModeResponse(omega[i], zeta[i], e0[i], 0.0, t, ei, vi);
+      y += w[i] * ei;
     }
-    r.time_s[j] = t;
-    r.tip_m[j] = y;
+    return y;
   }
+};
 
-  // Fine grid for the peaks and the envelope: exact 2x2 transition per mode.
-  const double omega_max = model.frequencies_rad_s.maxCoeff();
-  const double h0 = 2.0 * kPi / omega_max / spec.points_per_period;
-  double steps = std::ceil(spec.duration_s / h0);
-  if (steps > spec.max_steps) {
-    steps = spec.max_steps;
-    r.fine_grid_capped = true;
-  }
-  const int N = static_cast<int>(std::max(steps, 1.0));
-  const double h = spec.duration_s / N;
-  r.fine_steps = N;
-  r.fine_step_s = h;
-  std::vector<double> p11(n), p12(n), p21(n), p22(n), e(e0.data(), e0.data() + n), v(n, 0.0);
+// The fine grid for the peaks and the envelope, with log|y − u_eq| per sample (−inf at u_eq)
+// and the samples above (up) and below (lo) the equilibrium.
+struct FineGrid {
+  int steps = 0;
+  double h = 0.0;
+  std::vector<double> y, log_dev, up_t, up_y, lo_t, lo_y;
+};
+
+void PropagateFineGrid(const StepResponse& s, FineGrid& g, const ProgressCallback& progress) {
+  const int n = s.n, N = g.steps;
+  std::vector<double> p11(n), p12(n), p21(n), p22(n), e(s.e0.data(), s.e0.data() + n), v(n, 0.0);
   for (int i = 0; i < n; ++i) {
-    ModeResponse(omega[i], zeta[i], 1.0, 0.0, h, p11[i], p21[i]);
-    ModeResponse(omega[i], zeta[i], 0.0, 1.0, h, p12[i], p22[i]);
+    ModeResponse(s.omega[i], s.zeta[i], 1.0, 0.0, g.h, p11[i], p21[i]);
+    ModeResponse(s.omega[i], s.zeta[i], 0.0, 1.0, g.h, p12[i], p22[i]);
   }
-  std::vector<double> up_t, up_y, lo_t, lo_y, fine(N + 1);
-  // log|y − u_eq| per fine sample (−inf at u_eq), computed once for the envelope passes.
-  std::vector<double> fine_log(N + 1);
+  g.y.resize(N + 1);
+  g.log_dev.resize(N + 1);
   for (int k = 0; k <= N; ++k) {
-    double y = ueq;
-    for (int i = 0; i < n; ++i) y += w[i] * e[i];
-    fine[k] = y;
-    const double t = k * h, d = y - ueq;
-    fine_log[k] = d != 0.0 ? std::log(std::abs(d)) : -std::numeric_limits<double>::infinity();
+    double y = s.ueq;
+    for (int i = 0; i < n; ++i) y += s.w[i] * e[i];
+    g.y[k] = y;
+    const double t = k * g.h, d = y - s.ueq;
+    g.log_dev[k] = d != 0.0 ? std::log(std::abs(d)) : -std::numeric_limits<double>::infinity();
     if (d > 0.0) {
-      up_t.push_back(t);
-      up_y.push_back(fine_log[k]);
+      g.up_t.push_back(t);
+      g.up_y.push_back(g.log_dev[k]);
     } else if (d < 0.0) {
-      lo_t.push_back(t);
-      lo_y.push_back(fine_log[k]);
+      g.lo_t.push_back(t);
+      g.lo_y.push_back(g.log_dev[k]);
     }
     for (int i = 0; i < n; ++i) {
       const double en = p11[i] * e[i] + p12[i] * v[i];
@@ -341,113 +331,106 @@ TransientResult SimulateStep(const ModalModel& model, const Eigen::VectorXd& for
     }
     if (progress && (k & 0xFFFF) == 0xFFFF && !progress(0.9 * k / N)) throw Cancelled{};
   }
+}
 
-  // Exact tip deflection at any t (closed form), for refining extrema between fine samples.
-  auto tip_at = [&](double t) {
-    double y = ueq;
-    for (int i = 0; i < n; ++i) {
-      double ei, vi;
-      ModeResponse(omega[i], zeta[i], e0[i], 0.0, t, ei, vi);
-      y += w[i] * ei;
-    }
-    return y;
-  };
-  // Local extrema of the fine series (indices).
-  std::vector<int> extrema;
-  for (int k = 1; k < N; ++k) {
-    const double a = fine[k] - fine[k - 1], b = fine[k + 1] - fine[k];
-    if (a * b > 0.0 || (a == 0.0 && b == 0.0)) continue;
-    extrema.push_back(k);
+void FitEnvelope(const FineGrid& g, Envelope& env) {
+  env.upper = FitUpperLogLine(g.up_t, g.up_y);
+  env.lower = FitUpperLogLine(g.lo_t, g.lo_y);
+  env.valid = env.upper.valid || env.lower.valid;
+  if (env.upper.valid && env.lower.valid) {
+    env.b = std::max(env.upper.b, env.lower.b);
+    env.c = std::min(env.upper.c, env.lower.c);
+  } else if (env.valid) {
+    const auto& one = env.upper.valid ? env.upper : env.lower;
+    env.b = one.b;
+    env.c = one.c;
   }
-  r.peaks = static_cast<int>(extrema.size());
+}
 
-  auto& env = r.envelope;
-  auto fit_envelope = [&] {
-    env.upper = FitUpperLogLine(up_t, up_y);
-    env.lower = FitUpperLogLine(lo_t, lo_y);
-    env.valid = env.upper.valid || env.lower.valid;
-    if (env.upper.valid && env.lower.valid) {
-      env.b = std::max(env.upper.b, env.lower.b);
-      env.c = std::min(env.upper.c, env.lower.c);
-    } else if (env.valid) {
-      const auto& one = env.upper.valid ? env.upper : env.lower;
-      env.b = one.b;
-      env.c = one.c;
-    }
+// Points (t, log(±(y − u_eq))) where the exact response rises above one side's line: the local
+// maxima of ±(y − u_eq)·e^(c t) on the grid within 5 % of the line, refined by golden-section
+// search on the exact response.
+std::vector<std::pair<double, double>> PointsAboveLine(const StepResponse& s, const FineGrid& g,
+                                                       const LogLineFit& fit, double sign) {
+  const int N = g.steps;
+  const double h = g.h, ueq = s.ueq;
+  auto g_log = [&](double t, double y) {
+    const double d = sign * (y - ueq);
+    return d > 0.0 ? std::log(d) + fit.c * t - fit.log_b : -std::numeric_limits<double>::infinity();
   };
-  auto bound_at = [&](double t) { return env.b * std::exp(-env.c * t); };
-  // Eq 3.12 constrains the line at every t, but the fine samples only see the response at the
-  // grid: between samples it can rise above the line (just after each peak, where the response
-  // is tangent to its true envelope). For each side, the candidates are the local maxima of
-  // ±(y − u_eq)·e^(c t) on the grid (c of that side's current fit); each one within 5 % of the
-  // line is refined by golden-section search on the exact response, added to the data if it
-  // lies above the line, and the envelope refitted, until no candidate lies above it.
-  fit_envelope();
+  // The same on the fine samples, from the precomputed logs.
+  auto g_fine = [&](int k) {
+    return sign * (g.y[k] - ueq) > 0.0 ? g.log_dev[k] + fit.c * (k * h) - fit.log_b
+                                       : -std::numeric_limits<double>::infinity();
+  };
+  const double near = std::log(0.95);
+  std::vector<std::pair<double, double>> add;
+  for (int k = 1; k < N; ++k) {
+    const double gk = g_fine(k);
+    if (gk < near) continue;
+    if (gk < g_fine(k - 1) || gk < g_fine(k + 1)) continue;
+    double lo = (k - 1) * h, hi = (k + 1) * h;
+    const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+    double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
+    double f1 = g_log(x1, s.TipAt(x1)), f2 = g_log(x2, s.TipAt(x2));
+    for (int it = 0; it < 40; ++it) {
+      if (f1 > f2) {
+        hi = x2;
+        x2 = x1;
+        f2 = f1;
+        x1 = hi - gr * (hi - lo);
+        f1 = g_log(x1, s.TipAt(x1));
+      } else {
+        lo = x1;
+        x1 = x2;
+        f1 = f2;
+        x2 = lo + gr * (hi - lo);
+        f2 = g_log(x2, s.TipAt(x2));
+      }
+    }
+    const double tx = f1 > f2 ? x1 : x2;
+    if (std::max(f1, f2) > 1e-12) add.push_back({tx, std::log(sign * (s.TipAt(tx) - ueq))});
+  }
+  return add;
+}
+
+// Merges the points `add` into the time-sorted data (ts, ys).
+void MergePoints(std::vector<std::pair<double, double>> add, std::vector<double>& ts,
+                 std::vector<double>& ys) {
+  std::vector<std::pair<double, double>> all;
+  all.reserve(ts.size() + add.size());
+  for (size_t i = 0; i < ts.size(); ++i) all.push_back({ts[i], ys[i]});
+  std::sort(add.begin(), add.end());
+  const auto mid = static_cast<std::ptrdiff_t>(all.size());
+  all.insert(all.end(), add.begin(), add.end());
+  std::inplace_merge(all.begin(), all.begin() + mid, all.end());
+  ts.resize(all.size());
+  ys.resize(all.size());
+  for (size_t i = 0; i < all.size(); ++i) {
+    ts[i] = all[i].first;
+    ys[i] = all[i].second;
+  }
+}
+
+// Eq 3.12 constrains the line at every t, but the fine samples only see the response at the
+// grid: between samples it can rise above the line (just after each peak, where the response
+// is tangent to its true envelope). Points above each side's line are added to the data and
+// the envelope refitted, until none lies above it. Returns whether one was still left.
+bool FitEnvelopeOnExactResponse(const StepResponse& s, FineGrid& g, Envelope& env) {
+  FitEnvelope(g, env);
   bool violation_left = false;
   for (int round = 0; round < 8 && env.valid; ++round) {
     violation_left = false;
     for (int side = 0; side < 2; ++side) {
       const LogLineFit& fit = side == 0 ? env.upper : env.lower;
       if (!fit.valid) continue;
-      const double sign = side == 0 ? 1.0 : -1.0;
-      auto g_log = [&](double t, double y) {
-        const double d = sign * (y - ueq);
-        return d > 0.0 ? std::log(d) + fit.c * t - fit.log_b
-                       : -std::numeric_limits<double>::infinity();
-      };
-      // The same on the fine samples, from the precomputed logs.
-      auto g_fine = [&](int k) {
-        return sign * (fine[k] - ueq) > 0.0 ? fine_log[k] + fit.c * (k * h) - fit.log_b
-                                            : -std::numeric_limits<double>::infinity();
-      };
-      const double near = std::log(0.95);
-      std::vector<std::pair<double, double>> add;
-      for (int k = 1; k < N; ++k) {
-        const double gk = g_fine(k);
-        if (gk < near) continue;
-        if (gk < g_fine(k - 1) || gk < g_fine(k + 1)) continue;
-        double lo = (k - 1) * h, hi = (k + 1) * h;
-        const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
-        double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
-        double f1 = g_log(x1, tip_at(x1)), f2 = g_log(x2, tip_at(x2));
-        for (int it = 0; it < 40; ++it) {
-          if (f1 > f2) {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - gr * (hi - lo);
-            f1 = g_log(x1, tip_at(x1));
-          } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + gr * (hi - lo);
-            f2 = g_log(x2, tip_at(x2));
-          }
-        }
-        const double tx = f1 > f2 ? x1 : x2;
-        if (std::max(f1, f2) > 1e-12) add.push_back({tx, std::log(sign * (tip_at(tx) - ueq))});
-      }
+      auto add = PointsAboveLine(s, g, fit, side == 0 ? 1.0 : -1.0);
       if (add.empty()) continue;
       violation_left = true;
-      auto& ts = side == 0 ? up_t : lo_t;
-      auto& ys = side == 0 ? up_y : lo_y;
-      std::vector<std::pair<double, double>> all;
-      all.reserve(ts.size() + add.size());
-      for (size_t i = 0; i < ts.size(); ++i) all.push_back({ts[i], ys[i]});
-      std::sort(add.begin(), add.end());
-      const auto mid = static_cast<std::ptrdiff_t>(all.size());
-      all.insert(all.end(), add.begin(), add.end());
-      std::inplace_merge(all.begin(), all.begin() + mid, all.end());
-      ts.resize(all.size());
-      ys.resize(all.size());
-      for (size_t i = 0; i < all.size(); ++i) {
-        ts[i] = all[i].first;
-        ys[i] = all[i].second;
-      }
+      MergePoints(std::move(add), side == 0 ? g.up_t : g.lo_t, side == 0 ? g.up_y : g.lo_y);
     }
     if (!violation_left) break;
-    fit_envelope();
+    FitEnvelope(g, env);
   }
   if (env.upper.valid && env.lower.valid) {
     env.message = "both sides fitted; combined envelope takes the larger b and the smaller c";
@@ -458,23 +441,79 @@ TransientResult SimulateStep(const ModalModel& model, const Eigen::VectorXd& for
   } else {
     env.message = "the response never leaves the equilibrium: no envelope";
   }
+  return violation_left;
+}
 
-  // Every local extremum (refined where it is near the bound) must lie inside u_eq ± b e^(−ct).
+// Every local extremum of the fine series must lie inside u_eq ± b e^(−ct).
+void CheckPeaks(const FineGrid& g, double ueq, bool violation_left, TransientResult& r) {
+  const auto& env = r.envelope;
+  std::vector<int> extrema;
+  for (int k = 1; k < g.steps; ++k) {
+    const double a = g.y[k] - g.y[k - 1], b = g.y[k + 1] - g.y[k];
+    if (a * b > 0.0 || (a == 0.0 && b == 0.0)) continue;
+    extrema.push_back(k);
+  }
+  r.peaks = static_cast<int>(extrema.size());
   double worst = std::numeric_limits<double>::infinity();
   bool bounded = env.valid && !violation_left;
   for (size_t p = 0; p < extrema.size() && env.valid; ++p) {
     const int k = extrema[p];
-    const double dev = std::abs(fine[k] - ueq);
-    const double margin = bound_at(k * h) - dev;
+    const double dev = std::abs(g.y[k] - ueq);
+    const double margin = env.b * std::exp(-env.c * (k * g.h)) - dev;
     worst = std::min(worst, margin);
     if (margin < -1e-9 * dev) bounded = false;
   }
   r.envelope_bounds_every_peak = bounded;
   r.worst_peak_margin_m = std::isfinite(worst) ? worst : 0.0;
+}
+
+}  // namespace
+
+TransientResult SimulateStep(const ModalModel& model, const Eigen::VectorXd& force,
+                             const TransientSpec& spec, const ProgressCallback& progress) {
+  TransientResult r;
+  StepResponse s;
+  s.n = model.modes;
+  const Eigen::VectorXd g = model.modes_m_orthonormal.transpose() * force;
+  s.w = model.modes_m_orthonormal.transpose() * model.tip_shape;
+  s.e0.resize(s.n);
+  for (int i = 0; i < s.n; ++i)
+    s.e0[i] = -g[i] / (model.frequencies_rad_s[i] * model.frequencies_rad_s[i]);
+  r.equilibrium_m = -s.w.dot(s.e0);
+  s.ueq = r.equilibrium_m;
+  s.omega = model.frequencies_rad_s.data();
+  s.zeta = model.damping_ratios.data();
+
+  // Output series: exact closed form at the output times.
+  r.time_s.resize(spec.output_samples);
+  r.tip_m.resize(spec.output_samples);
+  for (int j = 0; j < spec.output_samples; ++j) {
+    const double t = spec.duration_s * j / (spec.output_samples - 1);
+    r.time_s[j] = t;
+    r.tip_m[j] = s.TipAt(t);
+  }
+
+  // Fine grid for the peaks and the envelope: exact 2x2 transition per mode.
+  const double omega_max = model.frequencies_rad_s.maxCoeff();
+  const double h0 = 2.0 * kPi / omega_max / spec.points_per_period;
+  double steps = std::ceil(spec.duration_s / h0);
+  if (steps > spec.max_steps) {
+    steps = spec.max_steps;
+    r.fine_grid_capped = true;
+  }
+  FineGrid fine;
+  fine.steps = static_cast<int>(std::max(steps, 1.0));
+  fine.h = spec.duration_s / fine.steps;
+  r.fine_steps = fine.steps;
+  r.fine_step_s = fine.h;
+  PropagateFineGrid(s, fine, progress);
+  const bool violation_left = FitEnvelopeOnExactResponse(s, fine, r.envelope);
+  CheckPeaks(fine, s.ueq, violation_left, r);
+
   std::ostringstream m;
-  m << "exact modal propagation, " << N << " steps of " << h << " s";
+  m << "exact modal propagation, " << fine.steps << " steps of " << fine.h << " s";
   if (r.fine_grid_capped) m << " (capped: fastest mode under-resolved for peak detection)";
-  r.verdict = {true, N, 0.0, m.str()};
+  r.verdict = {true, fine.steps, 0.0, m.str()};
   if (progress && !progress(1.0)) throw Cancelled{};
   return r;
 }
