@@ -175,65 +175,13 @@ FieldErrors CompareSpec::Validate() const {
   return errors;
 }
 
-CompareResult RunPrototypeCompare(const CompareSpec& spec, const ProgressCallback& progress) {
-  CompareResult out;
-  Model model(spec, out.solves);
+namespace {
+
+// Elastic cable law from the measurements (step 5 above): (s0, C) by linear least squares, then
+// solved at each measured motor angle.
+void FitElasticCable(const CompareSpec& spec, Model& model, const Sweep& sweep,
+                     CompareResult& out) {
   const double rw = spec.winch_radius_m;
-  const double max_set = *std::max_element(spec.set_points_rev.begin(), spec.set_points_rev.end());
-  const double needed_delta = max_set * kTwoPi * rw;
-  auto check = [&](double fraction) {
-    if (progress && !progress(fraction)) throw Cancelled{};
-  };
-  int ticks = 0;
-  auto tick = [&] {
-    if (++ticks % 32 == 0) check(std::min(0.6, 0.6 * ticks / (2.0 * spec.sweep_points)));
-  };
-
-  Sweep sweep;
-  std::string message;
-  double t_max = spec.sweep_max_tension_n;
-  for (int attempt = 0;; ++attempt) {
-    if (!model.RunSweep(t_max, sweep, message, tick)) {
-      out.verdict = {false, out.solves, 0.0, message};
-      return out;
-    }
-    if (sweep.delta.back() >= needed_delta || attempt == 4) break;
-    t_max *= 2.0;
-  }
-  out.sweep_max_tension_n = t_max;
-  out.sweep_tension_n = sweep.tension;
-  for (double d : sweep.delta) out.sweep_motor_rad.push_back(d / rw);
-  out.sweep_tip_m = sweep.tip;
-  std::vector<double> torque;
-  for (double t : sweep.tension) torque.push_back(t * rw);
-  out.tip_vs_torque = Fit(torque, sweep.tip, spec.fit_order);
-  out.torque_vs_motor = Fit(out.sweep_motor_rad, torque, spec.fit_order);
-
-  auto delta_of = [](const boom::StaticsResult& r, double) { return r.tendon_displacement_m[0]; };
-  auto tip_of = [](const boom::StaticsResult& r, double) { return r.tip_deflection_m; };
-  for (double rev : spec.set_points_rev) {
-    const double p = rev * kTwoPi;
-    out.at_set_points.push_back(
-        model.SolveFor(sweep, sweep.delta, p * rw, delta_of, "cable change"));
-    const double tau = EvaluatePolynomial(out.torque_vs_motor.coefficients, p);
-    out.fitted_tip_at_set_points_m.push_back(
-        EvaluatePolynomial(out.tip_vs_torque.coefficients, tau));
-  }
-  check(0.7);
-
-  for (const auto& m : spec.measured)
-    out.at_measured_torques.push_back(model.AtTension(sweep, m.torque_nm / rw));
-  check(0.75);
-  for (size_t i = 0; i < spec.measured.size() && i < spec.set_points_rev.size(); ++i) {
-    auto point = model.SolveFor(sweep, sweep.tip, spec.measured[i].tip_deflection_m, tip_of,
-                                "tip deflection");
-    out.position_ratio.push_back(point.solved ? point.motor_rad / (spec.set_points_rev[i] * kTwoPi)
-                                              : 0.0);
-    out.stretch_points.push_back(std::move(point));
-  }
-  check(0.8);
-
-  // Elastic cable law from the measurements.
   auto& e = out.elastic;
   const size_t n = spec.measured.size();
   if (n >= 2) {
@@ -306,6 +254,69 @@ CompareResult RunPrototypeCompare(const CompareSpec& spec, const ProgressCallbac
   } else {
     e.message = "no measurements: no cable fit";
   }
+}
+
+}  // namespace
+
+CompareResult RunPrototypeCompare(const CompareSpec& spec, const ProgressCallback& progress) {
+  CompareResult out;
+  Model model(spec, out.solves);
+  const double rw = spec.winch_radius_m;
+  const double max_set = *std::max_element(spec.set_points_rev.begin(), spec.set_points_rev.end());
+  const double needed_delta = max_set * kTwoPi * rw;
+  auto check = [&](double fraction) {
+    if (progress && !progress(fraction)) throw Cancelled{};
+  };
+  int ticks = 0;
+  auto tick = [&] {
+    if (++ticks % 32 == 0) check(std::min(0.6, 0.6 * ticks / (2.0 * spec.sweep_points)));
+  };
+
+  Sweep sweep;
+  std::string message;
+  double t_max = spec.sweep_max_tension_n;
+  for (int attempt = 0;; ++attempt) {
+    if (!model.RunSweep(t_max, sweep, message, tick)) {
+      out.verdict = {false, out.solves, 0.0, message};
+      return out;
+    }
+    if (sweep.delta.back() >= needed_delta || attempt == 4) break;
+    t_max *= 2.0;
+  }
+  out.sweep_max_tension_n = t_max;
+  out.sweep_tension_n = sweep.tension;
+  for (double d : sweep.delta) out.sweep_motor_rad.push_back(d / rw);
+  out.sweep_tip_m = sweep.tip;
+  std::vector<double> torque;
+  for (double t : sweep.tension) torque.push_back(t * rw);
+  out.tip_vs_torque = Fit(torque, sweep.tip, spec.fit_order);
+  out.torque_vs_motor = Fit(out.sweep_motor_rad, torque, spec.fit_order);
+
+  auto delta_of = [](const boom::StaticsResult& r, double) { return r.tendon_displacement_m[0]; };
+  auto tip_of = [](const boom::StaticsResult& r, double) { return r.tip_deflection_m; };
+  for (double rev : spec.set_points_rev) {
+    const double p = rev * kTwoPi;
+    out.at_set_points.push_back(
+        model.SolveFor(sweep, sweep.delta, p * rw, delta_of, "cable change"));
+    const double tau = EvaluatePolynomial(out.torque_vs_motor.coefficients, p);
+    out.fitted_tip_at_set_points_m.push_back(
+        EvaluatePolynomial(out.tip_vs_torque.coefficients, tau));
+  }
+  check(0.7);
+
+  for (const auto& m : spec.measured)
+    out.at_measured_torques.push_back(model.AtTension(sweep, m.torque_nm / rw));
+  check(0.75);
+  for (size_t i = 0; i < spec.measured.size() && i < spec.set_points_rev.size(); ++i) {
+    auto point = model.SolveFor(sweep, sweep.tip, spec.measured[i].tip_deflection_m, tip_of,
+                                "tip deflection");
+    out.position_ratio.push_back(point.solved ? point.motor_rad / (spec.set_points_rev[i] * kTwoPi)
+                                              : 0.0);
+    out.stretch_points.push_back(std::move(point));
+  }
+  check(0.8);
+
+  FitElasticCable(spec, model, sweep, out);
   out.verdict = {true, out.solves, 0.0, std::to_string(out.solves) + " statics solves"};
   check(1.0);
   return out;
