@@ -131,88 +131,108 @@ void SchemaValidator::ValidateNode(const json& raw_schema, const json& v, const 
     for (const auto& option : s["enum"]) found = found || option == v;
     if (!found) errors.push_back({path, "must be one of " + s["enum"].dump()});
   }
-  if (v.is_number()) {
-    const double d = v.get<double>();
-    if (s.contains("minimum") && d < s["minimum"].get<double>()) {
-      errors.push_back({path, "must be >= " + NumberText(s["minimum"].get<double>())});
-    }
-    if (s.contains("maximum") && d > s["maximum"].get<double>()) {
-      errors.push_back({path, "must be <= " + NumberText(s["maximum"].get<double>())});
-    }
-    if (s.contains("exclusiveMinimum") && d <= s["exclusiveMinimum"].get<double>()) {
-      errors.push_back({path, "must be > " + NumberText(s["exclusiveMinimum"].get<double>())});
-    }
-    if (s.contains("exclusiveMaximum") && d >= s["exclusiveMaximum"].get<double>()) {
-      errors.push_back({path, "must be < " + NumberText(s["exclusiveMaximum"].get<double>())});
-    }
+  ValidateNumber(s, v, path, errors);
+  ValidateString(s, v, path, errors);
+  if (v.is_array() && !ValidateArray(s, v, path, errors)) return;
+  if (v.is_object()) ValidateObject(s, v, path, errors);
+  ValidateCombinators(s, v, path, errors);
+}
+
+void SchemaValidator::ValidateNumber(const json& s, const json& v, const std::string& path,
+                                     engine::FieldErrors& errors) const {
+  if (!v.is_number()) return;
+  const double d = v.get<double>();
+  if (s.contains("minimum") && d < s["minimum"].get<double>()) {
+    errors.push_back({path, "must be >= " + NumberText(s["minimum"].get<double>())});
   }
-  if (v.is_string()) {
-    const auto& str = v.get_ref<const std::string&>();
-    if (s.contains("minLength") && str.size() < s["minLength"].get<size_t>()) {
-      errors.push_back({path, "must have at least " + s["minLength"].dump() + " characters"});
-    }
-    if (s.contains("maxLength") && str.size() > s["maxLength"].get<size_t>()) {
-      errors.push_back({path, "must have at most " + s["maxLength"].dump() + " characters"});
-    }
-    if (s.contains("pattern") &&
-        !std::regex_search(str, Pattern(s["pattern"].get<std::string>()))) {
-      errors.push_back({path, "must match the pattern " + s["pattern"].get<std::string>()});
-    }
+  if (s.contains("maximum") && d > s["maximum"].get<double>()) {
+    errors.push_back({path, "must be <= " + NumberText(s["maximum"].get<double>())});
   }
-  if (v.is_array()) {
-    if (s.contains("minItems") && v.size() < s["minItems"].get<size_t>()) {
-      errors.push_back({path, "must have at least " + s["minItems"].dump() + " items"});
+  if (s.contains("exclusiveMinimum") && d <= s["exclusiveMinimum"].get<double>()) {
+    errors.push_back({path, "must be > " + NumberText(s["exclusiveMinimum"].get<double>())});
+  }
+  if (s.contains("exclusiveMaximum") && d >= s["exclusiveMaximum"].get<double>()) {
+    errors.push_back({path, "must be < " + NumberText(s["exclusiveMaximum"].get<double>())});
+  }
+}
+
+void SchemaValidator::ValidateString(const json& s, const json& v, const std::string& path,
+                                     engine::FieldErrors& errors) const {
+  if (!v.is_string()) return;
+  const auto& str = v.get_ref<const std::string&>();
+  if (s.contains("minLength") && str.size() < s["minLength"].get<size_t>()) {
+    errors.push_back({path, "must have at least " + s["minLength"].dump() + " characters"});
+  }
+  if (s.contains("maxLength") && str.size() > s["maxLength"].get<size_t>()) {
+    errors.push_back({path, "must have at most " + s["maxLength"].dump() + " characters"});
+  }
+  if (s.contains("pattern") && !std::regex_search(str, Pattern(s["pattern"].get<std::string>()))) {
+    errors.push_back({path, "must match the pattern " + s["pattern"].get<std::string>()});
+  }
+}
+
+// False when the error list is long enough to stop (a huge bad array).
+bool SchemaValidator::ValidateArray(const json& s, const json& v, const std::string& path,
+                                    engine::FieldErrors& errors) const {
+  if (s.contains("minItems") && v.size() < s["minItems"].get<size_t>()) {
+    errors.push_back({path, "must have at least " + s["minItems"].dump() + " items"});
+  }
+  if (s.contains("maxItems") && v.size() > s["maxItems"].get<size_t>()) {
+    errors.push_back({path, "must have at most " + s["maxItems"].dump() + " items"});
+  }
+  size_t first_rest = 0;
+  if (s.contains("prefixItems")) {
+    const auto& prefix = s["prefixItems"];
+    for (size_t i = 0; i < prefix.size() && i < v.size(); ++i) {
+      ValidateNode(prefix[i], v[i], path + "/" + std::to_string(i), errors);
     }
-    if (s.contains("maxItems") && v.size() > s["maxItems"].get<size_t>()) {
-      errors.push_back({path, "must have at most " + s["maxItems"].dump() + " items"});
-    }
-    size_t first_rest = 0;
-    if (s.contains("prefixItems")) {
-      const auto& prefix = s["prefixItems"];
-      for (size_t i = 0; i < prefix.size() && i < v.size(); ++i) {
-        ValidateNode(prefix[i], v[i], path + "/" + std::to_string(i), errors);
+    first_rest = prefix.size();
+  }
+  if (s.contains("items")) {
+    if (s["items"].is_boolean() && !s["items"].get<bool>() && v.size() > first_rest) {
+      errors.push_back({path, "must have at most " + std::to_string(first_rest) + " items"});
+    } else {
+      for (size_t i = first_rest; i < v.size(); ++i) {
+        ValidateNode(s["items"], v[i], path + "/" + std::to_string(i), errors);
+        if (errors.size() > 50) return false;  // a huge bad array need not list every item
       }
-      first_rest = prefix.size();
     }
-    if (s.contains("items")) {
-      if (s["items"].is_boolean() && !s["items"].get<bool>() && v.size() > first_rest) {
-        errors.push_back({path, "must have at most " + std::to_string(first_rest) + " items"});
+  }
+  return true;
+}
+
+void SchemaValidator::ValidateObject(const json& s, const json& v, const std::string& path,
+                                     engine::FieldErrors& errors) const {
+  if (s.contains("required")) {
+    for (const auto& name : s["required"]) {
+      if (!v.contains(name.get<std::string>())) {
+        errors.push_back({JsonPointerAppend(path, name.get<std::string>()), "is required"});
+      }
+    }
+  }
+  if (s.contains("minProperties") && v.size() < s["minProperties"].get<size_t>()) {
+    errors.push_back({path, "must have at least " + s["minProperties"].dump() + " members"});
+  }
+  const json* props = s.contains("properties") ? &s["properties"] : nullptr;
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    const std::string child = JsonPointerAppend(path, it.key());
+    if (s.contains("propertyNames"))
+      ValidateNode(s["propertyNames"], json(it.key()), child, errors);
+    if (props && props->contains(it.key())) {
+      ValidateNode((*props)[it.key()], it.value(), child, errors);
+    } else if (s.contains("additionalProperties")) {
+      const json& extra = s["additionalProperties"];
+      if (extra.is_boolean()) {
+        if (!extra.get<bool>()) errors.push_back({child, "is not a known field"});
       } else {
-        for (size_t i = first_rest; i < v.size(); ++i) {
-          ValidateNode(s["items"], v[i], path + "/" + std::to_string(i), errors);
-          if (errors.size() > 50) return;  // a huge bad array need not list every item
-        }
+        ValidateNode(extra, it.value(), child, errors);
       }
     }
   }
-  if (v.is_object()) {
-    if (s.contains("required")) {
-      for (const auto& name : s["required"]) {
-        if (!v.contains(name.get<std::string>())) {
-          errors.push_back({JsonPointerAppend(path, name.get<std::string>()), "is required"});
-        }
-      }
-    }
-    if (s.contains("minProperties") && v.size() < s["minProperties"].get<size_t>()) {
-      errors.push_back({path, "must have at least " + s["minProperties"].dump() + " members"});
-    }
-    const json* props = s.contains("properties") ? &s["properties"] : nullptr;
-    for (auto it = v.begin(); it != v.end(); ++it) {
-      const std::string child = JsonPointerAppend(path, it.key());
-      if (s.contains("propertyNames"))
-        ValidateNode(s["propertyNames"], json(it.key()), child, errors);
-      if (props && props->contains(it.key())) {
-        ValidateNode((*props)[it.key()], it.value(), child, errors);
-      } else if (s.contains("additionalProperties")) {
-        const json& extra = s["additionalProperties"];
-        if (extra.is_boolean()) {
-          if (!extra.get<bool>()) errors.push_back({child, "is not a known field"});
-        } else {
-          ValidateNode(extra, it.value(), child, errors);
-        }
-      }
-    }
-  }
+}
+
+void SchemaValidator::ValidateCombinators(const json& s, const json& v, const std::string& path,
+                                          engine::FieldErrors& errors) const {
   if (s.contains("allOf")) {
     for (const auto& sub : s["allOf"]) ValidateNode(sub, v, path, errors);
   }

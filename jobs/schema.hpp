@@ -31,6 +31,16 @@ class SchemaValidator {
  private:
   void ValidateNode(const nlohmann::json& schema, const nlohmann::json& instance,
                     const std::string& path, engine::FieldErrors& errors) const;
+  void ValidateNumber(const nlohmann::json& schema, const nlohmann::json& instance,
+                      const std::string& path, engine::FieldErrors& errors) const;
+  void ValidateString(const nlohmann::json& schema, const nlohmann::json& instance,
+                      const std::string& path, engine::FieldErrors& errors) const;
+  bool ValidateArray(const nlohmann::json& schema, const nlohmann::json& instance,
+                     const std::string& path, engine::FieldErrors& errors) const;
+  void ValidateObject(const nlohmann::json& schema, const nlohmann::json& instance,
+                      const std::string& path, engine::FieldErrors& errors) const;
+  void ValidateCombinators(const nlohmann::json& schema, const nlohmann::json& instance,
+                           const std::string& path, engine::FieldErrors& errors) const;
   void FillNode(const nlohmann::json& schema, nlohmann::json& instance) const;
   const nlohmann::json& Resolve(const nlohmann::json& schema) const;
   // Compiled "pattern"s, built once each (compiling a regex costs far more than matching it).
