@@ -82,4 +82,14 @@ Problem MakeProblem(Code code, std::string detail, engine::FieldErrors errors) {
   return p;
 }
 
+Problem ResultTooLarge(std::size_t bytes, std::size_t limit) {
+  Problem p = MakeProblem(Code::kUnprocessable, "the result is " + std::to_string(bytes) +
+                                                    " bytes, more than this server stores (" +
+                                                    std::to_string(limit) +
+                                                    "); ask for fewer points or outputs");
+  p.title = "Job failed";
+  p.reason = "result_too_large";
+  return p;
+}
+
 }  // namespace cablessail::jobs

@@ -2,6 +2,7 @@
 // The core returns Status/Problem values; only api/ and the CLI turn them into HTTP or exit codes.
 #pragma once
 
+#include <cstddef>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -15,12 +16,12 @@ using nlohmann::json;
 // When a code is added, extend HttpStatus() below (the one code → HTTP table).
 enum class Code {
   kOk,
-  kBadRequest,        // malformed JSON or envelope that is not JSON at all
-  kUnauthorized,      // no valid credentials (401, with WWW-Authenticate)
-  kForbidden,         // the role does not allow it, or a browser could have forged the request
-  kNotFound,          // unknown id, kind or route (also: another project's job)
-  kMethodNotAllowed,  // route exists, method does not
-  kConflict,          // state does not allow the operation
+  kBadRequest,          // malformed JSON or envelope that is not JSON at all
+  kUnauthorized,        // no valid credentials (401, with WWW-Authenticate)
+  kForbidden,           // the role does not allow it, or a browser could have forged the request
+  kNotFound,            // unknown id, kind or route (also: another project's job)
+  kMethodNotAllowed,    // route exists, method does not
+  kConflict,            // state does not allow the operation
   kPreconditionFailed,  // If-Match did not match the current ETag
   kTooManyRequests,     // rate limit (with Retry-After)
   kPayloadTooLarge,
@@ -50,5 +51,9 @@ struct Problem {
 };
 
 Problem MakeProblem(Code code, std::string detail, engine::FieldErrors errors = {});
+
+// A job whose result is larger than the server stores fails once with this (reason
+// result_too_large), wherever it ran.
+Problem ResultTooLarge(std::size_t bytes, std::size_t limit);
 
 }  // namespace cablessail::jobs

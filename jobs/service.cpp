@@ -527,13 +527,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
       ended.finish.state = ended.label = "succeeded";
       ended.finish.result = outcome.result->dump();
       if (ended.finish.result->size() > options_.max_result_bytes) {
-        Problem p = MakeProblem(Code::kUnprocessable,
-                                "the result is " + std::to_string(ended.finish.result->size()) +
-                                    " bytes, more than this server stores (" +
-                                    std::to_string(options_.max_result_bytes) +
-                                    "); ask for fewer points or outputs");
-        p.title = "Job failed";
-        p.reason = "result_too_large";
+        const Problem p = ResultTooLarge(ended.finish.result->size(), options_.max_result_bytes);
         ended.finish.result.reset();
         fail(p);
       } else {

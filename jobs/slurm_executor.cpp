@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "jobs/problem.hpp"
 #include "jobs/slurm_process.hpp"
 #include "jobs/sweep.hpp"
 
@@ -215,6 +216,11 @@ void SlurmExecutor::Ingest(const std::vector<SlurmLiveRow>& rows, std::set<std::
           Log("rejected result file " + path + ": " + why);
         }
         continue;
+      }
+      if (result->state == "succeeded" && result->payload.size() > options_.max_result_bytes) {
+        *result = {
+            "failed",
+            ResultTooLarge(result->payload.size(), options_.max_result_bytes).ToJson().dump()};
       }
       batch.push_back({r->id, *r->slurm_job_id, *result, std::nullopt, std::nullopt});
       if (result->state == "succeeded") {

@@ -39,6 +39,7 @@ struct SlurmOptions {
   int max_attempts = 3;
   double command_timeout_s = 30;  // for each sbatch/squeue/scancel
   std::string binary;             // the cablessail binary tasks run; default: this executable
+  std::size_t max_result_bytes = 64u << 20;  // as the service's: a larger result fails the child
 };
 
 // Counters for /healthz-style reporting and the benchmark.

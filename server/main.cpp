@@ -64,6 +64,7 @@ int Serve(const std::vector<std::string>& args) {
     jobs::JobService service(store, jobs::BuiltinKinds(), config.service);
     if (config.api.web_root.empty()) config.api.web_root = api::DefaultWebRoot("/proc/self/exe");
     if (config.executor == "slurm") {
+      config.slurm.max_result_bytes = config.service.max_result_bytes;
       service.AttachExecutor(std::make_unique<jobs::SlurmExecutor>(store, config.slurm),
                              config.routing);
     }

@@ -366,6 +366,21 @@ TEST_F(SlurmExecutorTest, ATruncatedResultFileIsNeverIngested) {
   EXPECT_NE(log.find("header says"), std::string::npos) << log;
 }
 
+TEST_F(SlurmExecutorTest, AResultOverTheStoredLimitFailsTheChildOnceAsLocally) {
+  // A mission_check result is ~26 kB; the limit holds for results that come back from Slurm too.
+  auto server = Serve(dir.File("slurm.db"), {"--max-result-bytes", "1000"});
+  auto c = server->Client();
+  json body = MarginSweep(2);
+  body["executor"] = "slurm";
+  const std::string id = Post(c, "/v1/sweeps", body)["id"];
+  ASSERT_EQ(WaitForSweep(c, id, {"succeeded", "failed"})["state"], "failed");
+  for (const auto& j : Children(c, id)) {
+    EXPECT_EQ(j["state"], "failed");
+    EXPECT_EQ(j["attempt"], 1) << "a result too large is not retried";
+    EXPECT_EQ(j["error"]["reason"], "result_too_large") << j.dump();
+  }
+}
+
 TEST_F(SlurmExecutorTest, AServiceKilledMidSweepReattachesAndRunsNothingTwice) {
   const std::string db = dir.File("slurm.db");
   Blockers blockers;
