@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "jobs/kind.hpp"
 
@@ -41,8 +42,10 @@ inline json Param(const std::string& name, const std::string& in, const json& sc
           {"description", description}};
 }
 
+// `parameters` is a vector, not a json: `{Param(...)}` as a json would be the parameter object
+// itself under clang (a one-element braced list of a json copies it) and an array under GCC.
 inline json Operation(const std::string& id, const std::string& summary, json responses,
-                      json parameters = json::array()) {
+                      std::vector<json> parameters = {}) {
   json op = {{"operationId", id}, {"summary", summary}, {"responses", std::move(responses)}};
   if (!parameters.empty()) op["parameters"] = std::move(parameters);
   return op;
