@@ -249,10 +249,12 @@ TEST_F(RobustTest, ChunkedBodiesObeyTheBodyLimit) {
   const std::string chunk(65536, ' ');
   for (int i = 0; i < 800; ++i) request += "10000\r\n" + chunk + "\r\n";  // 50 MiB
   request += "0\r\n\r\n";
+  // Growth, not an absolute figure: a sanitizer build starts tens of MiB higher.
+  const std::int64_t rss_before_kb = RssKb(server.pid());
   const auto response = Exchange(server.port(), request);
   ASSERT_EQ(StatusOf(response), 413) << response.substr(0, 300);
   EXPECT_EQ(BodyOf(response)["status"], 413);
-  EXPECT_LT(RssKb(server.pid()), 60 * 1024) << "the body was not buffered";
+  EXPECT_LT(RssKb(server.pid()) - rss_before_kb, 30 * 1024) << "the 50 MiB body was buffered";
   // A chunked body under the limit is still read.
   const std::string body = kSmallFit.dump();
   char size[16];
