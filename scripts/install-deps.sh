@@ -15,7 +15,9 @@ command -v npm >/dev/null 2>&1 || packages+=(npm)
 if [ "${1:-}" != "--serve" ]; then
   packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
              prometheus  # for promtool (tests/contract/test_metrics.py)
-             nginx clang  # nginx: deploy/nginx and its probe test; clang: the libFuzzer target
+             nginx  # deploy/nginx and its probe test
+             clang libclang-rt-14-dev  # the libFuzzer target (the runtimes are only a Recommends)
+             procps  # ps, for deploy/slurm and the Slurm node-loss test
              chromium     # headless, for the dashboard's browser tests (web/tests/browser)
              slurm-wlm munge)  # the Slurm executor's tests (deploy/slurm/up.sh starts them)
 fi
