@@ -11,6 +11,7 @@
 
 #include "jobs/canonical.hpp"
 #include "jobs/store.hpp"
+#include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -19,31 +20,11 @@ namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
+using testing::Body;
+using testing::kSmallFit;
+using testing::Post;
 using testing::ServerProcess;
-
-const json kSmallFit = {
-    {"kind", "poly_fit"},
-    {"spec", {{"x", {0, 1, 2, 3, 4}}, {"y", {{"a", {1, 3, 5, 7, 9}}}}, {"orders", {1, 2}}}}};
-
-httplib::Result Post(httplib::Client& c, const std::string& path, const json& body,
-                     httplib::Headers headers = {}) {
-  return c.Post(path.c_str(), headers, body.dump(), "application/json");
-}
-
-json Body(const httplib::Result& r) { return json::parse(r->body); }
-
-// Polls until the job reaches one of `states` (or 30 s pass).
-json WaitFor(httplib::Client& c, const std::string& id, std::set<std::string> states) {
-  const auto until = std::chrono::steady_clock::now() + 30s;
-  for (;;) {
-    auto r = c.Get(("/v1/jobs/" + id).c_str());
-    if (r && r->status == 200) {
-      auto job = Body(r);
-      if (states.count(job["state"]) || std::chrono::steady_clock::now() > until) return job;
-    }
-    std::this_thread::sleep_for(10ms);
-  }
-}
+using testing::WaitFor;
 
 // A prb sweep long enough (~0.5–1 s) to be caught running.
 json LongSweep(int points) {

@@ -19,6 +19,7 @@
 #include <set>
 #include <thread>
 
+#include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -27,31 +28,11 @@ namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
+using testing::Body;
+using testing::kSmallFit;
+using testing::Post;
 using testing::ServerProcess;
-
-const json kSmallFit = {
-    {"kind", "poly_fit"},
-    {"spec", {{"x", {0, 1, 2, 3, 4}}, {"y", {{"a", {1, 3, 5, 7, 9}}}}, {"orders", {1, 2}}}}};
-
-httplib::Result Post(httplib::Client& c, const std::string& path, const json& body,
-                     httplib::Headers headers = {}) {
-  return c.Post(path.c_str(), headers, body.dump(), "application/json");
-}
-
-json Body(const httplib::Result& r) { return json::parse(r->body); }
-
-json WaitFor(httplib::Client& c, const std::string& id, std::set<std::string> states,
-             std::chrono::seconds limit = 30s) {
-  const auto until = std::chrono::steady_clock::now() + limit;
-  for (;;) {
-    auto r = c.Get(("/v1/jobs/" + id).c_str());
-    if (r && r->status == 200) {
-      auto job = Body(r);
-      if (states.count(job["state"]) || std::chrono::steady_clock::now() > until) return job;
-    }
-    std::this_thread::sleep_for(20ms);
-  }
-}
+using testing::WaitFor;
 
 // Raw bytes to the server; everything it answers until it closes (or `timeout`).
 std::string Exchange(int port, const std::string& request, std::chrono::milliseconds timeout = 3s) {

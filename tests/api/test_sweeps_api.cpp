@@ -10,6 +10,7 @@
 #include <set>
 #include <thread>
 
+#include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -18,14 +19,9 @@ namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
+using testing::Body;
+using testing::Post;
 using testing::ServerProcess;
-
-httplib::Result Post(httplib::Client& c, const std::string& path, const json& body,
-                     httplib::Headers headers = {}) {
-  return c.Post(path.c_str(), headers, body.dump(), "application/json");
-}
-
-json Body(const httplib::Result& r) { return json::parse(r->body); }
 
 json GetSweep(httplib::Client& c, const std::string& id) {
   auto r = c.Get(("/v1/sweeps/" + id).c_str());
@@ -196,8 +192,9 @@ TEST_F(SweepApiTest, CancelStopsNewChildrenAndRetryFinishesThem) {
   EXPECT_EQ(cancelled["state"], "cancelled") << cancelled.dump(2);
   EXPECT_EQ(cancelled["counts"]["queued"], 0);
   // A child may finish between our look and the cancel; none may start after it.
-  EXPECT_EQ(cancelled["counts"]["cancelled"].get<int>() + cancelled["counts"]["succeeded"].get<int>(),
-            12);
+  EXPECT_EQ(
+      cancelled["counts"]["cancelled"].get<int>() + cancelled["counts"]["succeeded"].get<int>(),
+      12);
   EXPECT_GE(cancelled["counts"]["cancelled"], 9);
   // Retry re-queues the failed and cancelled children; the sweep then completes.
   r = c.Post(("/v1/sweeps/" + id + "/retry").c_str(), "{}", "application/json");
