@@ -129,8 +129,8 @@ std::string FirstUncleanField(const httplib::Request& req) {
 // Methods kept as metric labels; anything else counts as "other", so a client cannot grow the
 // exposition with made-up methods.
 std::string MethodLabel(const std::string& method) {
-  static const std::set<std::string> kKnown = {"GET",    "HEAD",    "POST", "PUT",
-                                               "DELETE", "OPTIONS", "PATCH"};
+  static const auto& kKnown =
+      *new const std::set<std::string>{"GET", "HEAD", "POST", "PUT", "DELETE", "OPTIONS", "PATCH"};
   return kKnown.count(method) ? method : "other";
 }
 
@@ -725,8 +725,8 @@ struct HttpApi::Impl {
   // Shared by the job and sweep listings: kind, tag, limit and cursor (and state, checked here).
   void ParseListFilter(const httplib::Request& req, jobs::ListFilter& filter,
                        engine::FieldErrors& errors) {
-    static const std::set<std::string> kStates = {"queued", "running", "succeeded", "failed",
-                                                  "cancelled"};
+    static const auto& kStates =
+        *new const std::set<std::string>{"queued", "running", "succeeded", "failed", "cancelled"};
     if (req.has_param("state")) {
       filter.state = req.get_param_value("state");
       if (!kStates.count(*filter.state)) {

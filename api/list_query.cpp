@@ -12,7 +12,8 @@ namespace cablessail::api {
 namespace {
 
 bool AllOf(const std::string& s, int (*pred)(int)) {
-  return std::all_of(s.begin(), s.end(), [&](char c) { return pred(static_cast<unsigned char>(c)); });
+  return std::all_of(s.begin(), s.end(),
+                     [&](char c) { return pred(static_cast<unsigned char>(c)); });
 }
 
 // RFC 3339 date or UTC date-time → the store's "YYYY-MM-DDTHH:MM:SS.mmmZ" (text order = time
@@ -149,8 +150,7 @@ std::optional<std::string> PointerToJsonPath(const std::string& pointer, std::st
     const size_t slash = pointer.find('/', start);
     const std::string token =
         pointer.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
-    if (token.empty() || token.size() > 64 ||
-        !std::all_of(token.begin(), token.end(), [](char c) {
+    if (token.empty() || token.size() > 64 || !std::all_of(token.begin(), token.end(), [](char c) {
           return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
         })) {
       error = "each JSON pointer segment must be 1 to 64 of letters, digits, _ and -";
@@ -169,13 +169,13 @@ std::optional<std::string> PointerToJsonPath(const std::string& pointer, std::st
 
 engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRegistry& kinds,
                                    jobs::ListFilter& filter, bool& summary) {
-  static const std::set<std::string> kStates = {"queued", "running", "succeeded", "failed",
-                                                "cancelled"};
-  static const std::set<std::string> kSingle = {
-      "state",          "kind",           "name",        "created_by",      "project",
-      "spec_hash",      "created_after",  "created_before", "finished_after", "finished_before",
-      "order_by",       "view",           "limit",       "cursor",          "sweep"};
-  static const std::set<std::string> kMulti = {"tag", "where"};
+  static const auto& kStates =
+      *new const std::set<std::string>{"queued", "running", "succeeded", "failed", "cancelled"};
+  static const auto& kSingle = *new const std::set<std::string>{
+      "state",     "kind",          "name",           "created_by",     "project",
+      "spec_hash", "created_after", "created_before", "finished_after", "finished_before",
+      "order_by",  "view",          "limit",          "cursor",         "sweep"};
+  static const auto& kMulti = *new const std::set<std::string>{"tag", "where"};
   engine::FieldErrors errors;
   const auto bad = [&](const std::string& name, std::string message) {
     errors.push_back({"/query/" + name, std::move(message)});

@@ -66,7 +66,7 @@ StaticAssets::StaticAssets(const fs::path& root) : root_(root.string()) {
 }
 
 std::string StaticAssets::ContentType(const std::string& path) {
-  static const std::map<std::string, std::string> kTypes = {
+  static const auto& kTypes = *new const std::map<std::string, std::string>{
       {".html", "text/html; charset=utf-8"},
       {".js", "text/javascript; charset=utf-8"},
       {".mjs", "text/javascript; charset=utf-8"},

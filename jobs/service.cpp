@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <string_view>
 
 #include "jobs/canonical.hpp"
 #include "jobs/request.hpp"
@@ -81,7 +82,7 @@ std::string JobJsonText(const JobRecord& job, bool summary) {
   }
   std::string text = j.dump();
   // Keys are sorted and strings escaped, so the first "spec":null is the key, not string content.
-  static const std::string kPlaceholder = "\"spec\":null";
+  constexpr std::string_view kPlaceholder = "\"spec\":null";
   const auto at = text.find(kPlaceholder);
   text.replace(at, kPlaceholder.size(), "\"spec\":" + job.spec);
   return text;

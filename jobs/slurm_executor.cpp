@@ -33,7 +33,7 @@ std::string Quoted(const std::string& s) {
 
 // Slurm states after which a task does not run again (REQUEUED and PENDING come back).
 bool Terminal(const std::string& state) {
-  static const std::set<std::string> kEnded = {
+  static const auto& kEnded = *new const std::set<std::string>{
       "COMPLETED", "FAILED",    "CANCELLED", "TIMEOUT",      "NODE_FAIL", "OUT_OF_MEMORY",
       "PREEMPTED", "BOOT_FAIL", "DEADLINE",  "SPECIAL_EXIT", "REVOKED"};
   return kEnded.count(state) > 0;

@@ -849,7 +849,7 @@ std::pair<int, int> Store::RecoverExpired(int max_attempts) {
 namespace {
 
 void AddFieldFilter(Sql& sql, const FieldFilter& f) {
-  static const std::set<std::string> kOps = {"=", "!=", "<", "<=", ">", ">="};
+  static const auto& kOps = *new const std::set<std::string>{"=", "!=", "<", "<=", ">", ">="};
   if (!kOps.count(f.op)) throw SqliteError("unknown operator " + f.op);
   if (f.on_result && !f.index_pointer.empty() && std::holds_alternative<double>(f.value)) {
     sql.Add(" AND seq IN (SELECT job_seq FROM result_numbers WHERE pointer = ?", f.index_pointer);
@@ -898,7 +898,8 @@ Sql SearchSql(const ListFilter& f) {
     sql.Add(", json_extract(r.result, ?)" + dir, *f.order_result_path);
     sql.Add(", seq" + dir);
   } else if (!f.order_column.empty()) {
-    static const std::set<std::string> kColumns = {"created_at", "started_at", "finished_at"};
+    static const auto& kColumns =
+        *new const std::set<std::string>{"created_at", "started_at", "finished_at"};
     if (!kColumns.count(f.order_column)) throw SqliteError("cannot order by " + f.order_column);
     sql.Add(" ORDER BY (" + f.order_column + " IS NULL), " + f.order_column + dir + ", seq" + dir);
   } else {

@@ -606,9 +606,9 @@ SweepDefinition SweepDefinition::FromJson(const json& j) {
 std::variant<PreparedSweep, Problem> ParseSweepRequest(const json& body, const KindRegistry& kinds,
                                                        const SweepLimits& limits) {
   if (!body.is_object()) return Invalid({{"", "must be an object"}});
-  static const std::set<std::string> kFields = {"kind",    "base", "axes",         "mode",
-                                                "samples", "seed", "sampling",     "collect",
-                                                "name",    "tags", "max_parallel", "reuse"};
+  static const auto& kFields = *new const std::set<std::string>{
+      "kind",     "base",    "axes", "mode", "samples",      "seed",
+      "sampling", "collect", "name", "tags", "max_parallel", "reuse"};
   FieldErrors errors;
   for (auto it = body.begin(); it != body.end(); ++it) {
     if (!kFields.count(it.key())) {

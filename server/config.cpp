@@ -29,7 +29,7 @@ double ToDouble(const std::string& v) {
 
 // One table for flags and config-file keys: "--max-body-bytes" ⇔ "max_body_bytes".
 const std::map<std::string, std::pair<Setter, std::string>>& Options() {
-  static const std::map<std::string, std::pair<Setter, std::string>> options = {
+  static const auto& options = *new const std::map<std::string, std::pair<Setter, std::string>>{
       {"db",
        {[](Config& c, const std::string& v) { c.db_path = v; }, "SQLite file (cablessail.db)"}},
       {"host", {[](Config& c, const std::string& v) { c.host = v; }, "bind address (127.0.0.1)"}},

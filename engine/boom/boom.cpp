@@ -62,7 +62,7 @@ std::vector<BoomPreset> MakePresets() {
 }  // namespace
 
 const std::vector<BoomPreset>& BoomPresets() {
-  static const std::vector<BoomPreset> presets = MakePresets();
+  static const auto& presets = *new const std::vector<BoomPreset>(MakePresets());
   return presets;
 }
 

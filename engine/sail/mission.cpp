@@ -99,7 +99,7 @@ std::optional<RequirementSet> NamedRequirements(std::string_view set, std::strin
 }
 
 const std::vector<SpacecraftPreset>& SpacecraftPresets() {
-  static const std::vector<SpacecraftPreset> presets = {
+  static const auto& presets = *new const std::vector<SpacecraftPreset>{
       {"solar_cruiser", 1650.0, "solar_cruiser", "nea_scout_cp1", 0.15,
        "Thesis ch. 2: Solar Cruiser, 1650 m^2 sail (Table 2.1), TRAC booms (boom preset "
        "solar_cruiser), NEA Scout film (Table 2.6), 0.15 m spreader (Sec. 2.5.2)"},

@@ -23,7 +23,7 @@ FieldErrors Film::Validate() const {
 }
 
 const std::vector<Film>& FilmPresets() {
-  static const std::vector<Film> films = {
+  static const auto& films = *new const std::vector<Film>{
       {"nea_scout_cp1", 0.88, 0.89, 0.79, 0.67, 0.025, 0.27,
        "Thesis Table 2.6: NEA Scout sail, 2.5 um CP1 polyimide, 100 nm Al front, uncoated back "
        "(thesis ref. [27]); Fn = 1.794 P A at normal incidence."}};

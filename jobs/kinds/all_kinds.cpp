@@ -3,7 +3,9 @@
 namespace cablessail::jobs {
 
 const KindRegistry& BuiltinKinds() {
-  static const KindRegistry registry = [] {
+  // Never destroyed (like every function-local static on the request path): a server thread
+  // still answering while the process exits must not find it freed.
+  static const KindRegistry& registry = *new KindRegistry([] {
     KindRegistry r;
     // One line per kind.
     r.Add(MakePolyFitKind());
@@ -16,7 +18,7 @@ const KindRegistry& BuiltinKinds() {
     r.Add(MakePrototypeCompareKind());
     r.Add(MakeMissionCheckKind());
     return r;
-  }();
+  }());
   return registry;
 }
 

@@ -25,7 +25,7 @@ json MaterialToJson(const boom::Material& m) {
 }
 
 const boom::Section* SectionPreset(const std::string& name) {
-  static const std::vector<boom::Section> sections = {
+  static const auto& sections = *new const std::vector<boom::Section>{
       boom::NasaTracSection(), boom::TapeTracSection(), boom::CtmTubeSection()};
   for (const auto& s : sections) {
     if (s.name == name) return &s;

@@ -47,8 +47,12 @@ struct Harness {
     port = http->Bind("127.0.0.1", 0);
     if (port <= 0) std::abort();
     listener = std::thread([this] { http->Listen(); });
-    listener.detach();  // the process exits from libFuzzer; the server lives until then
+    // libFuzzer ends with exit(): stop the server and let its threads finish the request in
+    // flight before static destructors run, so none of them answers from freed memory.
+    std::atexit([] { Stop(); });
   }
+
+  static void Stop();
 
   std::string Send(const uint8_t* data, size_t size) const {
     const int fd = socket(AF_INET, SOCK_STREAM, 0);
@@ -100,10 +104,17 @@ void CheckResponse(const std::string& response) {
   }
 }
 
+Harness* the_harness = nullptr;
+
+void Harness::Stop() {
+  the_harness->http->Stop();
+  the_harness->listener.join();  // Listen() returns once its worker threads have finished
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static Harness* harness = new Harness();
+  static Harness* harness = the_harness = new Harness();
   if (size > 0 && data[0] == '{') {
     const auto body = jobs::json::parse(data, data + size, nullptr, /*allow_exceptions=*/false);
     if (!body.is_discarded()) {
