@@ -17,6 +17,8 @@ option(CABLESSAIL_FUZZ "Build the libFuzzer target tests/fuzz (needs clang)" OFF
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CABLESSAIL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Tests scale their work and deadlines by it (tests/support/sanitizer_scale.hpp).
+  add_compile_definitions(CABLESSAIL_SANITIZED)
   # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::function in <regex>) when
   # sanitizers are on; the Release build keeps the warning.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

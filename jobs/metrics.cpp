@@ -119,6 +119,12 @@ std::string RenderStoreStats(const StoreStats& stats) {
          "cablessail_wal_checkpoints_total{mode=\"passive\"} "
       << stats.passive_checkpoints << "\ncablessail_wal_checkpoints_total{mode=\"truncate\"} "
       << stats.truncate_checkpoints << "\n"
+      << "# HELP cablessail_store_commits_total Write transactions by SQLite synchronous mode "
+         "(full: fsynced before acknowledging; normal: workers' claims, heartbeats, finishes).\n"
+         "# TYPE cablessail_store_commits_total counter\n"
+         "cablessail_store_commits_total{synchronous=\"full\"} "
+      << stats.full_commits << "\ncablessail_store_commits_total{synchronous=\"normal\"} "
+      << stats.normal_commits << "\n"
       << "# HELP cablessail_disk_full 1 while the database cannot be written for want of space.\n"
          "# TYPE cablessail_disk_full gauge\ncablessail_disk_full "
       << (stats.disk_full ? 1 : 0) << "\n";

@@ -308,8 +308,7 @@ Store::Store(std::string path, StoreOptions options) : path_(std::move(path)), o
   CreatePrivateFile(path_);
   writer_db_ = std::make_unique<Connection>(path_, false);
   writer_db_->Exec("PRAGMA journal_mode=WAL");
-  writer_db_->Exec("PRAGMA synchronous=" +
-                   std::string(options_.synchronous == "normal" ? "NORMAL" : "FULL"));
+  SetBatchDurability(true);
   writer_db_->Exec("PRAGMA foreign_keys=ON");
   writer_db_->Exec("PRAGMA wal_autocheckpoint=0");
   writer_db_->Exec("PRAGMA journal_size_limit=" + std::to_string(options_.wal_size_limit_bytes));
@@ -322,6 +321,8 @@ Store::Store(std::string path, StoreOptions options) : path_(std::move(path)), o
         auto* store = static_cast<Store*>(self);
         store->wal_frames_ = frames;
         ++store->commits_;
+        ++(store->writer_synchronous_full_.value_or(true) ? store->full_commits_
+                                                          : store->normal_commits_);
         return SQLITE_OK;
       },
       this);
@@ -398,6 +399,8 @@ StoreStats Store::Stats() const {
   if (::stat((path_ + "-wal").c_str(), &st) == 0) stats.wal_bytes = st.st_size;
   stats.passive_checkpoints = passive_checkpoints_;
   stats.truncate_checkpoints = truncate_checkpoints_;
+  stats.full_commits = full_commits_;
+  stats.normal_commits = normal_commits_;
   stats.disk_full = disk_full_;
   return stats;
 }
@@ -461,12 +464,19 @@ void Store::Migrate(Connection& db) {
   schema_version_ = version;
 }
 
-void Store::Write(WriteOp op) {
+void Store::SetBatchDurability(bool durable) {
+  const bool full = durable && options_.synchronous != "normal";
+  if (writer_synchronous_full_ == full) return;
+  writer_db_->Exec(full ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
+  writer_synchronous_full_ = full;
+}
+
+void Store::Write(WriteOp op, Durability durability) {
   std::future<void> done;
   {
     std::lock_guard lock(write_mutex_);
     if (stopping_) throw SqliteError("store is closing");
-    pending_.push_back({std::move(op), {}});
+    pending_.push_back({std::move(op), durability, {}});
     done = pending_.back().done.get_future();
   }
   write_cv_.notify_one();
@@ -483,6 +493,11 @@ void Store::WriterLoop() {
       if (pending_.empty()) return;  // stopping and drained
       batch.swap(pending_);
     }
+    // One durable write in the batch makes the whole commit durable (and, in WAL mode, every
+    // earlier NORMAL commit with it).
+    SetBatchDurability(std::any_of(batch.begin(), batch.end(), [](const PendingWrite& w) {
+      return w.durability == Durability::kDurable;
+    }));
     // One transaction for the batch; a savepoint per op so one failing op rolls back alone.
     std::vector<std::exception_ptr> failures(batch.size());
     bool out_of_space = false;
@@ -647,7 +662,7 @@ std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, doubl
 
 std::optional<JobRecord> Store::ClaimNext(const std::string& owner, double lease_s) {
   std::optional<JobRecord> claimed;
-  Write([&](Connection& db) { claimed = ClaimIn(db, owner, lease_s); });
+  Write([&](Connection& db) { claimed = ClaimIn(db, owner, lease_s); }, Durability::kRecoverable);
   return claimed;
 }
 
@@ -657,19 +672,22 @@ std::vector<std::string> Store::Heartbeat(const std::string& owner,
                                           const std::map<std::string, std::string>& live) {
   std::vector<std::string> cancel;
   if (progress.empty()) return cancel;
-  Write([&](Connection& db) {
-    for (const auto& [id, fraction] : progress) {
-      auto s = db.Prepare(
-          "UPDATE jobs SET lease_expires_at = ?1, progress = ?2, live = COALESCE(?5, live), "
-          "version = version + (progress <> ?2 OR (?5 IS NOT NULL AND live IS NOT ?5)) "
-          "WHERE id = ?3 AND lease_owner = ?4 AND state = 'running' RETURNING cancel_requested");
-      s.Bind(1, UnixNow() + lease_s).Bind(2, fraction).Bind(3, id).Bind(4, owner);
-      const auto it = live.find(id);
-      s.Bind(5, it == live.end() ? std::optional<std::string>() : it->second);
-      if (s.Step() && s.Int(0) != 0) cancel.push_back(id);
-      s.Run();
-    }
-  });
+  Write(
+      [&](Connection& db) {
+        for (const auto& [id, fraction] : progress) {
+          auto s = db.Prepare(
+              "UPDATE jobs SET lease_expires_at = ?1, progress = ?2, live = COALESCE(?5, live), "
+              "version = version + (progress <> ?2 OR (?5 IS NOT NULL AND live IS NOT ?5)) "
+              "WHERE id = ?3 AND lease_owner = ?4 AND state = 'running' RETURNING "
+              "cancel_requested");
+          s.Bind(1, UnixNow() + lease_s).Bind(2, fraction).Bind(3, id).Bind(4, owner);
+          const auto it = live.find(id);
+          s.Bind(5, it == live.end() ? std::optional<std::string>() : it->second);
+          if (s.Step() && s.Int(0) != 0) cancel.push_back(id);
+          s.Run();
+        }
+      },
+      Durability::kRecoverable);
   return cancel;
 }
 
@@ -755,10 +773,12 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
 Store::FinishOutcome Store::FinishAndClaim(const Finish* finish, const std::string& owner,
                                            double lease_s, bool claim) {
   FinishOutcome out;
-  Write([&](Connection& db) {
-    if (finish) out.finished = FinishIn(db, *finish, owner);
-    if (claim) out.next = ClaimIn(db, owner, lease_s);
-  });
+  Write(
+      [&](Connection& db) {
+        if (finish) out.finished = FinishIn(db, *finish, owner);
+        if (claim) out.next = ClaimIn(db, owner, lease_s);
+      },
+      Durability::kRecoverable);
   return out;
 }
 
@@ -848,28 +868,61 @@ std::pair<int, int> Store::RecoverExpired(int max_attempts) {
 
 namespace {
 
-void AddFieldFilter(Sql& sql, const FieldFilter& f) {
+// The operator, checked: it is spliced into SQL (values are always bound).
+const std::string& Op(const FieldFilter& f) {
   static const auto& kOps = *new const std::set<std::string>{"=", "!=", "<", "<=", ">", ">="};
   if (!kOps.count(f.op)) throw SqliteError("unknown operator " + f.op);
-  if (f.on_result && !f.index_pointer.empty() && std::holds_alternative<double>(f.value)) {
-    sql.Add(" AND seq IN (SELECT job_seq FROM result_numbers WHERE pointer = ?", f.index_pointer);
-    sql.Add(" AND value " + f.op + " ?)", std::get<double>(f.value));
+  return f.op;
+}
+
+bool UsesNumberIndex(const FieldFilter& f) {
+  return f.on_result && !f.index_pointer.empty() && std::holds_alternative<double>(f.value);
+}
+
+// A numeric result filter that matches at most this many jobs collects them into a set, which
+// the newest-first scan then probes; one that matches more is checked job by job during that
+// scan (an index seek each), which finds a page of matches after a few rows instead of first
+// building a set of most of the store.
+constexpr int kSetFilterMaxMatches = 2000;
+
+bool MatchesBroadly(Connection& db, const FieldFilter& f) {
+  auto s = db.Prepare(
+      "SELECT count(*) FROM (SELECT 1 FROM result_numbers WHERE pointer = ?1 AND value " + Op(f) +
+      " ?2 LIMIT ?3)");
+  s.Bind(1, f.index_pointer).Bind(2, std::get<double>(f.value));
+  s.Bind(3, static_cast<std::int64_t>(kSetFilterMaxMatches));
+  const bool broad = s.Step() && s.Int(0) >= kSetFilterMaxMatches;
+  s.Run();
+  return broad;
+}
+
+void AddFieldFilter(Sql& sql, const FieldFilter& f, bool broad) {
+  const std::string& op = Op(f);
+  if (UsesNumberIndex(f)) {
+    sql.Add(broad ? " AND EXISTS (SELECT 1 FROM result_numbers n WHERE n.job_seq = jobs.seq AND "
+                    "n.pointer = ?"
+                  : " AND seq IN (SELECT job_seq FROM result_numbers WHERE pointer = ?",
+            f.index_pointer);
+    sql.Add(std::string(broad ? " AND n.value " : " AND value ") + op + " ?)",
+            std::get<double>(f.value));
     return;
   }
   sql.Add(f.on_result ? " AND json_extract(r.result, ?)" : " AND json_extract(spec, ?)", f.path);
   if (std::holds_alternative<std::monostate>(f.value)) {
-    sql.Add(f.op == "!=" ? " IS NOT NULL" : " IS NULL");
+    sql.Add(op == "!=" ? " IS NOT NULL" : " IS NULL");
   } else if (const auto* d = std::get_if<double>(&f.value)) {
-    sql.Add(" " + f.op + " ?", *d);
+    sql.Add(" " + op + " ?", *d);
   } else {
-    sql.Add(" " + f.op + " ?", std::get<std::string>(f.value));
+    sql.Add(" " + op + " ?", std::get<std::string>(f.value));
   }
 }
 
-Sql SearchSql(const ListFilter& f) {
+// `broad[i]`: where[i] is an indexed numeric filter that matches broadly (MatchesBroadly).
+Sql SearchSql(const ListFilter& f, const std::vector<bool>& broad) {
   const bool result_join =
-      f.order_result_path ||
-      std::any_of(f.where.begin(), f.where.end(), [](const FieldFilter& w) { return w.on_result; });
+      f.order_result_path || std::any_of(f.where.begin(), f.where.end(), [](const FieldFilter& w) {
+        return w.on_result && !UsesNumberIndex(w);
+      });
   Sql sql(std::string("SELECT ") + kJobColumns + " FROM jobs");
   if (result_join) sql.Add(" LEFT JOIN results r ON r.job_seq = jobs.seq");
   sql.Add(" WHERE 1=1");
@@ -891,7 +944,7 @@ Sql SearchSql(const ListFilter& f) {
   if (f.created_to) sql.Add(" AND created_at <= ?", *f.created_to);
   if (f.finished_from) sql.Add(" AND finished_at >= ?", *f.finished_from);
   if (f.finished_to) sql.Add(" AND finished_at <= ?", *f.finished_to);
-  for (const auto& w : f.where) AddFieldFilter(sql, w);
+  for (size_t i = 0; i < f.where.size(); ++i) AddFieldFilter(sql, f.where[i], broad[i]);
   const std::string dir = f.descending ? " DESC" : " ASC";
   if (f.order_result_path) {
     sql.Add(" ORDER BY (json_extract(r.result, ?) IS NULL)", *f.order_result_path);
@@ -914,8 +967,12 @@ Sql SearchSql(const ListFilter& f) {
 }  // namespace
 
 std::vector<JobRecord> Store::List(const ListFilter& f) {
-  const Sql sql = SearchSql(f);
   return Read([&](Connection& db) {
+    std::vector<bool> broad(f.where.size(), false);
+    for (size_t i = 0; i < f.where.size(); ++i) {
+      broad[i] = UsesNumberIndex(f.where[i]) && MatchesBroadly(db, f.where[i]);
+    }
+    const Sql sql = SearchSql(f, broad);
     auto s = db.PrepareOnce(sql.text());
     sql.BindAll(s);
     std::vector<JobRecord> out;

@@ -194,6 +194,9 @@ struct StoreOptions {
 struct StoreStats {
   std::int64_t wal_bytes = 0;
   std::uint64_t passive_checkpoints = 0, truncate_checkpoints = 0;
+  // Commits that wrote to the WAL, by synchronous mode: FULL (fsynced before acknowledging) and
+  // NORMAL (batches of workers' claims, heartbeats and finishes only).
+  std::uint64_t full_commits = 0, normal_commits = 0;
   bool disk_full = false;  // the last write failed for want of space (cleared by the next success)
 };
 
@@ -306,7 +309,15 @@ class Store {
 
  private:
   using WriteOp = std::function<void(Connection&)>;
-  void Write(WriteOp op);
+  // kDurable: committed with the configured synchronous mode (FULL by default: on disk before
+  // Write returns). kRecoverable: a worker's claim, heartbeat or finish, which a power loss may
+  // undo without losing anything (an unclaimed job is claimed again; a lost finish leaves the job
+  // running until its lease expires and it is rerun): committed with synchronous=NORMAL, no
+  // fsync, when its batch holds only such writes. Either is safe across a process crash (WAL).
+  enum class Durability { kDurable, kRecoverable };
+  void Write(WriteOp op, Durability durability = Durability::kDurable);
+  // Sets the writer's synchronous mode for the next batch (outside a transaction).
+  void SetBatchDurability(bool durable);
   void WriterLoop();
   template <typename F>
   auto Read(F&& f) {
@@ -342,8 +353,10 @@ class Store {
   std::condition_variable write_cv_;
   struct PendingWrite {
     WriteOp op;
+    Durability durability;
     std::promise<void> done;
   };
+  std::optional<bool> writer_synchronous_full_;  // the writer connection's synchronous mode
   std::deque<PendingWrite> pending_;
   bool stopping_ = false;
   std::thread writer_;
@@ -359,6 +372,7 @@ class Store {
   std::unique_ptr<Connection> checkpoint_db_;
   std::atomic<std::uint64_t> commits_{0};  // commits that wrote WAL frames
   std::atomic<std::uint64_t> passive_checkpoints_{0}, truncate_checkpoints_{0};
+  std::atomic<std::uint64_t> full_commits_{0}, normal_commits_{0};
   std::atomic<bool> disk_full_{false};
   std::condition_variable checkpoint_cv_;
   std::thread checkpointer_;

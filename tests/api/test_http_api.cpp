@@ -320,7 +320,7 @@ TEST_F(ApiTest, KillNineMidRunLosesNothingAndRunsEachJobOnce) {
     ServerProcess server(db, {"--workers", "2", "--lease-s", "1"});
     auto c = server.Client();
     for (int i = 0; i < kJobs; ++i) {
-      json req = LongSweep(1500 + 10 * i);  // distinct specs, ~0.2 s each
+      json req = LongSweep((1500 + 10 * i) / testing::kWorkDivisor);  // distinct, ~0.2 s each
       ids.push_back(Body(Post(c, "/v1/jobs", req))["id"]);
     }
     // Freeze the server while jobs run, note which are running, then kill it.

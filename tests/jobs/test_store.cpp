@@ -73,6 +73,31 @@ TEST_F(StoreTest, ClaimRunsOldestFirstAndCompletesOnce) {
   EXPECT_FALSE(store.ClaimNext("w1", 10)) << "queue empty";
 }
 
+TEST_F(StoreTest, SubmissionsAreFsyncedAndWorkersWritesAreNot) {
+  std::string id;
+  {
+    Store store(path);
+    const auto before = store.Stats();
+    id = store.Insert(MakeJob()).job.id;
+    const auto inserted = store.Stats();
+    EXPECT_EQ(inserted.full_commits, before.full_commits + 1) << "a 202 waits for the fsync";
+    EXPECT_EQ(inserted.normal_commits, before.normal_commits);
+    ASSERT_TRUE(store.ClaimNext("w1", 10));
+    store.Heartbeat("w1", {{id, 0.5}}, 10);
+    EXPECT_TRUE(store.Complete(id, "w1", R"({"ok":true})"));
+    const auto worked = store.Stats();
+    EXPECT_EQ(worked.full_commits, inserted.full_commits);
+    EXPECT_EQ(worked.normal_commits, inserted.normal_commits + 3) << "claim, heartbeat, finish";
+    // A cancel is the user's word: durable again.
+    const auto other = store.Insert(MakeJob(R"({"n":2})")).job;
+    store.RequestCancel(other.id, Scope::All(), std::nullopt, "me");
+    EXPECT_EQ(store.Stats().full_commits, worked.full_commits + 2);
+  }
+  // NORMAL commits survive the process (WAL): only a power loss could undo them.
+  Store again(path);
+  EXPECT_EQ(again.Get(id, Scope::All())->state, "succeeded");
+}
+
 TEST_F(StoreTest, ExpiredLeasesRequeueThenFailAsWorkerLost) {
   Store store(path);
   const auto job = store.Insert(MakeJob()).job;
@@ -121,13 +146,17 @@ TEST_F(StoreTest, HeartbeatRenewsLeaseAndReportsCancel) {
   EXPECT_EQ(store.Get(job.id, Scope::All())->progress, 0.5);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(store.RecoverExpired(3).first, 0) << "the heartbeat extended the lease";
-  EXPECT_EQ(store.RequestCancel(job.id, Scope::All(), std::nullopt, "test"), CancelOutcome::kRequested);
+  EXPECT_EQ(store.RequestCancel(job.id, Scope::All(), std::nullopt, "test"),
+            CancelOutcome::kRequested);
   EXPECT_EQ(store.Heartbeat("w", {{job.id, 0.6}}, 60), std::vector<std::string>{job.id});
   EXPECT_TRUE(store.FinishCancelled(job.id, "w"));
-  EXPECT_EQ(store.RequestCancel(job.id, Scope::All(), std::nullopt, "test"), CancelOutcome::kFinished);
-  EXPECT_EQ(store.RequestCancel("nope", Scope::All(), std::nullopt, "test"), CancelOutcome::kNotFound);
+  EXPECT_EQ(store.RequestCancel(job.id, Scope::All(), std::nullopt, "test"),
+            CancelOutcome::kFinished);
+  EXPECT_EQ(store.RequestCancel("nope", Scope::All(), std::nullopt, "test"),
+            CancelOutcome::kNotFound);
   const auto queued = store.Insert(MakeJob(R"({"n":9})")).job;
-  EXPECT_EQ(store.RequestCancel(queued.id, Scope::All(), std::nullopt, "test"), CancelOutcome::kCancelled);
+  EXPECT_EQ(store.RequestCancel(queued.id, Scope::All(), std::nullopt, "test"),
+            CancelOutcome::kCancelled);
   EXPECT_EQ(store.Get(queued.id, Scope::All())->state, "cancelled");
   EXPECT_FALSE(store.ClaimNext("w", 10)) << "a cancelled job is never claimed";
 }
@@ -168,6 +197,48 @@ TEST_F(StoreTest, ListsNewestFirstWithFiltersAndCursor) {
   EXPECT_EQ(store.List(filter).size(), 12u);
   filter.state = "running";
   EXPECT_TRUE(store.List(filter).empty());
+}
+
+// A numeric result filter matching more jobs than fit a set is checked job by job while scanning
+// newest first; matching few, it is a set. Both must give the same pages as the definition.
+TEST_F(StoreTest, ResultNumberFiltersGiveTheSamePagesNarrowAndBroad) {
+  Store store(path, {.synchronous = "normal"});
+  const int n = 2600;  // more matches than the set strategy takes (2000)
+  std::vector<std::string> ids;
+  for (int i = 0; i < n; ++i) {
+    ids.push_back(store.Insert(MakeJob("{\"n\":" + std::to_string(i) + "}")).job.id);
+    ASSERT_TRUE(store.ClaimNext("w", 60));
+    ASSERT_TRUE(store.Complete(ids.back(), "w", "{\"x\":" + std::to_string(i) + "}"));
+  }
+  const auto where = [](const std::string& op, double v) {
+    FieldFilter f;
+    f.on_result = true;
+    f.path = "$.x";
+    f.index_pointer = "/x";
+    f.op = op;
+    f.value = v;
+    return f;
+  };
+  const auto page_ids = [&](const ListFilter& f) {
+    std::vector<std::string> out;
+    for (const auto& job : store.List(f)) out.push_back(job.id);
+    return out;
+  };
+  ListFilter broad;
+  broad.where = {where(">=", 100)};  // 2500 matches
+  broad.limit = 5;
+  EXPECT_EQ(page_ids(broad),
+            (std::vector<std::string>{ids[2599], ids[2598], ids[2597], ids[2596], ids[2595]}));
+  broad.where = {where("<", 2500)};  // 2500 matches, none of them the newest 100
+  broad.before_seq = store.Get(ids[2550], Scope::All())->seq;
+  EXPECT_EQ(page_ids(broad),
+            (std::vector<std::string>{ids[2499], ids[2498], ids[2497], ids[2496], ids[2495]}));
+  ListFilter narrow;
+  narrow.where = {where("<", 3), where("!=", 1)};  // a set, then a broad check
+  narrow.limit = 50;
+  EXPECT_EQ(page_ids(narrow), (std::vector<std::string>{ids[2], ids[0]}));
+  narrow.where = {where(">", 1e9)};
+  EXPECT_TRUE(page_ids(narrow).empty());
 }
 
 TEST_F(StoreTest, ConcurrentWritersLoseNothing) {

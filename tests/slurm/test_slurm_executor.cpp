@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "jobs/slurm_process.hpp"
+#include "tests/support/sanitizer_scale.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -47,7 +48,7 @@ json Get(httplib::Client& c, const std::string& path) {
 
 template <typename F>
 bool WaitUntil(F done, std::chrono::milliseconds limit) {
-  const auto until = std::chrono::steady_clock::now() + limit;
+  const auto until = std::chrono::steady_clock::now() + limit * testing::kDeadlineFactor;
   while (std::chrono::steady_clock::now() < until) {
     if (done()) return true;
     std::this_thread::sleep_for(20ms);
@@ -439,7 +440,8 @@ TEST_F(SlurmExecutorTest, ASlurmdKilledMidArrayRequeuesItsChildrenAndTheyFinish)
                      {"base",
                       {{"boom", {{"preset", "solar_cruiser"}}},
                        {"model", "ccsub"},
-                       {"samples", 20000},  // ~10 s per child: running when the node dies
+                       // ~10 s per child: running when the node dies
+                       {"samples", 20000 / testing::kWorkDivisor},
                        {"layers", 2},
                        {"nodes", 32},
                        {"epochs", 400},

@@ -9,6 +9,8 @@
 #include <string>
 #include <thread>
 
+#include "tests/support/sanitizer_scale.hpp"
+
 namespace cablessail::testing {
 
 // A quick job: a line fitted at orders 1 and 2.
@@ -23,12 +25,12 @@ inline httplib::Result Post(httplib::Client& c, const std::string& path, const n
 
 inline nlohmann::json Body(const httplib::Result& r) { return nlohmann::json::parse(r->body); }
 
-// Polls `path` (a job or a sweep) until its state is one of `states` or `limit` passes; returns
-// the last resource read.
+// Polls `path` (a job or a sweep) until its state is one of `states` or `limit` (scaled by
+// kDeadlineFactor) passes; returns the last resource read.
 inline nlohmann::json WaitForState(httplib::Client& c, const std::string& path,
                                    const std::set<std::string>& states,
                                    std::chrono::milliseconds limit) {
-  const auto until = std::chrono::steady_clock::now() + limit;
+  const auto until = std::chrono::steady_clock::now() + limit * kDeadlineFactor;
   nlohmann::json last;
   for (;;) {
     auto r = c.Get(path.c_str());

@@ -1,7 +1,8 @@
 // Heatmap of a sweep column over two axes, drawn on a canvas (one rect per cell), with axis
-// labels, a legend (categories or the colour ramp's range) and PNG/CSV export.
+// labels, a legend (categories or the colour ramp's range) and PNG/SVG/CSV export.
 import { h, download, downloadText, fmt } from './dom';
 import { Heat, rampColor, categoryColor, toCsv, Cell } from './shape';
+import { heatmapSvg } from './svg';
 
 export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: string, file: string): HTMLElement {
   const cw = Math.max(24, Math.min(80, Math.floor(560 / Math.max(1, heat.xs.length))));
@@ -63,6 +64,7 @@ export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: 
     h('figcaption', {}, h('strong', {}, `${vLabel}`), ` over ${xLabel} × ${yLabel}`), canvas,
     h('div', { class: 'plot-tools' },
       h('button', { type: 'button', onclick: () => download(`${file}.png`, canvas.toDataURL('image/png')) }, 'PNG'),
+      h('button', { type: 'button', onclick: () => downloadText(`${file}.svg`, heatmapSvg(heat, xLabel, yLabel, vLabel, color), 'image/svg+xml') }, 'SVG'),
       h('button', { type: 'button', onclick: () => downloadText(`${file}.csv`, toCsv([xLabel, yLabel, vLabel], rows)) }, 'CSV')));
   return fig;
 }

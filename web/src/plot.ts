@@ -1,9 +1,10 @@
 // One plot: uPlot on a canvas, with axis labels, horizontal reference lines (limits, the
-// margin x requirement torque), point markers (the found tension), and PNG/CSV export.
+// margin x requirement torque), point markers (the found tension), and PNG/SVG/CSV export.
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import { h, download, downloadText } from './dom';
 import { alignedCsv, Aligned } from './shape';
+import { plotSvg } from './svg';
 
 export const COLORS = ['#0969da', '#bf3989', '#1a7f37', '#8250df', '#bc4c00', '#57606a', '#0a3069', '#6e7781'];
 export const LINE_RED = '#d1242f';
@@ -123,9 +124,22 @@ export function plot(spec: PlotSpec): HTMLElement {
   setupMs = performance.now() - setup;
   const headers = [spec.xLabel, ...spec.series.map((s) => s.label)];
   const png = h('button', { type: 'button', onclick: () => download(`${spec.file}.png`, exportPng(u, spec.title)) }, 'PNG');
+  const svg = h('button', { type: 'button', onclick: () => downloadText(`${spec.file}.svg`, exportSvg(u, spec), 'image/svg+xml') }, 'SVG');
   const csv = h('button', { type: 'button', onclick: () => downloadText(`${spec.file}.csv`, alignedCsv(headers, spec.data)) }, 'CSV');
-  fig.append(caption, host, h('div', { class: 'plot-tools' }, png, csv));
+  fig.append(caption, host, h('div', { class: 'plot-tools' }, png, svg, csv));
   return fig;
+}
+
+// The same plot as vectors, over the axis ranges the canvas shows now (zoom included).
+function exportSvg(u: uPlot, spec: PlotSpec): string {
+  return plotSvg({
+    title: spec.title, xLabel: spec.xLabel, yLabel: spec.yLabel, data: spec.data,
+    series: spec.series.map((s, i) => ({ label: s.label, color: s.color ?? COLORS[i % COLORS.length], width: s.width, dash: s.dash })),
+    x: [u.scales.x.min ?? 0, u.scales.x.max ?? 1], y: [u.scales.y.min ?? 0, u.scales.y.max ?? 1],
+    hlines: (spec.hlines ?? []).map((l) => ({ ...l, color: l.color ?? LINE_RED })),
+    markers: (spec.markers ?? []).map((m) => ({ ...m, color: m.color ?? LINE_RED })),
+    width: spec.width, height: spec.height,
+  });
 }
 
 // The plot canvas on white with its title and legend (uPlot draws the legend in the DOM).

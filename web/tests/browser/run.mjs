@@ -104,6 +104,17 @@ await test('mission_check page draws torque vs tension with axis labels, require
   // PNG and CSV export of the plot.
   const [png] = await Promise.all([page.waitForEvent('download'), page.click(`${fig} button:text("PNG")`)]);
   assert.deepEqual([...readFileSync(await png.path()).subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47]);
+  // SVG export: well-formed, one path per case, the requirement line and the axis labels in it.
+  const [svg] = await Promise.all([page.waitForEvent('download'), page.click(`${fig} button:text("SVG")`)]);
+  const svgText = readFileSync(await svg.path(), 'utf8');
+  assert.match(svgText, /^<svg xmlns="http:\/\/www.w3.org\/2000\/svg"/);
+  assert.match(svgText, /margin 2 × requirement/);
+  assert.match(svgText, /class="x-label"[^>]*>tension \[N\]</);
+  const svgPaths = await page.evaluate((t) => {
+    const d = new DOMParser().parseFromString(t, 'image/svg+xml');
+    return d.querySelector('parsererror') ? -1 : d.querySelectorAll('path.series').length;
+  }, svgText);
+  assert.equal(svgPaths, result.pitch_yaw.length, 'one vector path per pitch/yaw case');
   const [csv] = await Promise.all([page.waitForEvent('download'), page.click(`${fig} button:text("CSV")`)]);
   const lines = readFileSync(await csv.path(), 'utf8').trim().split('\n');
   assert.match(lines[0], /^tension \[N\],sia0/);
@@ -130,6 +141,10 @@ await test('sweep page: heatmap over two axes, line plot, virtualised sortable t
   await page.selectOption('#hv', 'tension_n');
   await page.waitForFunction(() => location.hash.includes('hv=tension_n'));
   await page.waitForSelector('figure.plot[data-title="tension_n heatmap"]');
+  const [heatSvg] = await Promise.all([page.waitForEvent('download'),
+    page.click('figure.plot[data-title="tension_n heatmap"] button:text("SVG")')]);
+  assert.equal((readFileSync(await heatSvg.path(), 'utf8').match(/<rect class="cell"/g) ?? []).length, 12,
+    'the SVG heatmap has a cell per point');
   assert.equal(await page.getAttribute('.vt', 'data-rows'), '12');
   await page.click('.vt-head button:text("tension_n")');
   const table = await api.get(`/v1/sweeps/${ids.s}/table`);
