@@ -2,13 +2,10 @@
 // labels, a legend (categories or the colour ramp's range) and PNG/SVG/CSV export.
 import { h, download, downloadText, fmt } from './dom';
 import { Heat, rampColor, categoryColor, toCsv, Cell } from './shape';
-import { heatmapSvg } from './svg';
+import { heatmapLayout, heatmapSvg } from './svg';
 
 export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: string, file: string): HTMLElement {
-  const cw = Math.max(24, Math.min(80, Math.floor(560 / Math.max(1, heat.xs.length))));
-  const ch = Math.max(18, Math.min(48, Math.floor(320 / Math.max(1, heat.ys.length))));
-  const left = 110, top = 16, bottom = 56, legendH = 28;
-  const W = left + cw * heat.xs.length + 20, H = top + ch * heat.ys.length + bottom + legendH;
+  const { cw, ch, left, top, legendH, W, H } = heatmapLayout(heat);
   const canvas = h('canvas', { width: W, height: H, class: 'heatmap', role: 'img', 'aria-label': `${vLabel} over ${xLabel} and ${yLabel}` });
   const ctx = canvas.getContext('2d')!;
   ctx.fillStyle = '#fff';

@@ -131,11 +131,16 @@ export function plotSvg(p: SvgPlot): string {
   return parts.join('\n');
 }
 
-export function heatmapSvg(heat: Heat, xLabel: string, yLabel: string, vLabel: string, color: (v: number) => string): string {
+// Cell size and margins of a heatmap, shared by the canvas (heatmap.ts) and the SVG export.
+export function heatmapLayout(heat: Heat) {
   const cw = Math.max(24, Math.min(80, Math.floor(560 / Math.max(1, heat.xs.length))));
   const ch = Math.max(18, Math.min(48, Math.floor(320 / Math.max(1, heat.ys.length))));
-  const left = 110, top = 16, bottom = 56;
-  const W = left + cw * heat.xs.length + 20, H = top + ch * heat.ys.length + bottom + 28;
+  const left = 110, top = 16, bottom = 56, legendH = 28;
+  return { cw, ch, left, top, bottom, legendH, W: left + cw * heat.xs.length + 20, H: top + ch * heat.ys.length + bottom + legendH };
+}
+
+export function heatmapSvg(heat: Heat, xLabel: string, yLabel: string, vLabel: string, color: (v: number) => string): string {
+  const { cw, ch, left, top, W, H } = heatmapLayout(heat);
   const parts = [`<svg xmlns="http://www.w3.org/2000/svg" width="${W}" height="${H}" viewBox="0 0 ${W} ${H}" font-family="sans-serif" font-size="11">`,
     `<title>${escapeXml(`${vLabel} over ${xLabel} and ${yLabel}`)}</title><rect width="${W}" height="${H}" fill="#fff"/>`];
   heat.ys.forEach((yv, yi) => heat.xs.forEach((xv, xi) => {
