@@ -167,7 +167,9 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
           {"description",
            "The kind's live numbers for the phase, kept after the job ends "
            "(nn_fk training: epoch, epochs, training_loss and validation_loss, "
-           "standardised half-MSE of Eq 3.17, dimensionless; tension_sweep: "
+           "standardised half-MSE of Eq 3.17, dimensionless, and curve, the "
+           "{columns, rows} training curve so far, at most 200 evenly spaced "
+           "epochs with the first and the latest; tension_sweep: "
            "points_done of points, model, cable_radius_m in m); null if none"}}},
         {"spec",
          {{"anyOf", spec_refs},

@@ -3,6 +3,7 @@
 // engine/nn/fk_training.hpp (TrainFkNetwork). The job owns its threads (jobs/thread_team.hpp)
 // and hands them to the engine as a ParallelFor: statics solves in fixed warm-start chains, each
 // mini-batch in `threads` shards summed in shard order.
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -53,6 +54,27 @@ json RmseJson(const nn::FkRmse& r) {
   out["samples"] = r.samples;
   return out;
 }
+
+// The training curve as a {columns, rows} table: every epoch, or at most max_rows of them evenly
+// spaced (the first and the latest always kept) for the live view a dashboard polls.
+json CurveTable(const nn::TrainReport& report, std::size_t max_rows) {
+  const std::size_t n = report.training_loss.size();
+  const std::size_t stride =
+      max_rows == 0 || n <= max_rows ? 1 : (n + max_rows - 2) / (max_rows - 1);
+  json rows = json::array();
+  const auto row = [&](std::size_t e) {
+    const json validation =
+        e < report.validation_loss.size() ? json(report.validation_loss[e]) : json(nullptr);
+    rows.push_back({static_cast<int>(e + 1), report.training_loss[e], validation});
+  };
+  for (std::size_t e = 0; e < n; e += stride) row(e);
+  if (n > 0 && (n - 1) % stride != 0) row(n - 1);
+  return {{"columns", {"epoch", "training_loss", "validation_loss"}}, {"rows", rows}};
+}
+
+// Rows of the live training curve (a few KB per report, written at most kLiveReportSeconds apart).
+constexpr std::size_t kLiveCurveRows = 200;
+constexpr double kLiveReportSeconds = 0.25;
 
 nn::FkTrainingSpec TrainingFromJson(const json& spec) {
   nn::FkTrainingSpec t;
@@ -120,17 +142,25 @@ class NnFkKind final : public JobKind {
     observer.on_validation_data_set = [&](int samples) {
       context.report("validation_data_set", {{"samples", samples}});
     };
-    // Live numbers per epoch: the standardised half-MSE losses of Eq 3.17 (dimensionless).
+    // Live numbers: the latest epoch's standardised half-MSE losses of Eq 3.17 (dimensionless)
+    // and the curve so far, at most every kLiveReportSeconds and at the last epoch.
     const int epochs = spec["epochs"];
-    observer.on_epoch = [&context, epochs](const nn::TrainReport& r) {
-      context.report(
-          "training",
-          {{"epoch", r.training_loss.size()},
-           {"epochs", epochs},
-           {"training_loss",
-            r.training_loss.empty() ? json(nullptr) : json(r.training_loss.back())},
-           {"validation_loss",
-            r.validation_loss.empty() ? json(nullptr) : json(r.validation_loss.back())}});
+    auto last_report = std::chrono::steady_clock::time_point{};
+    observer.on_epoch = [&context, epochs, &last_report](const nn::TrainReport& r) {
+      const auto now = std::chrono::steady_clock::now();
+      const int epoch = static_cast<int>(r.training_loss.size());
+      if (epoch < epochs &&
+          std::chrono::duration<double>(now - last_report).count() < kLiveReportSeconds)
+        return;
+      last_report = now;
+      context.report("training",
+                     {{"epoch", epoch},
+                      {"epochs", epochs},
+                      {"training_loss",
+                       r.training_loss.empty() ? json(nullptr) : json(r.training_loss.back())},
+                      {"validation_loss",
+                       r.validation_loss.empty() ? json(nullptr) : json(r.validation_loss.back())},
+                      {"curve", CurveTable(r, kLiveCurveRows)}});
     };
     const auto t = nn::TrainFkNetwork(TrainingFromJson(spec), team.AsParallelFor(),
                                       context.progress, observer);
@@ -150,10 +180,6 @@ json ResultJson(const json& spec, const nn::FkTrainingResult& t) {
   const json rmse_other = RmseJson(t.rmse_other);
   const std::string same_name(engine::SpacingName(t.distribution));
   const std::string other_name(engine::SpacingName(t.other));
-  json rows = json::array();
-  for (std::size_t e = 0; e < report.training_loss.size(); ++e) {
-    rows.push_back({static_cast<int>(e + 1), report.training_loss[e], report.validation_loss[e]});
-  }
   json inputs = json::array(), outputs = json::array();
   for (auto name : nn::kFkInputNames) inputs.push_back(std::string(name));
   for (auto name : nn::kFkOutputNames) outputs.push_back(std::string(name));
@@ -169,8 +195,7 @@ json ResultJson(const json& spec, const nn::FkTrainingResult& t) {
     summary << "; " << data.unconverged + other_data.unconverged << " unconverged samples dropped";
   }
   return {
-      {"training_curve",
-       {{"columns", {"epoch", "training_loss", "validation_loss"}}, {"rows", rows}}},
+      {"training_curve", CurveTable(report, 0)},
       {"validation_loss", report.validation_loss.back()},
       {"validation_rmse", {{same_name, rmse_same}, {other_name, rmse_other}}},
       {"average_pose_rmse", rmse_same["mean"]},

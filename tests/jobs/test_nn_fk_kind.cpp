@@ -174,6 +174,42 @@ TEST(NnFkKind, SameSeedSameWeightsAndTheWeightsPredict) {
   EXPECT_EQ(errors[0].path, "/layers/1");
 }
 
+// The live report a dashboard polls carries the training curve so far, thinned to at most 200
+// epochs; the last report (the final epoch) ends on the same row as the result's curve.
+TEST(NnFkKind, LiveReportsCarryTheCurveSoFarAndEndOnTheResultsLastEpoch) {
+  auto spec = SmallSpec();
+  spec["samples"] = 200;
+  spec["layers"] = 1;
+  spec["nodes"] = 4;
+  spec["epochs"] = 450;
+  FieldErrors errors;
+  const auto normalized = NnFk().Normalize(spec, errors);
+  ASSERT_TRUE(normalized);
+  std::vector<json> reports;
+  RunContext context;
+  context.report = [&](const std::string& phase, const json& live) {
+    if (phase == "training") reports.push_back(live);
+  };
+  const auto outcome = NnFk().Run(*normalized, context);
+  ASSERT_TRUE(outcome.result) << outcome.error.detail;
+  ASSERT_FALSE(reports.empty());
+  // Throttled: far fewer reports than epochs, but always the last one.
+  EXPECT_LT(reports.size(), 450u);
+  const json& last = reports.back();
+  EXPECT_EQ(last["epoch"], 450);
+  const auto& rows = last["curve"]["rows"];
+  ASSERT_LE(rows.size(), 200u);
+  ASSERT_GE(rows.size(), 150u);
+  EXPECT_EQ(rows.front()[0], 1);
+  EXPECT_EQ(rows.back()[0], 450);
+  for (std::size_t i = 1; i < rows.size(); ++i) EXPECT_LT(rows[i - 1][0], rows[i][0]);
+  const auto& full = (*outcome.result)["training_curve"]["rows"];
+  ASSERT_EQ(full.size(), 450u);
+  EXPECT_EQ(rows.back(), full.back());
+  EXPECT_EQ(rows[1], full[rows[1][0].get<int>() - 1]);
+  EXPECT_EQ(last["training_loss"], full.back()[1]);
+}
+
 TEST(NnFkKind, CancelsDuringDataGenerationAndTraining) {
   for (double stop_at : {0.05, 0.6}) {
     auto spec = SmallSpec();

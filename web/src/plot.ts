@@ -4,7 +4,7 @@ import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import { h, download, downloadText } from './dom';
 import { alignedCsv, Aligned } from './shape';
-import { plotSvg } from './svg';
+import { labelX, plotSvg } from './svg';
 
 export const COLORS = ['#0969da', '#bf3989', '#1a7f37', '#8250df', '#bc4c00', '#57606a', '#0a3069', '#6e7781'];
 export const LINE_RED = '#d1242f';
@@ -71,7 +71,12 @@ export function plot(spec: PlotSpec): HTMLElement {
     ],
     series: [
       { label: spec.xLabel },
-      ...spec.series.map((s, i) => ({ label: s.label, stroke: s.color ?? COLORS[i % COLORS.length], width: s.width ?? 1.5, dash: s.dash, spanGaps: true, points: { show: spec.data[0].length <= 60 } })),
+      ...spec.series.map((s, i) => {
+        const color = s.color ?? COLORS[i % COLORS.length];
+        // width 0: a points-only series (measured set points, the disks along a backbone).
+        if (s.width === 0) return { label: s.label, stroke: color, width: 0, paths: () => null, points: { show: true, size: spec.data[0].length > 200 ? 4 : 7, fill: color, stroke: color } };
+        return { label: s.label, stroke: color, width: s.width ?? 1.5, dash: s.dash, spanGaps: true, points: { show: spec.data[0].length <= 60 } };
+      }),
     ],
     hooks: {
       drawClear: [() => { drawStart = performance.now(); }],
@@ -79,6 +84,7 @@ export function plot(spec: PlotSpec): HTMLElement {
         (u: uPlot) => {
           const ctx = u.ctx;
           const drawn: number[] = [];
+          const labels: { y: number; end: number }[] = [];
           ctx.save();
           ctx.textAlign = 'left';
           ctx.textBaseline = 'alphabetic';
@@ -95,7 +101,11 @@ export function plot(spec: PlotSpec): HTMLElement {
             ctx.setLineDash([]);
             ctx.fillStyle = l.color ?? LINE_RED;
             ctx.font = `${12 * devicePixelRatio}px sans-serif`;
-            ctx.fillText(l.label, u.bbox.left + 6 * devicePixelRatio, y - 4 * devicePixelRatio);
+            // Lines a few pixels apart (an equilibrium next to its statics value) get their
+            // labels side by side instead of on top of each other.
+            const x = labelX(labels, y, 14 * devicePixelRatio, u.bbox.left + 6 * devicePixelRatio, 12 * devicePixelRatio);
+            ctx.fillText(l.label, x, y - 4 * devicePixelRatio);
+            labels.push({ y, end: x + ctx.measureText(l.label).width });
             drawn.push(y);
           }
           for (const m of spec.markers ?? []) {

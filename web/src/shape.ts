@@ -220,6 +220,7 @@ export interface Field {
   unit: string;
   description: string;
   required: boolean;
+  hasPreset: boolean; // an object field that takes {"preset": name, ...overrides}
 }
 function resolve(schema: any, root: any): any {
   let s = schema;
@@ -246,6 +247,7 @@ export function schemaFields(schema: any): Field[] {
       exclusiveMin: p.minimum === undefined && p.exclusiveMinimum !== undefined,
       exclusiveMax: p.maximum === undefined && p.exclusiveMaximum !== undefined,
       unit: unitOf(name), description: p.description ?? '', required: required.has(name),
+      hasPreset: p.properties?.preset !== undefined,
     };
   });
 }
@@ -299,4 +301,100 @@ export function buildRoute(page: string, id: string | null, params: Record<strin
   for (const [k, v] of Object.entries(params)) if (v !== undefined && v !== null && v !== '') q.set(k, v);
   const qs = q.toString();
   return `#/${page}${id ? '/' + encodeURIComponent(id) : ''}${qs ? '?' + qs : ''}`;
+}
+
+// A polynomial with ascending coefficients, c0 + c1 x + c2 x² + … (the API's order), by Horner.
+export function polyval(c: number[], x: number): number {
+  let y = 0;
+  for (let i = c.length - 1; i >= 0; --i) y = y * x + c[i];
+  return y;
+}
+
+// fk_poly: each chosen fit against the samples it was fitted on (the data table of its node
+// set), sorted by x, with the fit evaluated at each sample and the residual data − fit.
+export interface FitView {
+  y: string;
+  x: string;
+  order: number;
+  nodes: string;
+  equation: string;
+  r2: number | null;
+  xs: number[];
+  data: number[];
+  fit: number[];
+  residual: number[];
+}
+export function fkFitViews(result: any): FitView[] {
+  const out: FitView[] = [];
+  for (const c of result?.chosen ?? []) {
+    const f = c.fit;
+    const table: Table | undefined = (result.data ?? []).find((d: any) => d.nodes === f?.nodes)?.table;
+    if (!f || !table || !table.columns.includes(f.x) || !table.columns.includes(f.y)) continue;
+    const xc = column(table, f.x), yc = column(table, f.y);
+    const pts = xc.map((x, i) => [x, yc[i]] as const).filter((p): p is readonly [number, number] => isNum(p[0]) && isNum(p[1])).sort((a, b) => a[0] - b[0]);
+    const fit = pts.map(([x]) => polyval(f.coefficients, x));
+    out.push({
+      y: f.y, x: f.x, order: f.order, nodes: f.nodes, equation: String(c.equation ?? ''), r2: isNum(f.r2) ? f.r2 : null,
+      xs: pts.map((p) => p[0]), data: pts.map((p) => p[1]), fit, residual: pts.map((p, i) => p[1] - fit[i]),
+    });
+  }
+  return out;
+}
+
+// nn_fk: the training curve, from the result once done or from the live report while training.
+export function trainingCurve(job: any, result: any): Aligned | null {
+  const t = result?.training_curve ?? job?.live?.curve;
+  if (!isTable(t) || !t.rows.length) return null;
+  return [column(t, 'epoch') as number[], column(t, 'training_loss'), column(t, 'validation_loss')];
+}
+
+// nn_fk: validation RMSE per output (rows) and validation distribution (columns), units from
+// the output names; the mean over outputs last.
+export function rmseTable(rmse: any): Table {
+  const dists = Object.keys(rmse ?? {});
+  const outputs = dists.length ? Object.keys(rmse[dists[0]]).filter((k) => k !== 'samples' && k !== 'mean') : [];
+  const rows: Cell[][] = [...outputs, 'mean'].map((o) => [o, ...dists.map((d) => (isNum(rmse[d]?.[o]) ? rmse[d][o] : null))]);
+  return { columns: ['output', ...dists.map((d) => `${d} (${rmse[d]?.samples ?? '?'} samples)`)], rows };
+}
+
+// prototype_compare: the model curve (tip deflection and motor torque over motor angle, the
+// torque being cable tension × winch radius) and the set points as measured, as simulated and
+// as the thesis simulated them.
+export interface PrototypeView {
+  curve: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
+  measured: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
+  simulated: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
+  thesis: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
+}
+export function prototypeView(result: any): PrototypeView {
+  const t: Table = result?.sweep?.table ?? { columns: ['tension_n', 'motor_rad', 'tip_deflection_m'], rows: [] };
+  const radius = result?.data_set?.winch_radius_m;
+  const motor = column(t, 'motor_rad'), tip = column(t, 'tip_deflection_m'), tension = column(t, 'tension_n');
+  const keep = motor.map((_, i) => i).filter((i) => isNum(motor[i]));
+  const points = (key: string) => {
+    const sp = (result?.set_points ?? []).map((p: any) => p[key]).filter((p: any) => p && isNum(p.motor_rad));
+    const num = (v: unknown) => (isNum(v) ? v : null);
+    return { motor: sp.map((p: any) => p.motor_rad as number), tip: sp.map((p: any) => num(p.tip_deflection_m)), torque: sp.map((p: any) => num(p.torque_nm)) };
+  };
+  return {
+    curve: {
+      motor: keep.map((i) => motor[i] as number), tip: keep.map((i) => tip[i]),
+      torque: keep.map((i) => (isNum(tension[i]) && isNum(radius) ? (tension[i] as number) * radius : null)),
+    },
+    measured: points('measured'), simulated: points('simulated'), thesis: points('thesis_simulated'),
+  };
+}
+
+// What choosing a preset (GET /v1/presets) writes into a form field: its name where the field
+// takes a name, {"preset": name} where it takes an object on a preset (overrides can be added),
+// else the preset's whole value.
+export interface Preset {
+  name: string;
+  description?: string;
+  value?: unknown;
+}
+export function presetText(f: Field, p: Preset): string {
+  if (f.kind === 'string' || f.kind === 'enum') return p.name;
+  if (f.hasPreset) return JSON.stringify({ preset: p.name });
+  return JSON.stringify(p.value ?? {});
 }

@@ -66,6 +66,12 @@ export function decimate(xs: number[], ys: (number | null)[], x0: number, x1: nu
 
 const num = (v: number) => (Math.round(v * 100) / 100).toString();
 
+// Where a reference line's label starts: after the labels already drawn within `near` of its
+// row (so labels of close lines sit side by side), else at `start`.
+export function labelX(drawn: { y: number; end: number }[], y: number, near: number, start: number, gap: number): number {
+  return drawn.filter((d) => Math.abs(d.y - y) < near).reduce((x, d) => Math.max(x, d.end + gap), start);
+}
+
 export function plotSvg(p: SvgPlot): string {
   const W = p.width ?? 640, H = p.height ?? 320;
   const left = 78, right = 16, top = 30, bottom = 62;
@@ -109,11 +115,14 @@ export function plotSvg(p: SvgPlot): string {
     const dash = s.dash?.length ? ` stroke-dasharray="${s.dash.join(' ')}"` : '';
     parts.push(`<path class="series" data-label="${escapeXml(s.label)}" d="${d}" fill="none" stroke="${escapeXml(s.color)}" stroke-width="${s.width ?? 1.5}"${dash}/>`);
   });
+  const labels: { y: number; end: number }[] = [];
   for (const l of p.hlines ?? []) {
     if (l.value < y0 || l.value > y1) continue;
     const y = num(sy(l.value));
+    const lx = labelX(labels, sy(l.value), 14, left + 6, 12);
+    labels.push({ y: sy(l.value), end: lx + 6.5 * l.label.length });
     parts.push(`<g class="hline"><line x1="${left}" y1="${y}" x2="${left + pw}" y2="${y}" stroke="${escapeXml(l.color)}" stroke-width="2" stroke-dasharray="8 4"/>`
-      + `<text x="${left + 6}" y="${num(sy(l.value) - 4)}" fill="${escapeXml(l.color)}" font-size="12">${escapeXml(l.label)}</text></g>`);
+      + `<text x="${num(lx)}" y="${num(sy(l.value) - 4)}" fill="${escapeXml(l.color)}" font-size="12">${escapeXml(l.label)}</text></g>`);
   }
   for (const m of p.markers ?? []) {
     parts.push(`<g class="marker"><circle cx="${num(sx(m.x))}" cy="${num(sy(m.y))}" r="5" fill="${escapeXml(m.color)}"/>`

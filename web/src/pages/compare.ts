@@ -1,7 +1,7 @@
 // Compare: two or more runs on the same axes, with the API's spec differences and key numbers.
 import { h, fmt } from '../dom';
 import { api } from '../api';
-import { align, buildRoute, column, findTables, isNum, missionCases } from '../shape';
+import { align, buildRoute, column, fkFitViews, findTables, isNum, missionCases, prototypeView } from '../shape';
 import { plot } from '../plot';
 import type { Ctx } from '../main';
 
@@ -14,6 +14,16 @@ function curveOf(kind: string, r: any): [string, string, (number | null)[], (num
   if (kind === 'motor_run') return ['time [s]', 'position [rad]', column(r.series, 't_s'), column(r.series, 'position_rad')];
   if (kind === 'tension_sweep' && r.sweeps?.[0]) return ['tension [N]', 'tip deflection [m]', column(r.sweeps[0].table, 'tension_n'), column(r.sweeps[0].table, 'tip_deflection_m')];
   if (kind === 'boom_statics') return ['x3 [m]', 'x1 [m]', (r.backbone_m ?? []).map((p: number[]) => p[2]), (r.backbone_m ?? []).map((p: number[]) => p[0])];
+  if (kind === 'nn_fk' && r.training_curve) return ['epoch', 'validation loss', column(r.training_curve, 'epoch'), column(r.training_curve, 'validation_loss')];
+  if (kind === 'assumed_modes' && r.series) return ['time [s]', 'tip deflection [m]', column(r.series, 'time_s'), column(r.series, 'tip_m')];
+  if (kind === 'prototype_compare') {
+    const v = prototypeView(r);
+    return ['motor angle [rad]', 'model tip deflection [m]', v.curve.motor, v.curve.tip];
+  }
+  if (kind === 'fk_poly') {
+    const f = fkFitViews(r)[0];
+    return f ? [`${f.x} (first chosen fit)`, `${f.y} fit`, f.xs, f.fit] : null;
+  }
   const t = findTables(r)[0]?.table;
   if (!t) return null;
   const num = t.columns.filter((c) => column(t, c).some(isNum));

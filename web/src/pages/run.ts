@@ -1,7 +1,7 @@
 // One run: its state (polled while live), spec, summary, the kind's plots, and actions.
 import { h, fmt, errorBox } from '../dom';
 import { api, canWrite } from '../api';
-import { align, buildRoute, column, findTables, formatEta, isNum, limitsByUnit, missionCases, Table, unitOf } from '../shape';
+import { align, buildRoute, Cell, column, findTables, fkFitViews, formatEta, isNum, limitsByUnit, missionCases, prototypeView, rmseTable, Table, trainingCurve, unitOf } from '../shape';
 import { plot, COLORS, LINE_RED } from '../plot';
 import { virtualTable } from '../vtable';
 import type { Ctx } from '../main';
@@ -15,7 +15,7 @@ export async function runPage(ctx: Ctx): Promise<HTMLElement> {
     const job = await api(`/v1/jobs/${id}`);
     const live = job.state === 'queued' || job.state === 'running';
     const result = job.state === 'succeeded' ? await api(`/v1/jobs/${id}/result`) : null;
-    root.replaceChildren(...header(job, ctx, draw), ...(result ? resultViews(job.kind, result, id) : []),
+    root.replaceChildren(...header(job, ctx, draw), ...(result ? resultViews(job.kind, result, id, job) : liveViews(job)),
       h('details', { open: !result }, h('summary', {}, 'Spec (normalised, presets expanded)'), specTable(job.spec)));
     if (live) timer = window.setTimeout(() => void draw().catch((e) => root.append(errorBox(e))), 1000);
   };
@@ -74,13 +74,17 @@ function specTable(spec: unknown): HTMLElement {
   return h('table', { class: 'spec' }, h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, 'field'), h('th', { scope: 'col' }, 'value'), h('th', { scope: 'col' }, 'unit'))), h('tbody', {}, ...rows));
 }
 
-export function resultViews(kind: string, r: any, id: string): HTMLElement[] {
+export function resultViews(kind: string, r: any, id: string, job: any = null): HTMLElement[] {
   const out: HTMLElement[] = [h('p', { class: 'summary' }, r.summary ?? '')];
   const views: Record<string, () => HTMLElement[]> = {
     mission_check: () => missionViews(r, id),
     motor_run: () => motorViews(r, id),
     tension_sweep: () => tensionSweepViews(r, id),
     boom_statics: () => boomViews(r, id),
+    fk_poly: () => fkPolyViews(r, id),
+    nn_fk: () => nnFkViews(job, r, id),
+    assumed_modes: () => assumedModesViews(r, id),
+    prototype_compare: () => prototypeViews(r, id),
   };
   out.push(...(views[kind] ?? (() => genericViews(r, id)))());
   return out;
@@ -112,9 +116,88 @@ function missionViews(r: any, id: string): HTMLElement[] {
     }));
   }
   const rows = (r.pitch_yaw ?? []).map((c: any) => [c.case, c.reachable ? 'yes' : 'no', c.required_tension_n, c.cable_displacement_m, c.boom_displacement_m, c.normal_force_loss_pct]);
-  out.push(h('h2', {}, 'Thrust loss per case'), h('table', {}, h('thead', {}, h('tr', {}, ...['case', 'reachable', 'tension [N]', 'cable stroke [m]', 'boom deflection [m]', 'thrust loss [%]'].map((t) => h('th', { scope: 'col' }, t)))),
-    h('tbody', {}, ...rows.map((row: unknown[]) => h('tr', { class: row[0] === r.binding?.pitch_yaw ? 'binding' : '' }, ...row.map((v) => h('td', {}, fmt(v))))))));
+  out.push(h('h2', {}, 'Thrust loss per case'), smallTable(['case', 'reachable', 'tension [N]', 'cable stroke [m]', 'boom deflection [m]', 'thrust loss [%]'], rows, (row) => row[0] === r.binding?.pitch_yaw));
   return out;
+}
+
+// A short table in the page (a handful of rows; long ones use virtualTable); `highlight` marks rows.
+function smallTable(columns: string[], rows: Cell[][], highlight: (row: Cell[]) => boolean = () => false, caption?: string): HTMLElement {
+  return h('table', { class: 'data' }, caption ? h('caption', {}, caption) : null, h('thead', {}, h('tr', {}, ...columns.map((t) => h('th', { scope: 'col' }, t)))),
+    h('tbody', {}, ...rows.map((row) => h('tr', { class: highlight(row) ? 'binding' : '' }, ...row.map((v) => h('td', {}, fmt(v)))))));
+}
+
+const axisLabel = (name: string) => (unitOf(name) ? `${name} [${unitOf(name)}]` : name);
+
+// fk_poly: per chosen output, the samples and the fit over them, and the residuals (§3.2).
+function fkPolyViews(r: any, id: string): HTMLElement[] {
+  const out: HTMLElement[] = [];
+  for (const v of fkFitViews(r)) {
+    const stem = `${id}-${v.y}-vs-${v.x}`;
+    out.push(h('h2', {}, `${v.y}: order ${v.order} in ${v.x} (${v.nodes} nodes)`), h('p', {}, v.equation, v.r2 === null ? '' : ` · R² ${fmt(v.r2)}`),
+      plot({ title: `${v.y} vs ${v.x}: data and fit`, xLabel: axisLabel(v.x), yLabel: axisLabel(v.y), file: stem,
+        series: [{ label: `data (${v.nodes})`, width: 0 }, { label: `order-${v.order} fit` }], data: [v.xs, v.data, v.fit] }),
+      plot({ title: `${v.y} fit residual`, xLabel: axisLabel(v.x), yLabel: `data − fit${unitOf(v.y) ? ` [${unitOf(v.y)}]` : ''}`, file: `${stem}-residual`,
+        series: [{ label: 'residual' }], data: [v.xs, v.residual], hlines: [{ value: 0, label: 'zero', color: '#57606a' }] }));
+  }
+  for (const t of (r.tables ?? []) as any[]) out.push(h('h2', {}, `${t.title ?? 'Table'}${t.nodes && !String(t.title).includes(t.nodes) ? ` (${t.nodes} nodes)` : ''}`), smallTable(t.columns, t.rows));
+  if (r.unit_norm?.note) out.push(h('p', {}, `Unit quaternion check: ${r.unit_norm.note}`));
+  return out;
+}
+
+// nn_fk: the training curve (drawn from the live report while training) and validation RMSE.
+function trainingPlot(job: any, r: any, id: string): HTMLElement | null {
+  const data = trainingCurve(job, r);
+  if (!data) return null;
+  return plot({ title: 'Training curve', xLabel: 'epoch', yLabel: 'loss (standardised half-MSE, Eq 3.17)', file: `${id}-training`,
+    series: [{ label: 'training_loss' }, { label: 'validation_loss' }], data });
+}
+function nnFkViews(job: any, r: any, id: string): HTMLElement[] {
+  const out: HTMLElement[] = [];
+  const curve = trainingPlot(job, r, id);
+  if (curve) out.push(curve);
+  const t = rmseTable(r.validation_rmse);
+  out.push(h('h2', {}, 'Validation RMSE per output'), smallTable(t.columns, t.rows, (row) => row[0] === 'mean'));
+  const d = r.dataset ?? {};
+  out.push(h('p', {}, `Data: ${d.training ?? '?'} training and ${d.validation ?? '?'} validation samples (${d.distribution ?? ''}), ${d.unconverged ?? 0} unconverged dropped; ${r.training?.parameters ?? '?'} parameters, ${r.training?.optimizer ?? ''}.`));
+  return out;
+}
+// While a job runs: what its live report can draw (an nn_fk training curve so far).
+function liveViews(job: any): HTMLElement[] {
+  if (job.kind !== 'nn_fk' || !job.live?.curve) return [];
+  const p = trainingPlot(job, null, job.id);
+  return p ? [h('p', {}, `Epoch ${job.live.epoch} of ${job.live.epochs}: training loss ${fmt(job.live.training_loss)}, validation loss ${fmt(job.live.validation_loss)}`), p] : [];
+}
+
+// assumed_modes: the tip transient with its fitted envelope, and the equilibrium against statics.
+function assumedModesViews(r: any, id: string): HTMLElement[] {
+  const t: Table = r.series;
+  const statics = ((r.statics_comparison ?? []) as any[]).filter((c) => isNum(c.tip_deflection_m));
+  const hlines = [{ value: r.equilibrium_m, label: `assumed-modes equilibrium ${fmt(r.equilibrium_m)} m`, color: '#1a7f37' }];
+  if (statics[0]) hlines.push({ value: statics[0].tip_deflection_m, label: `statics (${statics[0].model}) ${fmt(statics[0].tip_deflection_m)} m`, color: LINE_RED });
+  const out = [plot({ title: 'Tip transient', xLabel: 'time [s]', yLabel: 'tip deflection [m]', file: `${id}-transient`,
+    series: [{ label: 'tip_m' }, { label: 'envelope upper_m', dash: [6, 4] }, { label: 'envelope lower_m', dash: [6, 4] }],
+    data: [column(t, 'time_s') as number[], column(t, 'tip_m'), column(t, 'upper_m'), column(t, 'lower_m')], hlines: hlines.filter((l) => isNum(l.value)) })];
+  if (r.envelope?.message) out.push(h('p', {}, `Envelope: ${r.envelope.message}${r.envelope.valid ? ` (u_eq ± b·e^(−c t), b ${fmt(r.envelope.b)} m, c ${fmt(r.envelope.c)} 1/s)` : ''}`));
+  out.push(h('h2', {}, 'Equilibrium vs statics'), smallTable(['model', 'tip deflection [m]', 'assumed modes − statics [m]', 'beam theory − statics [m]', 'relative difference'],
+    statics.map((c) => [c.model, c.tip_deflection_m, c.assumed_modes_minus_statics_m, c.beam_theory_minus_statics_m, c.relative_difference]), () => false,
+    `beam theory ${fmt(r.beam_theory_m)} m, assumed modes ${fmt(r.equilibrium_m)} m`));
+  return out;
+}
+
+// prototype_compare: model vs measured per set point (thesis ch. 4).
+function prototypeViews(r: any, id: string): HTMLElement[] {
+  const v = prototypeView(r);
+  const over = (key: 'tip' | 'torque', title: string, yLabel: string) => {
+    const pts = [{ x: v.curve.motor, y: v.curve[key] }, { x: v.measured.motor, y: v.measured[key] }, { x: v.simulated.motor, y: v.simulated[key] }];
+    const series: { label: string; width?: number; color?: string }[] = [{ label: 'model' }, { label: 'measured', width: 0, color: LINE_RED }, { label: 'model at set points', width: 0, color: '#1a7f37' }];
+    if (v.thesis.motor.length) { pts.push({ x: v.thesis.motor, y: v.thesis[key] }); series.push({ label: 'thesis simulation', width: 0, color: '#8250df' }); }
+    return plot({ title, xLabel: 'motor angle [rad]', yLabel, file: `${id}-${key}`, series, data: align(pts) });
+  };
+  const rows = ((r.set_points ?? []) as any[]).map((p) => [p.set_point_rev, p.measured?.tip_deflection_m, p.simulated?.tip_deflection_m, p.error?.tip_deflection_m, p.measured?.torque_nm, p.simulated?.torque_nm, p.error?.torque_nm]);
+  const d = r.disagreement ?? {};
+  return [over('tip', 'Tip deflection vs motor angle', 'tip deflection [m]'), over('torque', 'Motor torque vs motor angle', 'torque [N·m]'),
+    h('h2', {}, 'Per set point'), smallTable(['set point [rev]', 'measured tip [m]', 'model tip [m]', 'tip error [m]', 'measured torque [N·m]', 'model torque [N·m]', 'torque error [N·m]'], rows),
+    h('p', {}, `Mean tip error ${fmt(d.mean_tip_error_m)} m (thesis ${fmt(d.thesis_mean_tip_error_m)} m), mean torque error ${fmt(d.mean_torque_error_nm)} N·m (thesis ${fmt(d.thesis_mean_torque_error_nm)} N·m) over ${d.set_points_compared ?? '?'} set points.`)];
 }
 
 function motorViews(r: any, id: string): HTMLElement[] {

@@ -3,7 +3,7 @@
 // request (GET /v1/jobs/{id}/request).
 import { h, errorBox } from '../dom';
 import { api, ApiError, canWrite } from '../api';
-import { buildRoute, errorsByField, Field, schemaFields, specFromForm } from '../shape';
+import { buildRoute, errorsByField, Field, Preset, presetText, schemaFields, specFromForm } from '../shape';
 import type { Ctx } from '../main';
 
 const KINDS = ['mission_check', 'boom_statics'];
@@ -27,6 +27,19 @@ function input(f: Field, value: string, describedBy: string): HTMLElement {
   return h('input', { ...common, value, inputmode: f.kind === 'number' || f.kind === 'integer' ? 'decimal' : undefined });
 }
 
+// A field named after a preset category (spacecraft, boom, requirements, ...) offers its presets:
+// choosing one fills the field, which stays editable (e.g. overrides beside "preset").
+function presetPicker(f: Field, choices: Preset[] | undefined, control: HTMLInputElement | HTMLTextAreaElement | HTMLSelectElement): HTMLElement | null {
+  if (!Array.isArray(choices) || !choices.length || f.kind === 'number' || f.kind === 'integer' || f.kind === 'boolean') return null;
+  return h('select', {
+    id: `p-${f.name}`, class: 'preset', 'aria-label': `${f.name}: start from a preset`,
+    onchange: (e: Event) => {
+      const chosen = choices.find((c) => c.name === (e.target as HTMLSelectElement).value);
+      if (chosen) control.value = presetText(f, chosen);
+    },
+  }, h('option', { value: '' }, 'Start from a preset…'), ...choices.map((c) => h('option', { value: c.name, title: c.description ?? '' }, c.description ? `${c.name} — ${c.description}` : c.name)));
+}
+
 export async function submitPage(ctx: Ctx): Promise<HTMLElement> {
   const out = h('section', {}, h('h1', {}, 'Submit a run'));
   if (!canWrite(ctx.who)) {
@@ -36,7 +49,8 @@ export async function submitPage(ctx: Ctx): Promise<HTMLElement> {
   const from = ctx.params.get('from');
   const request = from ? await api(`/v1/jobs/${from}/request`) : null;
   const kind = request?.kind ?? (KINDS.includes(ctx.params.get('kind') ?? '') ? ctx.params.get('kind')! : KINDS[0]);
-  const desc = await api(`/v1/kinds/${kind}`);
+  const [desc, presetList] = await Promise.all([api(`/v1/kinds/${kind}`), api('/v1/presets')]);
+  const presets: Record<string, Preset[]> = presetList?.categories ?? {};
   const fields = schemaFields(desc.spec_schema);
   const start: Record<string, unknown> = request?.spec ?? STARTERS[kind] ?? {};
   const kindSel = h('select', { id: 's-kind', onchange: (e: Event) => { location.hash = buildRoute('submit', null, { kind: (e.target as HTMLSelectElement).value }); } },
@@ -59,6 +73,7 @@ export async function submitPage(ctx: Ctx): Promise<HTMLElement> {
     const bounds = [f.min !== undefined ? `${f.exclusiveMin ? '>' : '≥'} ${f.min}` : '', f.max !== undefined ? `${f.exclusiveMax ? '<' : '≤'} ${f.max}` : ''].filter(Boolean).join(', ');
     form.append(h('div', { class: 'field', 'data-field': f.name },
       h('label', { for: `s-${f.name}` }, f.name, f.unit ? ` [${f.unit}]` : '', f.required ? ' *' : ''), el,
+      presetPicker(f, presets[f.name], el),
       h('small', { id: helpId }, [f.description, bounds].filter(Boolean).join(' · ')), messages[f.name]));
   }
   const general = h('div', { 'aria-live': 'polite' });

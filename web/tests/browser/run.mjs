@@ -26,9 +26,13 @@ async function seed() {
     axes: [{ path: '/spacecraft/boom/cable_radius_m', values: [0.02, 0.03, 0.04] }, { path: '/spacecraft/boom/length_m', range: { from: 30, to: 60, points: 4 } }],
     collect: { outcome: '/outcome', tension_n: '/required_tension_n', deflection_m: '/boom_displacement_m' },
   });
-  for (const j of [a, b, m]) await api.wait(`/v1/jobs/${j.id}`);
+  const fk = await api.post('/v1/jobs', { kind: 'fk_poly', name: 'fk poly', spec: { boom: { preset: 'solar_cruiser' }, validation_points: 5 } });
+  const nn = await api.post('/v1/jobs', { kind: 'nn_fk', name: 'nn small', spec: { boom: { preset: 'solar_cruiser' }, model: 'ccsub', samples: 300, layers: 1, nodes: 8, epochs: 300, optimizer: 'adam', seed: 3 } });
+  const am = await api.post('/v1/jobs', { kind: 'assumed_modes', name: 'rod transient', spec: { boom: { preset: 'polycarbonate_rod_3ft' }, damping: { model: 'modal_ratios', ratios: [0.05] }, duration_s: 3 } });
+  const pc = await api.post('/v1/jobs', { kind: 'prototype_compare', name: 'rod vs measured', spec: { prototype: 'polycarbonate_rod_3ft' } });
+  for (const j of [a, b, m, fk, nn, am, pc]) assert.equal((await api.wait(`/v1/jobs/${j.id}`)).state, 'succeeded', j.id);
   await api.wait(`/v1/sweeps/${s.id}`);
-  return { a: a.id, b: b.id, m: m.id, s: s.id };
+  return { a: a.id, b: b.id, m: m.id, s: s.id, fk: fk.id, nn: nn.id, am: am.id, pc: pc.id };
 }
 
 const ids = await seed();
@@ -132,6 +136,95 @@ await test('motor_run page plots series with the hardware limits', async (ctx) =
   clean(s);
 });
 
+// A plot by title: drawn (ink on its canvas) with the given axis labels.
+async function drawn(page, title, xLabel, yLabel, minInk = 500) {
+  const fig = `figure.plot[data-title="${title}"]`;
+  await page.waitForSelector(fig);
+  assert.equal(await page.getAttribute(fig, 'data-x-label'), xLabel, `${title} x label`);
+  assert.equal(await page.getAttribute(fig, 'data-y-label'), yLabel, `${title} y label`);
+  const ink = await inkCount(page, `${fig} canvas`);
+  assert.ok(ink > minInk, `${title} has a drawing (${ink} px)`);
+  return fig;
+}
+
+await test('fk_poly page: data and fit per chosen output, residuals, R² tables', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.fk}`);
+  const r = await api.get(`/v1/jobs/${ids.fk}/result`);
+  const c = r.chosen[0].fit;
+  const fig = await drawn(s.page, `${c.y} vs ${c.x}: data and fit`, `${c.x} [m]`, `${c.y} [m]`);
+  assert.ok((await s.page.textContent(`${fig} .u-legend`)).includes(`order-${c.order} fit`));
+  await drawn(s.page, `${c.y} fit residual`, `${c.x} [m]`, 'data − fit [m]');
+  assert.equal(await s.page.$$eval('figure.plot', (f) => f.length), 2 * r.chosen.length);
+  assert.match(await s.page.textContent('main'), /R² on the fit data/);
+  // The data CSV of the fit plot has every sample of the fit's node set.
+  const [csv] = await Promise.all([s.page.waitForEvent('download'), s.page.click(`${fig} button:text("CSV")`)]);
+  const rows = r.data.find((d) => d.nodes === c.nodes).table.rows.length;
+  assert.equal(readFileSync(await csv.path(), 'utf8').trim().split('\n').length, 1 + rows);
+  await shot(s.page, 'fk_poly');
+  clean(s);
+});
+
+await test('nn_fk page: training curve and validation RMSE per output', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.nn}`);
+  await drawn(s.page, 'Training curve', 'epoch', 'loss (standardised half-MSE, Eq 3.17)');
+  const table = await s.page.textContent('main table.data');
+  for (const o of ['x1_m', 'x3_m', 'qw', 'mean', 'uniform_random', 'chebyshev_random']) assert.ok(table.includes(o), `${o} in the RMSE table`);
+  await shot(s.page, 'nn_fk');
+  clean(s);
+});
+
+await test('nn_fk training curve is drawn live while the job trains', async (ctx) => {
+  const long = await api.post('/v1/jobs', { kind: 'nn_fk', name: 'nn long', spec: { boom: { preset: 'solar_cruiser' }, model: 'ccsub', samples: 5000, layers: 3, nodes: 32, epochs: 10000, optimizer: 'adam', seed: 4 } });
+  try {
+    await api.wait(`/v1/jobs/${long.id}`, (x) => x.state !== 'queued' && (x.state !== 'running' || x.live?.curve), 60000);
+    const s = await signedIn(ctx, server.base, server.writer, `#/run/${long.id}`);
+    const fig = await drawn(s.page, 'Training curve', 'epoch', 'loss (standardised half-MSE, Eq 3.17)', 200);
+    const epochOf = async () => Number(/Epoch (\d+) of 10000/.exec(await s.page.textContent('main'))?.[1]);
+    const first = await epochOf();
+    assert.ok(first > 0, 'live epoch shown');
+    await s.page.waitForFunction((f) => Number(/Epoch (\d+)/.exec(document.querySelector('main').textContent)?.[1]) > f, first, { timeout: 15000 });
+    assert.equal((await api.get(`/v1/jobs/${long.id}`)).state, 'running');
+    assert.ok(await s.page.$(fig));
+    await shot(s.page, 'nn_fk-live');
+    clean(s);
+  } finally {
+    await api.post(`/v1/jobs/${long.id}/cancel`);
+  }
+});
+
+await test('assumed_modes page: transient with envelope, equilibrium and statics lines', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.am}`);
+  const fig = await drawn(s.page, 'Tip transient', 'time [s]', 'tip deflection [m]', 2000);
+  await s.page.waitForSelector(`${fig}[data-hline-rows]`);
+  const caption = await s.page.textContent(`${fig} figcaption`);
+  assert.match(caption, /assumed-modes equilibrium/);
+  assert.match(caption, /statics \(cc\)/);
+  assert.ok((await s.page.textContent(`${fig} .u-legend`)).includes('envelope upper_m'));
+  assert.match(await s.page.textContent('main'), /Equilibrium vs statics/);
+  await shot(s.page, 'assumed_modes');
+  clean(s);
+});
+
+await test('prototype_compare page: model curve with measured and simulated set points', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.pc}`);
+  const tip = await drawn(s.page, 'Tip deflection vs motor angle', 'motor angle [rad]', 'tip deflection [m]');
+  await drawn(s.page, 'Motor torque vs motor angle', 'motor angle [rad]', 'torque [N·m]');
+  const legend = await s.page.textContent(`${tip} .u-legend`);
+  for (const l of ['model', 'measured', 'model at set points', 'thesis simulation']) assert.ok(legend.includes(l), `${l} in the legend`);
+  // The measured points are drawn as red dots on the canvas.
+  const reds = await s.page.$eval(`${tip} canvas`, (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i] > 180 && d[i + 1] < 80 && d[i + 2] < 90) n++;
+    return n;
+  });
+  assert.ok(reds > 50, `measured points drawn (${reds} red px)`);
+  const r = await api.get(`/v1/jobs/${ids.pc}/result`);
+  assert.equal(await s.page.$$eval('main table.data tbody tr', (t) => t.length), r.set_points.length);
+  await shot(s.page, 'prototype_compare');
+  clean(s);
+});
+
 await test('sweep page: heatmap over two axes, line plot, virtualised sortable table, CSV', async (ctx) => {
   const s = await signedIn(ctx, server.base, server.writer, `#/sweep/${ids.s}`);
   const { page } = s;
@@ -180,6 +273,28 @@ await test('submit form: 422 shown at the field, then a job that appears in the 
   const job = await api.get(`/v1/jobs/${id}`);
   assert.equal(job.spec.margin, 3);
   assert.equal(job.created_by, 'alice');
+  clean(s);
+});
+
+await test('submit form offers the presets: choosing one fills the field, the job runs on it', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, '#/submit?kind=boom_statics');
+  const { page } = s;
+  await page.waitForSelector('#p-boom');
+  const booms = (await api.get('/v1/presets')).categories.boom;
+  const rod = booms.find((b) => b.name === 'tape_trac_1m');
+  assert.ok(rod, 'preset tape_trac_1m listed');
+  const options = await page.$$eval('#p-boom option', (o) => o.map((x) => x.value).filter(Boolean));
+  assert.deepEqual(options, booms.map((b) => b.name));
+  await page.selectOption('#p-boom', 'tape_trac_1m');
+  assert.equal(await page.inputValue('#s-boom'), '{"preset":"tape_trac_1m"}');
+  await page.fill('#s-name', 'preset from the form');
+  await page.click('form.submit button[type=submit]');
+  await page.waitForFunction(() => location.hash.startsWith('#/run/'));
+  const id = decodeURIComponent(new URL(page.url()).hash.split('/')[2]);
+  const job = await api.wait(`/v1/jobs/${id}`);
+  assert.equal(job.spec.boom.length_m, rod.value.length_m);
+  assert.equal(job.state, 'succeeded', JSON.stringify(job.error));
+  await shot(page, 'submit-preset');
   clean(s);
 });
 

@@ -3,6 +3,7 @@ import { readFileSync } from 'node:fs';
 import {
   align, alignedCsv, buildRoute, column, errorsByField, findTables, formatEta, heatmap, limitsByUnit,
   missionCases, parseRoute, schemaFields, sortRows, specFromForm, sweepLines, toCsv, unitOf, Table,
+  polyval, fkFitViews, trainingCurve, rmseTable, prototypeView, presetText,
 } from '../../src/shape';
 
 // Real results captured from the server (schemas/examples), not hand-made fixtures.
@@ -153,5 +154,105 @@ describe('small things', () => {
     expect([r.page, r.id, r.params.get('tag'), r.params.has('cursor')]).toEqual(['runs', null, 'a b', false]);
     expect(parseRoute(buildRoute('run', 'j01x'))).toMatchObject({ page: 'run', id: 'j01x' });
     expect(parseRoute('').page).toBe('runs');
+  });
+});
+
+describe('polyval', () => {
+  it('evaluates ascending coefficients', () => {
+    expect(polyval([1, 2, 3], 2)).toBe(1 + 4 + 12);
+    expect(polyval([], 5)).toBe(0);
+    expect(polyval([-0.5], 9)).toBe(-0.5);
+  });
+});
+
+describe('fkFitViews', () => {
+  const table = (rows: number[][]) => ({ columns: ['tension_n', 'x1_m', 'qw'], rows });
+  const result = {
+    chosen: [{ y: 'x1_m', equation: 'x1_m = 2 T + 1', fit: { x: 'tension_n', y: 'x1_m', nodes: 'chebyshev', order: 1, r2: 0.99, coefficients: [1, 2] } }],
+    data: [
+      { nodes: 'uniform', table: table([[0, 100, 1]]) },
+      { nodes: 'chebyshev', table: table([[2, 5.5, 1], [0, 1, 1], [1, 3, 1]]) },
+    ],
+  };
+  it('takes the samples of the fit\'s own node set, sorted by x, with fit and residual', () => {
+    const [v] = fkFitViews(result);
+    expect(v.xs).toEqual([0, 1, 2]);
+    expect(v.data).toEqual([1, 3, 5.5]);
+    expect(v.fit).toEqual([1, 3, 5]);
+    expect(v.residual).toEqual([0, 0, 0.5]);
+    expect(v.nodes).toBe('chebyshev');
+  });
+  it('skips a fit whose data table is missing or lacks its columns', () => {
+    expect(fkFitViews({ ...result, data: [result.data[0]] })).toEqual([]); // only the uniform nodes' table
+    expect(fkFitViews({ ...result, data: [] })).toEqual([]);
+    expect(fkFitViews({ chosen: [{ fit: { ...result.chosen[0].fit, x: 'cable_displacement_m' } }], data: result.data })).toEqual([]);
+  });
+});
+
+describe('trainingCurve', () => {
+  const curve = (rows: (number | null)[][]) => ({ columns: ['epoch', 'training_loss', 'validation_loss'], rows });
+  it('uses the result once done, the live curve while training, null without either', () => {
+    expect(trainingCurve({ live: { curve: curve([[1, 9, 9]]) } }, { training_curve: curve([[1, 2, 3], [2, 1, null]]) })).toEqual([[1, 2], [2, 1], [3, null]]);
+    expect(trainingCurve({ live: { curve: curve([[1, 9, 8]]) } }, null)).toEqual([[1], [9], [8]]);
+    expect(trainingCurve({ live: { epoch: 3 } }, null)).toBeNull();
+    expect(trainingCurve({ live: { curve: curve([]) } }, null)).toBeNull();
+  });
+});
+
+describe('rmseTable', () => {
+  it('has one row per output, the mean last, one column per distribution', () => {
+    const t = rmseTable({ uniform_random: { x1_m: 1, qw: 2, mean: 1.5, samples: 40 }, chebyshev_random: { x1_m: 3, qw: 4, mean: 3.5, samples: 20 } });
+    expect(t.columns).toEqual(['output', 'uniform_random (40 samples)', 'chebyshev_random (20 samples)']);
+    expect(t.rows).toEqual([['x1_m', 1, 3], ['qw', 2, 4], ['mean', 1.5, 3.5]]);
+    expect(rmseTable(undefined).rows).toEqual([['mean']]);
+  });
+});
+
+describe('prototypeView', () => {
+  it('gives the model torque as tension × winch radius and the set points by source', () => {
+    const v = prototypeView({
+      data_set: { winch_radius_m: 0.5 },
+      sweep: { table: { columns: ['tension_n', 'motor_rad', 'tip_deflection_m'], rows: [[0, 0, 0], [4, 1, 0.1], [8, null, 0.2]] } },
+      set_points: [
+        { measured: { motor_rad: 1, tip_deflection_m: 0.05, torque_nm: 1.5 }, simulated: { motor_rad: 1, tip_deflection_m: 0.1, torque_nm: 2 }, thesis_simulated: null },
+      ],
+    });
+    expect(v.curve).toEqual({ motor: [0, 1], tip: [0, 0.1], torque: [0, 2] });
+    expect(v.measured).toEqual({ motor: [1], tip: [0.05], torque: [1.5] });
+    expect(v.simulated.torque).toEqual([2]);
+    expect(v.thesis.motor).toEqual([]);
+  });
+});
+
+describe('fkFitViews on a real fk_poly result', () => {
+  it('reproduces each chosen fit\'s R² from its data (coefficient order and node set are right)', () => {
+    const r = example('fk_poly.result.json');
+    const views = fkFitViews(r);
+    expect(views.length).toBe(r.chosen.length);
+    for (const v of views) {
+      const mean = v.data.reduce((a, b) => a + b, 0) / v.data.length;
+      const ssTot = v.data.reduce((a, y) => a + (y - mean) ** 2, 0);
+      const ssRes = v.residual.reduce((a, e) => a + e * e, 0);
+      expect(1 - ssRes / ssTot).toBeCloseTo(v.r2!, 6);
+    }
+  });
+});
+
+describe('presetText', () => {
+  const fields = Object.fromEntries(schemaFields({
+    properties: {
+      spacecraft: { type: ['string', 'object'], default: 'solar_cruiser' },
+      boom: { $ref: '#/$defs/common.boom' },
+      film: { type: 'object', properties: { thickness_m: { type: 'number' } } },
+    },
+    $defs: { 'common.boom': { type: 'object', properties: { preset: { enum: ['solar_cruiser', 'tape_trac_1m'] }, length_m: { type: 'number' } } } },
+  }).map((f) => [f.name, f]));
+  const preset = { name: 'tape_trac_1m', description: 'd', value: { length_m: 1 } };
+  it('writes the name into a name field, {preset} into an object on a preset, else the value', () => {
+    expect(fields.boom.hasPreset).toBe(true);
+    expect(fields.film.hasPreset).toBe(false);
+    expect(presetText(fields.spacecraft, preset)).toBe('tape_trac_1m');
+    expect(presetText(fields.boom, preset)).toBe('{"preset":"tape_trac_1m"}');
+    expect(presetText(fields.film, preset)).toBe('{"length_m":1}');
   });
 });

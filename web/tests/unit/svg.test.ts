@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { decimate, escapeXml, heatmapSvg, niceTicks, plotSvg } from '../../src/svg';
+import { decimate, escapeXml, heatmapSvg, labelX, niceTicks, plotSvg } from '../../src/svg';
 import type { Heat } from '../../src/shape';
 
 const count = (s: string, re: RegExp) => (s.match(re) ?? []).length;
@@ -94,5 +94,23 @@ describe('heatmapSvg', () => {
 describe('escapeXml', () => {
   it('escapes the five XML characters', () => {
     expect(escapeXml(`<a href="x">'&'</a>`)).toBe('&lt;a href=&quot;x&quot;&gt;&apos;&amp;&apos;&lt;/a&gt;');
+  });
+});
+
+describe('labelX', () => {
+  it('puts the label of a line close to a labelled one after it, others at the start', () => {
+    const drawn = [{ y: 100, end: 180 }, { y: 200, end: 400 }];
+    expect(labelX(drawn, 105, 14, 10, 12)).toBe(192);
+    expect(labelX(drawn, 150, 14, 10, 12)).toBe(10);
+    expect(labelX([], 100, 14, 10, 12)).toBe(10);
+  });
+  it('keeps close reference lines\' labels apart in the SVG', () => {
+    const svg = plotSvg({
+      title: 't', xLabel: 'x', yLabel: 'y', series: [{ label: 's', color: '#000' }], data: [[0, 1], [0, 1]], x: [0, 1], y: [0, 1],
+      hlines: [{ value: 0.5, label: 'equilibrium', color: '#0a0' }, { value: 0.501, label: 'statics', color: '#a00' }],
+    });
+    const xs = [...svg.matchAll(/<g class="hline">.*?<text x="([\d.]+)"/g)].map((m) => Number(m[1]));
+    expect(xs.length).toBe(2);
+    expect(xs[1]).toBeGreaterThanOrEqual(xs[0] + 6.5 * 'equilibrium'.length);
   });
 });
