@@ -67,7 +67,7 @@ add_custom_command(
   COMMENT "Embedding schemas/*.json")
 add_library(cablessail_jobs STATIC ${JOBS_SOURCES} ${EMBEDDED_SCHEMAS})
 target_link_libraries(cablessail_jobs PUBLIC cablessail_engine nlohmann_json::nlohmann_json
-                                              SQLite::SQLite3 Threads::Threads)
+                                              SQLite::SQLite3 Threads::Threads OpenSSL::Crypto)
 target_compile_definitions(cablessail_jobs PUBLIC CABLESSAIL_VERSION="${PROJECT_VERSION}")
 
 # api: HTTP routes and handlers over jobs/.
