@@ -26,9 +26,10 @@ REQUESTS = [
     {"kind": "motor_run", "spec": {"mode": "position", "setpoint": {"position_rad": 2.4711}, "duration_s": 2}},
     {"kind": "fk_poly", "spec": {"boom": SC, "tension_n": {"from": 0, "to": 85, "points": 21},
                                  "validation_points": 20}},
-    {"kind": "assumed_modes", "spec": {"modes": 4}},
-    {"kind": "nn_fk", "spec": {"boom": SC, "samples": 200, "layers": 1, "nodes": 8, "epochs": 2}},
-    {"kind": "prototype_compare", "spec": {}},
+    {"kind": "assumed_modes", "spec": {"boom": {"preset": "polycarbonate_rod_3ft"}, "modes": 4}},
+    {"kind": "nn_fk", "spec": {"boom": SC, "model": "ccsub", "samples": 200, "layers": 1, "nodes": 8,
+                               "epochs": 2, "optimizer": "adam", "seed": 1}},
+    {"kind": "prototype_compare", "spec": {"prototype": "polycarbonate_rod_3ft"}},
 ]
 
 
@@ -56,6 +57,8 @@ def client(port, stop, counts, seed):
                 if r.status == 202:
                     ids.append(json.loads(data)["id"])
                     ids = ids[-200:]
+                else:  # every soak spec is valid: a refusal is a finding, not load
+                    counts["refused"] += 1
                 counts["submit"] += 1
             elif op < 0.8:
                 conn.request("GET", "/v1/jobs/" + rnd.choice(ids))
@@ -89,7 +92,7 @@ def main():
                               stdout=subprocess.PIPE, text=True)
     port = int(re.search(r"http://[^:]+:(\d+)", server.stdout.readline()).group(1))
     stop = threading.Event()
-    counts = {"submit": 0, "poll": 0, "list": 0, "cancel": 0, "errors": 0}
+    counts = {"submit": 0, "refused": 0, "poll": 0, "list": 0, "cancel": 0, "errors": 0}
     threads = [threading.Thread(target=client, args=(port, stop, counts, i)) for i in range(4)]
     for t in threads:
         t.start()

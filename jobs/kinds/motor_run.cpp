@@ -1,11 +1,11 @@
 // Kind motor_run (thesis ch. 5): JSON ↔ engine/motor. The engine does the physics; this adapter
-// expands presets, derives SI gains from the ODrive units and designs, and (for a boom load) runs
-// the §5.6 tension sweep through the statics engine and fits the load polynomial.
+// expands presets, derives SI gains from the ODrive units and designs; a boom load is swept and
+// fitted by engine/motor/boom_load (§5.6).
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "engine/boom/sweep.hpp"
+#include "engine/motor/boom_load.hpp"
 #include "engine/motor/controller_design.hpp"
 #include "engine/motor/motor_load.hpp"
 #include "engine/motor/motor_sim.hpp"
@@ -17,7 +17,6 @@ namespace {
 
 using engine::FieldErrors;
 namespace motor = engine::motor;
-namespace boom = engine::boom;
 
 motor::MotorParams MotorFromJson(const json& m) {
   auto params = *motor::MotorPreset(m.value("preset", "odrive_d6374"));
@@ -132,8 +131,8 @@ struct BuiltRun {
   std::optional<motor::LoadFit> load_fit;
 };
 
-// Builds the engine spec. With a boom load this runs the statics sweep (at normalisation only the
-// shape of the load is checked, the sweep runs in DoRun).
+// Builds the engine spec. With a boom load this runs the statics sweep and load fit (at
+// normalisation only the shape of the load is checked, the sweep runs in DoRun).
 BuiltRun BuildRun(const json& spec, bool run_boom_sweep, FieldErrors& errors) {
   BuiltRun built;
   auto& s = built.spec;
@@ -156,30 +155,13 @@ BuiltRun BuildRun(const json& spec, bool run_boom_sweep, FieldErrors& errors) {
     if (s.load.torque_poly_nm != motor::ThesisTracBoomLoad().torque_poly_nm)
       s.load.fitted_range.reset();
   } else if (run_boom_sweep) {
-    const auto boom_spec = BoomFromJson(load["boom"]);
-    boom::StaticsLoad statics_load;
-    statics_load.tendons.push_back({});
-    motor::BoomSweep sweep;
-    auto tensions = RangePoints(load["tension_n"]);
-    std::sort(tensions.begin(), tensions.end());
-    boom::SweepTension(boom_spec, statics_load, 0, tensions, ModelFromJson(load["model"]), {},
-                       [&](std::size_t i, const boom::StaticsResult& r) {
-                         if (!r.verdict.converged) {
-                           throw JobFailure{"did_not_converge",
-                                            "the boom load sweep did not converge at " +
-                                                std::to_string(tensions[i]) +
-                                                " N: " + r.verdict.message};
-                         }
-                         sweep.cable_change_m.push_back(r.tendon_displacement_m[0]);
-                         sweep.tension_n.push_back(tensions[i]);
-                         sweep.tip_deflection_m.push_back(r.tip_deflection_m);
-                         return true;
-                       });
-    built.load_fit = motor::FitLoadFromBoomSweep(sweep, s.winch.radius_m, load["order"], eta);
-    if (!built.load_fit->verdict.converged) {
-      throw JobFailure{"did_not_converge",
-                       "the load fit failed: " + built.load_fit->verdict.message};
+    const auto boom_load = motor::LoadFromBoomStatics(
+        {BoomFromJson(load["boom"]), ModelFromJson(load["model"]), RangePoints(load["tension_n"]),
+         s.winch.radius_m, load["order"], eta});
+    if (!boom_load.verdict.converged) {
+      throw JobFailure{"did_not_converge", boom_load.verdict.message};
     }
+    built.load_fit = boom_load.fit;
     s.load = built.load_fit->load;
   }
   s.load.cable_stretch_ratio = eta;

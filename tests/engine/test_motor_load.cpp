@@ -1,9 +1,12 @@
 // Load fits from a boom sweep (thesis §5.6) and the thesis' polycarbonate load in position control.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "engine/boom/boom.hpp"
+#include "engine/motor/boom_load.hpp"
 #include "engine/motor/motor_load.hpp"
 
 namespace m = cablessail::engine::motor;
@@ -73,4 +76,48 @@ TEST(MotorLoad, PolycarbonateSetPointsHeldInPositionControl) {
                 1e-2 * experiment_mm[i]);
     ++i;
   }
+}
+
+// §5.6 from the statics engine, small deflection, cc model: a direct tendon at radius r bends the
+// boom to κ = T r / EI. Straight between disks l = L / n apart it pulls in
+//   Δc = n · [l − 2 (1/κ − r) sin(κ l / 2)] = a T + b T² + O(T³),  a = r² L / EI,
+//   b = (r / EI)² l² L / 24  (the chord of each segment is shorter than its arc),
+// so with p = Δc / r_w the load is Tl = r_w T = (r_w² / a) p − (b r_w³ / a³) p² + O(p³).
+TEST(BoomLoad, SmallDeflectionLoadIsBeamTheoryWithTheChordCorrection) {
+  const auto* preset = cablessail::engine::boom::FindBoomPreset("solar_cruiser");
+  ASSERT_NE(preset, nullptr);
+  const auto& boom = preset->spec;
+  const double r_w = 0.00635;
+  m::BoomLoadSpec spec{boom, cablessail::engine::boom::StaticsModel::kCc, {}, r_w, 2, 0.5};
+  for (int k = 10; k >= 0; --k) spec.tensions_n.push_back(0.2 * k);  // descending: swept ascending
+  const m::BoomLoad load = m::LoadFromBoomStatics(spec);
+  ASSERT_TRUE(load.verdict.converged) << load.verdict.message;
+  ASSERT_TRUE(load.fit);
+  ASSERT_EQ(load.sweep.tension_n.size(), 11u);
+  EXPECT_TRUE(std::is_sorted(load.sweep.tension_n.begin(), load.sweep.tension_n.end()));
+  const double ei = boom.material.youngs_modulus_pa * boom.section.i_yy_m4;
+  const double r = boom.cable_radius_m, length = boom.length_m;
+  const double l = length / boom.disk_count;
+  const double a = r * r * length / ei, b = (r / ei) * (r / ei) * l * l * length / 24.0;
+  const auto& c = load.fit->load.torque_poly_nm;
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_NEAR(c[0], 0.0, 1e-6 * 2.0 * r_w);  // zero load at zero stroke, to the O(p³) residual
+  EXPECT_NEAR(c[1] / (r_w * r_w / a), 1.0, 1e-4);
+  EXPECT_NEAR(c[2] / (-b * r_w * r_w * r_w / (a * a * a)), 1.0, 0.02);
+  EXPECT_DOUBLE_EQ(load.fit->load.cable_stretch_ratio, 0.5);
+}
+
+TEST(BoomLoad, AFailedStaticsPointIsTheVerdictAndNoFitIsMade) {
+  m::BoomLoadSpec spec{cablessail::engine::boom::FindBoomPreset("solar_polar_imager")->spec,
+                       cablessail::engine::boom::StaticsModel::kCcsub,
+                       {5, 10, 1e6},
+                       0.00635,
+                       6,
+                       1.0};
+  const m::BoomLoad load = m::LoadFromBoomStatics(spec);
+  EXPECT_FALSE(load.verdict.converged);
+  EXPECT_FALSE(load.fit);
+  EXPECT_NE(load.verdict.message.find("did not converge at 1e+06 N"), std::string::npos)
+      << load.verdict.message;
+  EXPECT_EQ(load.sweep.tension_n.size(), 2u) << "the points before the failure are kept";
 }

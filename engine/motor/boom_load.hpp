@@ -1,0 +1,34 @@
+// The motor's load from a boom (thesis §5.6): a statics sweep of one direct tendon over the given
+// tensions, warm-started point to point, fitted into the load polynomials of motor_load.hpp
+// (Tl(p), Eq 5.53, and x1(Tl), Eq 5.54). The only motor file that knows booms: the motor
+// simulation itself takes a MotorLoad and stays independent of the statics models.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "engine/boom/boom.hpp"
+#include "engine/boom/statics.hpp"
+#include "engine/common/status.hpp"
+#include "engine/motor/motor_load.hpp"
+
+namespace cablessail::engine::motor {
+
+struct BoomLoadSpec {
+  boom::BoomSpec boom;
+  boom::StaticsModel model = boom::StaticsModel::kCcsub;
+  std::vector<double> tensions_n;  // any order; swept ascending
+  double winch_radius_m = 0;
+  int order = 6;
+  double cable_stretch_ratio = 1.0;  // η, set on the fitted load
+};
+
+struct BoomLoad {
+  BoomSweep sweep;             // the converged points, ascending tension
+  std::optional<LoadFit> fit;  // set when every point converged and the fit succeeded
+  Verdict verdict;             // not converged: names the tension that failed, or the fit's error
+};
+
+BoomLoad LoadFromBoomStatics(const BoomLoadSpec& spec);
+
+}  // namespace cablessail::engine::motor
