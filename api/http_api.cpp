@@ -75,13 +75,13 @@ QueryParams RawQuery(const httplib::Request& req) {
   return out;
 }
 
+std::string State(const jobs::JobRecord& job) { return std::string(jobs::StateName(job.state)); }
+
 std::string FormatNumber(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
-
-bool IsLive(const std::string& state) { return state == "queued" || state == "running"; }
 
 // Strict UTF-8 (no overlongs, surrogates or code points past U+10FFFF) without control
 // characters: what a path, a query or a header value may carry here.
@@ -483,7 +483,7 @@ struct HttpApi::Impl {
 
   void SendJob(httplib::Response& res, int status, const jobs::JobRecord& job) {
     res.set_header("ETag", "\"" + job.id + "." + std::to_string(job.version) + "\"");
-    if (IsLive(job.state)) res.set_header("Retry-After", "1");
+    if (jobs::IsLive(job.state)) res.set_header("Retry-After", "1");
     res.status = status;
     res.set_content(jobs::JobJsonText(job), kJson);
   }
@@ -526,7 +526,7 @@ struct HttpApi::Impl {
       if (req.get_header_value("If-None-Match") == etag) {
         res.status = 304;
         res.set_header("ETag", etag);
-        if (IsLive(job->state)) res.set_header("Retry-After", "1");
+        if (jobs::IsLive(job->state)) res.set_header("Retry-After", "1");
         return;
       }
       SendJob(res, 200, *job);
@@ -535,14 +535,14 @@ struct HttpApi::Impl {
         [this](auto& req, auto& res, auto& m, auto& who) {
           const auto job = service.Get(m[0], who);
           if (!job) return NotFoundJob(res, m[0]);
-          if (job->state != "succeeded") {
+          if (job->state != jobs::JobState::kSucceeded) {
             Problem p =
-                MakeProblem(Code::kConflict, "job " + job->id + " is " + job->state +
-                                                 (IsLive(job->state) ? "; poll it until it "
+                MakeProblem(Code::kConflict, "job " + job->id + " is " + State(*job) +
+                                                 (jobs::IsLive(job->state) ? "; poll it until it "
                                                                        "has finished"
                                                                      : "; it has no result"));
-            p.errors.push_back({"/state", "is " + job->state + ", not succeeded"});
-            if (IsLive(job->state)) res.set_header("Retry-After", "1");
+            p.errors.push_back({"/state", "is " + State(*job) + ", not succeeded"});
+            if (jobs::IsLive(job->state)) res.set_header("Retry-After", "1");
             return SendProblem(res, p);
           }
           const auto result = service.Result(job->id, who);
@@ -568,8 +568,8 @@ struct HttpApi::Impl {
           const auto job = service.Get(m[0], who);
           if (outcome == jobs::CancelOutcome::kFinished) {
             Problem p = MakeProblem(
-                Code::kConflict, "job " + job->id + " has already finished (" + job->state + ")");
-            p.errors.push_back({"/state", "is " + job->state});
+                Code::kConflict, "job " + job->id + " has already finished (" + State(*job) + ")");
+            p.errors.push_back({"/state", "is " + State(*job)});
             return SendProblem(res, p);
           }
           SendJob(res, outcome == jobs::CancelOutcome::kCancelled ? 200 : 202, *job);
@@ -725,13 +725,10 @@ struct HttpApi::Impl {
   // Shared by the job and sweep listings: kind, tag, limit and cursor (and state, checked here).
   void ParseListFilter(const httplib::Request& req, jobs::ListFilter& filter,
                        engine::FieldErrors& errors) {
-    static const auto& kStates =
-        *new const std::set<std::string>{"queued", "running", "succeeded", "failed", "cancelled"};
     if (req.has_param("state")) {
-      filter.state = req.get_param_value("state");
-      if (!kStates.count(*filter.state)) {
-        errors.push_back(
-            {"/query/state", "must be one of queued, running, succeeded, failed, cancelled"});
+      filter.state = jobs::ParseState(req.get_param_value("state"));
+      if (!filter.state) {
+        errors.push_back({"/query/state", "must be one of " + jobs::StateNames()});
       }
     }
     if (req.has_param("kind")) {
@@ -1020,7 +1017,8 @@ void HttpApi::Impl::Compare(const httplib::Request& req, httplib::Response& res,
   for (const auto& id : ids) {
     auto job = service.Get(id, who);
     if (!job) return NotFoundJob(res, id);
-    const auto result = job->state == "succeeded" ? service.Result(id, who) : std::nullopt;
+    const auto result =
+        job->state == jobs::JobState::kSucceeded ? service.Result(id, who) : std::nullopt;
     results.push_back(result ? std::optional<json>(json::parse(*result)) : std::nullopt);
     jobs_found.push_back(std::move(*job));
   }

@@ -169,8 +169,6 @@ std::optional<std::string> PointerToJsonPath(const std::string& pointer, std::st
 
 engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRegistry& kinds,
                                    jobs::ListFilter& filter, bool& summary) {
-  static const auto& kStates =
-      *new const std::set<std::string>{"queued", "running", "succeeded", "failed", "cancelled"};
   static const auto& kSingle = *new const std::set<std::string>{
       "state",     "kind",          "name",           "created_by",     "project",
       "spec_hash", "created_after", "created_before", "finished_after", "finished_before",
@@ -193,8 +191,9 @@ engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRe
     const auto it = single.find(name);
     return it == single.end() ? std::nullopt : std::optional<std::string>(it->second);
   };
-  if ((filter.state = get("state")) && !kStates.count(*filter.state)) {
-    bad("state", "must be one of queued, running, succeeded, failed, cancelled");
+  if (const auto state = get("state")) {
+    filter.state = jobs::ParseState(*state);
+    if (!filter.state) bad("state", "must be one of " + jobs::StateNames());
   }
   if ((filter.kind = get("kind")) && !kinds.Find(*filter.kind)) bad("kind", "is not a known kind");
   if ((filter.name_contains = get("name")) &&

@@ -27,7 +27,7 @@ json OptString(const std::optional<std::string>& s) { return s ? json(*s) : json
 
 // The phase a kind last reported ("queued" before a worker has it); null if it never reported.
 json LivePhase(const JobRecord& job) {
-  if (job.state == "queued") return "queued";
+  if (job.state == JobState::kQueued) return "queued";
   if (!job.live) return nullptr;
   const json live = json::parse(*job.live);
   return live.value("phase", "");
@@ -35,7 +35,7 @@ json LivePhase(const JobRecord& job) {
 
 // The kind's live numbers (phase removed), or null.
 json LiveNumbers(const JobRecord& job) {
-  if (job.state == "queued" || !job.live) return nullptr;
+  if (job.state == JobState::kQueued || !job.live) return nullptr;
   json live = json::parse(*job.live);
   live.erase("phase");
   return live;
@@ -44,7 +44,7 @@ json LiveNumbers(const JobRecord& job) {
 // Seconds left for a running job, extrapolated from its measured rate so far (elapsed time over
 // progress made); null while nothing is measured yet or once the job is not running.
 json EtaSeconds(const JobRecord& job) {
-  if (job.state != "running" || !job.started_at || job.progress <= 0.0 || job.progress > 1.0)
+  if (job.state != JobState::kRunning || !job.started_at || job.progress <= 0.0 || job.progress > 1.0)
     return nullptr;
   std::tm tm{};
   int ms = 0;
@@ -93,7 +93,7 @@ json JobToJson(const JobRecord& job) { return JobToJson(job, true); }
 json JobToJson(const JobRecord& job, bool with_spec) {
   return {{"id", job.id},
           {"kind", job.kind},
-          {"state", job.state},
+          {"state", StateName(job.state)},
           {"progress", job.progress},
           {"eta_s", EtaSeconds(job)},
           {"phase", LivePhase(job)},
@@ -473,13 +473,14 @@ bool JobService::KeepForRetry(Ended& ended, const std::exception& error) {
     ended.retrying = true;
     return true;
   }
-  if (ended.finish.state == "succeeded") {
+  if (ended.finish.state == JobState::kSucceeded) {
     // This result can never be written (e.g. too big for SQLite): fail the job once, saying why.
     Problem p = MakeProblem(Code::kInternal,
                             std::string("the result could not be stored: ") + error.what());
     p.title = "Job failed";
     p.reason = "error";
-    ended.finish.state = ended.label = "failed";
+    ended.finish.state = JobState::kFailed;
+    ended.label = "failed";
     ended.finish.result.reset();
     ended.finish.error = p.ToJson().dump();
     return true;
@@ -498,9 +499,9 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
   Ended ended;
   ended.kind = job.kind;
   ended.finish.id = job.id;
-  ended.finish.state = "failed";
+  ended.finish.state = JobState::kFailed;
   const auto fail = [&](Problem p) {
-    ended.finish.state = "failed";
+    ended.finish.state = JobState::kFailed;
     ended.finish.error = p.ToJson().dump();
     ended.label = "failed";
   };
@@ -525,7 +526,8 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
     };
     RunOutcome outcome = kind->Run(json::parse(job.spec), context);
     if (outcome.result) {
-      ended.finish.state = ended.label = "succeeded";
+      ended.finish.state = JobState::kSucceeded;
+      ended.label = "succeeded";
       ended.finish.result = outcome.result->dump();
       if (ended.finish.result->size() > options_.max_result_bytes) {
         const Problem p = ResultTooLarge(ended.finish.result->size(), options_.max_result_bytes);
@@ -540,7 +542,8 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
         }
       }
     } else if (outcome.cancelled && running->cancel) {
-      ended.finish.state = ended.label = "cancelled";
+      ended.finish.state = JobState::kCancelled;
+      ended.label = "cancelled";
     } else if (outcome.cancelled && timed_out) {
       Problem p = MakeProblem(Code::kUnprocessable, "the job ran longer than its timeout of " +
                                                         std::to_string(job.timeout_s) + " s");
@@ -548,7 +551,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
       p.reason = "timeout";
       fail(p);
     } else if (outcome.cancelled) {
-      ended.finish.state = "queued";  // server shutting down: back to the queue
+      ended.finish.state = JobState::kQueued;  // server shutting down: back to the queue
       ended.label = "requeued";
     } else {
       fail(outcome.error);

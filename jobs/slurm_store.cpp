@@ -130,8 +130,10 @@ int IngestSlurmResults(Store& store, const std::vector<SlurmIngest>& results) {
           .Bind(5, r.slurm_job_id)
           .Run();
       if (db.Changes() != 1) continue;  // no longer live under this Slurm id: never twice
-      Store::Finish f{r.id, r.result.state, std::nullopt, std::nullopt, r.collected, r.numbers};
-      (r.result.state == "succeeded" ? f.result : f.error) = r.result.payload;
+      const bool succeeded = r.result.state == "succeeded";  // the result file says which
+      Store::Finish f{r.id, succeeded ? JobState::kSucceeded : JobState::kFailed, std::nullopt,
+                      std::nullopt, r.collected, r.numbers};
+      (succeeded ? f.result : f.error) = r.result.payload;
       if (FinishIn(db, f, kSlurmOwner)) ++done;
     }
   });

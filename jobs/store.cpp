@@ -175,12 +175,17 @@ const char* const kJobColumns =
     "timeout_s, version, sweep_id, sweep_index, reused_from, live, project, created_by, note, "
     "executor, slurm_job_id";
 
+JobState StoredState(const std::string& text) {
+  if (const auto state = ParseState(text)) return *state;
+  throw std::runtime_error("the database holds a job in an unknown state '" + text + "'");
+}
+
 JobRecord ReadJob(const Statement& s) {
   JobRecord r;
   r.seq = s.Int(0);
   r.id = s.Text(1);
   r.kind = s.Text(2);
-  r.state = s.Text(3);
+  r.state = StoredState(s.Text(3));
   r.progress = s.Real(4);
   r.spec = s.Text(5);
   r.spec_hash = s.Text(6);
@@ -695,12 +700,12 @@ namespace {
 
 // Moves a running job held by `owner` to a final state; false if the lease was lost.
 bool Finish(Connection& db, const std::string& id, const std::string& owner,
-            const std::string& state, const std::optional<std::string>& error) {
+            JobState state, const std::optional<std::string>& error) {
   auto s = db.Prepare(
       "UPDATE jobs SET state = ?1, finished_at = ?2, error = ?3, lease_owner = NULL, "
       "progress = CASE WHEN ?1 = 'succeeded' THEN 1 ELSE progress END, version = version + 1 "
       "WHERE id = ?4 AND lease_owner = ?5 AND state = 'running'");
-  s.Bind(1, state).Bind(2, Rfc3339Now()).Bind(3, error).Bind(4, id).Bind(5, owner);
+  s.Bind(1, std::string(StateName(state))).Bind(2, Rfc3339Now()).Bind(3, error).Bind(4, id).Bind(5, owner);
   s.Run();
   return db.Changes() == 1;
 }
@@ -754,7 +759,7 @@ void IndexResultNumbers(Connection& db, std::int64_t rowid, const Store::ResultN
 }  // namespace
 
 bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) {
-  if (f.state == "queued") return RequeueIn(db, f.id, owner);
+  if (f.state == JobState::kQueued) return RequeueIn(db, f.id, owner);
   if (!Finish(db, f.id, owner, f.state, f.error)) return false;
   if (f.result) {
     auto s =
@@ -789,22 +794,22 @@ Store::ResultNumbers Store::NumbersOf(const nlohmann::json& result) {
 }
 
 bool Store::Complete(const std::string& id, const std::string& owner, const std::string& result) {
-  const Finish f{id, "succeeded", result, std::nullopt, std::nullopt, std::nullopt};
+  const Finish f{id, JobState::kSucceeded, result, std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Fail(const std::string& id, const std::string& owner, const std::string& problem) {
-  const Finish f{id, "failed", std::nullopt, problem, std::nullopt, std::nullopt};
+  const Finish f{id, JobState::kFailed, std::nullopt, problem, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::FinishCancelled(const std::string& id, const std::string& owner) {
-  const Finish f{id, "cancelled", std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+  const Finish f{id, JobState::kCancelled, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Requeue(const std::string& id, const std::string& owner) {
-  const Finish f{id, "queued", std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+  const Finish f{id, JobState::kQueued, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
@@ -819,13 +824,13 @@ CancelOutcome Store::RequestCancel(const std::string& id, const Scope& scope,
       outcome = CancelOutcome::kForbidden;
       return;
     }
-    if (job->state == "queued") {
+    if (job->state == JobState::kQueued) {
       auto s = db.Prepare(
           "UPDATE jobs SET state = 'cancelled', finished_at = ?1, version = version + 1 "
           "WHERE id = ?2");
       s.Bind(1, Rfc3339Now()).Bind(2, id).Run();
       outcome = CancelOutcome::kCancelled;
-    } else if (job->state == "running") {
+    } else if (job->state == JobState::kRunning) {
       auto s =
           db.Prepare("UPDATE jobs SET cancel_requested = 1, version = version + 1 WHERE id = ?1");
       s.Bind(1, id).Run();
@@ -930,7 +935,7 @@ Sql SearchSql(const ListFilter& f, const std::vector<bool>& broad) {
   const auto eq = [&](const char* column, const std::optional<std::string>& v) {
     if (v) sql.Add(std::string(" AND ") + column + " = ?", *v);
   };
-  eq("state", f.state);
+  if (f.state) eq("state", std::string(StateName(*f.state)));
   eq("kind", f.kind);
   eq("created_by", f.created_by);
   eq("project", f.project);

@@ -23,6 +23,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "jobs/auth.hpp"
+#include "jobs/job_state.hpp"
 #include "jobs/sqlite.hpp"
 #include "jobs/sweep_progress.hpp"
 
@@ -30,7 +31,8 @@ namespace cablessail::jobs {
 
 struct JobRecord {
   std::int64_t seq = 0;
-  std::string id, kind, state;
+  std::string id, kind;
+  JobState state = JobState::kQueued;
   double progress = 0.0;
   std::string spec;  // canonical JSON text
   std::string spec_hash, engine_version;
@@ -86,7 +88,8 @@ struct FieldFilter {
 
 struct ListFilter {
   Scope scope;
-  std::optional<std::string> state, kind, name_contains, created_by, project, spec_hash, sweep;
+  std::optional<JobState> state;
+  std::optional<std::string> kind, name_contains, created_by, project, spec_hash, sweep;
   std::vector<std::string> tags;  // all must match
   // RFC 3339 bounds in the store's own format (YYYY-MM-DDTHH:MM:SS.mmmZ), inclusive.
   std::optional<std::string> created_from, created_to, finished_from, finished_to;
@@ -167,7 +170,9 @@ struct SweepInsertOutcome {
 
 struct SweepTableRow {
   int index = 0;
-  std::string point, state, job_id;
+  std::string point;
+  JobState state = JobState::kQueued;
+  std::string job_id;
   std::optional<std::string> collected, reason;
 };
 
@@ -250,7 +255,8 @@ class Store {
   // A result's numeric leaves reached through object keys, by JSON pointer (result_numbers).
   using ResultNumbers = std::vector<std::pair<std::string, double>>;
   struct Finish {
-    std::string id, state;
+    std::string id;
+    JobState state = JobState::kFailed;
     std::optional<std::string> result, error;
     std::optional<std::string> collected;  // sweep children: the collected columns (JSON array)
     // Of `result`, taken by the worker from the document it dumped (else the store parses it).

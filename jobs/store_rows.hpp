@@ -16,6 +16,8 @@ constexpr int kJobColumnCount = 29;
 // Finishes a running job held by `owner` (store.cpp; also used by the Slurm executor's ingest).
 bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner);
 JobRecord ReadJob(const Statement& s);
+// A state column's text as the enum; throws on a name no version of the schema wrote.
+JobState StoredState(const std::string& text);
 std::optional<JobRecord> SelectJob(Connection& db, const std::string& id, const Scope& scope);
 
 }  // namespace cablessail::jobs

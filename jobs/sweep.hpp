@@ -15,6 +15,7 @@
 #include <variant>
 #include <vector>
 
+#include "jobs/job_state.hpp"
 #include "jobs/kind.hpp"
 #include "jobs/problem.hpp"
 #include "jobs/sweep_progress.hpp"
@@ -105,7 +106,9 @@ json CollectValues(const json& result,
 // A sweep table row as stored: point and collected are JSON array texts (collected may be absent).
 struct SweepRow {
   int index = 0;
-  std::string point, state, job_id;
+  std::string point;
+  JobState state = JobState::kQueued;
+  std::string job_id;
   std::optional<std::string> collected, reason;
 };
 // {"columns": [...], "rows": [[...], ...]} with columns index, <axis paths>, <collect names>,

@@ -25,10 +25,10 @@ std::vector<SweepRow> RunSweepLocally(const PreparedSweep& prepared, const KindR
     context.mission_memo = &memo;
     const RunOutcome outcome = kind->Run(json::parse(child.spec), context);
     if (outcome.result) {
-      row.state = "succeeded";
+      row.state = JobState::kSucceeded;
       row.collected = CollectValues(*outcome.result, prepared.definition.collect).dump();
     } else {
-      row.state = "failed";
+      row.state = JobState::kFailed;
       row.reason = outcome.error.reason.empty() ? "error" : outcome.error.reason;
     }
     const int finished = ++done;

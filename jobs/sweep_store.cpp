@@ -220,8 +220,8 @@ std::vector<SweepTableRow> Store::SweepTable(const std::string& id) {
     s.Bind(1, id);
     std::vector<SweepTableRow> rows;
     while (s.Step()) {
-      rows.push_back({static_cast<int>(s.Int(0)), s.Text(1), s.Text(3), s.Text(5), s.OptText(2),
-                      s.OptText(4)});
+      rows.push_back({static_cast<int>(s.Int(0)), s.Text(1), StoredState(s.Text(3)), s.Text(5),
+                      s.OptText(2), s.OptText(4)});
     }
     return rows;
   });

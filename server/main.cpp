@@ -145,7 +145,7 @@ int RunSweep(const jobs::json& body, bool csv, int threads) {
   std::cout << (csv ? jobs::SweepTableCsv(prepared.definition, rows)
                     : jobs::SweepTableJson(prepared.definition, rows) + "\n");
   for (const auto& row : rows) {
-    if (row.state != "succeeded") return 1;
+    if (row.state != jobs::JobState::kSucceeded) return 1;
   }
   return 0;
 }

@@ -57,7 +57,7 @@ class ServiceTest : public ::testing::Test {
     return std::get<SubmitResult>(out).job.id;
   }
 
-  JobRecord WaitFor(JobService& service, const std::string& id, const std::string& state,
+  JobRecord WaitFor(JobService& service, const std::string& id, JobState state,
                     std::chrono::milliseconds limit = 5000ms) {
     const auto until = std::chrono::steady_clock::now() + limit;
     for (;;) {
@@ -77,8 +77,8 @@ TEST_F(ServiceTest, RunsJobsToSuccessWithProgress) {
   auto service = MakeService();
   service->Start();
   const auto id = Submit(*service, 3);
-  const auto job = WaitFor(*service, id, "succeeded");
-  EXPECT_EQ(job.state, "succeeded");
+  const auto job = WaitFor(*service, id, JobState::kSucceeded);
+  EXPECT_EQ(job.state, JobState::kSucceeded);
   EXPECT_EQ(job.progress, 1.0);
   EXPECT_EQ(job.attempt, 1);
   const auto result = json::parse(*service->Result(id, Principal::Local()));
@@ -91,11 +91,11 @@ TEST_F(ServiceTest, CancelsARunningJobWithinASecond) {
   auto service = MakeService();
   service->Start();
   const auto id = Submit(*service, 1000, 5);  // would take 5 s
-  ASSERT_EQ(WaitFor(*service, id, "running").state, "running");
+  ASSERT_EQ(WaitFor(*service, id, JobState::kRunning).state, JobState::kRunning);
   const auto asked = std::chrono::steady_clock::now();
   EXPECT_EQ(service->Cancel(id, Principal::Local()), CancelOutcome::kRequested);
-  const auto job = WaitFor(*service, id, "cancelled");
-  EXPECT_EQ(job.state, "cancelled");
+  const auto job = WaitFor(*service, id, JobState::kCancelled);
+  EXPECT_EQ(job.state, JobState::kCancelled);
   EXPECT_LT(std::chrono::steady_clock::now() - asked, 1s);
   EXPECT_FALSE(service->Result(id, Principal::Local()));
 }
@@ -105,8 +105,8 @@ TEST_F(ServiceTest, FailsAJobThatOutrunsItsTimeout) {
   service->Start();
   const auto id =
       Submit(*service, 1000, 5, "slow_with_short_timeout");  // 5 s of work, 0.5 s allowed
-  const auto job = WaitFor(*service, id, "failed");
-  ASSERT_EQ(job.state, "failed");
+  const auto job = WaitFor(*service, id, JobState::kFailed);
+  ASSERT_EQ(job.state, JobState::kFailed);
   const auto error = json::parse(*job.error);
   EXPECT_EQ(error["reason"], "timeout");
 }
@@ -117,16 +117,16 @@ TEST_F(ServiceTest, ShutdownRequeuesWhatDidNotFinishAndARestartCompletesIt) {
     auto service = MakeService(1);
     service->Start();
     id = Submit(*service, 40, 10);  // 0.4 s, inside the timeout
-    ASSERT_EQ(WaitFor(*service, id, "running").state, "running");
+    ASSERT_EQ(WaitFor(*service, id, JobState::kRunning).state, JobState::kRunning);
     service->Stop(0.0);  // no grace: stop it now
     const auto job = *service->Get(id, Principal::Local());
-    EXPECT_EQ(job.state, "queued");
+    EXPECT_EQ(job.state, JobState::kQueued);
     EXPECT_EQ(job.attempt, 0) << "a shutdown is not a failed attempt";
   }
   auto restarted = MakeService(1);
   restarted->Start();
-  const auto job = WaitFor(*restarted, id, "succeeded");
-  EXPECT_EQ(job.state, "succeeded");
+  const auto job = WaitFor(*restarted, id, JobState::kSucceeded);
+  EXPECT_EQ(job.state, JobState::kSucceeded);
   EXPECT_EQ(job.attempt, 1);
 }
 
@@ -134,9 +134,9 @@ TEST_F(ServiceTest, GracePeriodLetsRunningJobsFinish) {
   auto service = MakeService(1);
   service->Start();
   const auto id = Submit(*service, 10, 10);
-  ASSERT_EQ(WaitFor(*service, id, "running").state, "running");
+  ASSERT_EQ(WaitFor(*service, id, JobState::kRunning).state, JobState::kRunning);
   service->Stop(5.0);
-  EXPECT_EQ(service->Get(id, Principal::Local())->state, "succeeded");
+  EXPECT_EQ(service->Get(id, Principal::Local())->state, JobState::kSucceeded);
 }
 
 TEST_F(ServiceTest, AJobOfALostWorkerIsRetriedAfterItsLease) {
@@ -145,8 +145,8 @@ TEST_F(ServiceTest, AJobOfALostWorkerIsRetriedAfterItsLease) {
   ASSERT_TRUE(store->ClaimNext("crashed-worker", 0.2));  // claimed, then the worker "dies"
   auto service = MakeService(1);
   service->Start();
-  const auto job = WaitFor(*service, id, "succeeded");
-  EXPECT_EQ(job.state, "succeeded");
+  const auto job = WaitFor(*service, id, JobState::kSucceeded);
+  EXPECT_EQ(job.state, JobState::kSucceeded);
   EXPECT_EQ(job.attempt, 2);
 }
 

@@ -39,7 +39,7 @@ TEST_F(StoreTest, MigratesAndReopens) {
   EXPECT_EQ(again.schema_version(), Store::LatestSchemaVersion());
   const auto job = again.Get(id, Scope::All());
   ASSERT_TRUE(job);
-  EXPECT_EQ(job->state, "queued");
+  EXPECT_EQ(job->state, JobState::kQueued);
   EXPECT_EQ(job->attempt, 0);
   EXPECT_EQ(job->spec, R"({"n":1})");
 }
@@ -60,14 +60,14 @@ TEST_F(StoreTest, ClaimRunsOldestFirstAndCompletesOnce) {
   const auto claimed = store.ClaimNext("w1", 10);
   ASSERT_TRUE(claimed);
   EXPECT_EQ(claimed->id, a.id);
-  EXPECT_EQ(claimed->state, "running");
+  EXPECT_EQ(claimed->state, JobState::kRunning);
   EXPECT_EQ(claimed->attempt, 1);
   EXPECT_GT(claimed->version, a.version);
   EXPECT_FALSE(store.Complete(a.id, "someone-else", "{}")) << "a worker without the lease";
   EXPECT_TRUE(store.Complete(a.id, "w1", R"({"ok":true})"));
   EXPECT_FALSE(store.Complete(a.id, "w1", R"({"ok":2})")) << "finished jobs are final";
   EXPECT_EQ(*store.GetResult(a.id, Scope::All()), R"({"ok":true})");
-  EXPECT_EQ(store.Get(a.id, Scope::All())->state, "succeeded");
+  EXPECT_EQ(store.Get(a.id, Scope::All())->state, JobState::kSucceeded);
   EXPECT_EQ(store.Get(a.id, Scope::All())->progress, 1.0);
   EXPECT_EQ(store.ClaimNext("w1", 10)->id, b.id);
   EXPECT_FALSE(store.ClaimNext("w1", 10)) << "queue empty";
@@ -95,7 +95,7 @@ TEST_F(StoreTest, SubmissionsAreFsyncedAndWorkersWritesAreNot) {
   }
   // NORMAL commits survive the process (WAL): only a power loss could undo them.
   Store again(path);
-  EXPECT_EQ(again.Get(id, Scope::All())->state, "succeeded");
+  EXPECT_EQ(again.Get(id, Scope::All())->state, JobState::kSucceeded);
 }
 
 TEST_F(StoreTest, ExpiredLeasesRequeueThenFailAsWorkerLost) {
@@ -105,20 +105,20 @@ TEST_F(StoreTest, ExpiredLeasesRequeueThenFailAsWorkerLost) {
   auto [requeued, failed] = store.RecoverExpired(2);
   EXPECT_EQ(requeued, 1);
   EXPECT_EQ(failed, 0);
-  EXPECT_EQ(store.Get(job.id, Scope::All())->state, "queued");
+  EXPECT_EQ(store.Get(job.id, Scope::All())->state, JobState::kQueued);
   ASSERT_TRUE(store.ClaimNext("dead-again", -1.0));
   EXPECT_EQ(store.Get(job.id, Scope::All())->attempt, 2);
   std::tie(requeued, failed) = store.RecoverExpired(2);
   EXPECT_EQ(failed, 1);
   const auto lost = store.Get(job.id, Scope::All());
-  EXPECT_EQ(lost->state, "failed");
+  EXPECT_EQ(lost->state, JobState::kFailed);
   ASSERT_TRUE(lost->error);
   EXPECT_NE(lost->error->find("worker_lost"), std::string::npos);
   // A live lease is left alone.
   const auto live = store.Insert(MakeJob(R"({"n":3})")).job;
   ASSERT_TRUE(store.ClaimNext("alive", 60));
   EXPECT_EQ(store.RecoverExpired(2).first, 0);
-  EXPECT_EQ(store.Get(live.id, Scope::All())->state, "running");
+  EXPECT_EQ(store.Get(live.id, Scope::All())->state, JobState::kRunning);
 }
 
 TEST_F(StoreTest, HeartbeatStoresLiveProgressOfEachJobAndBumpsTheVersion) {
@@ -157,7 +157,7 @@ TEST_F(StoreTest, HeartbeatRenewsLeaseAndReportsCancel) {
   const auto queued = store.Insert(MakeJob(R"({"n":9})")).job;
   EXPECT_EQ(store.RequestCancel(queued.id, Scope::All(), std::nullopt, "test"),
             CancelOutcome::kCancelled);
-  EXPECT_EQ(store.Get(queued.id, Scope::All())->state, "cancelled");
+  EXPECT_EQ(store.Get(queued.id, Scope::All())->state, JobState::kCancelled);
   EXPECT_FALSE(store.ClaimNext("w", 10)) << "a cancelled job is never claimed";
 }
 
@@ -195,7 +195,7 @@ TEST_F(StoreTest, ListsNewestFirstWithFiltersAndCursor) {
   filter.tags = {"odd"};
   filter.limit = 100;
   EXPECT_EQ(store.List(filter).size(), 12u);
-  filter.state = "running";
+  filter.state = JobState::kRunning;
   EXPECT_TRUE(store.List(filter).empty());
 }
 
@@ -261,6 +261,20 @@ TEST_F(StoreTest, ConcurrentWritersLoseNothing) {
   for (auto& t : threads) t.join();
   EXPECT_EQ(ids.size(), 800u);
   EXPECT_EQ(store.CountByState()["queued"], 800);
+}
+
+// One table of names: the API, the database and the CLI all spell states through it.
+TEST(JobState, NamesRoundTripAndJsonWritesTheName) {
+  for (JobState s : kJobStates) {
+    EXPECT_EQ(ParseState(StateName(s)), s);
+    EXPECT_EQ(nlohmann::json(s), std::string(StateName(s)));
+  }
+  EXPECT_EQ(ParseState("done"), std::nullopt);
+  EXPECT_EQ(ParseState("Succeeded"), std::nullopt);
+  EXPECT_EQ(StateNames(), "queued, running, succeeded, failed, cancelled");
+  EXPECT_TRUE(IsLive(JobState::kQueued) && IsLive(JobState::kRunning));
+  EXPECT_FALSE(IsLive(JobState::kSucceeded) || IsLive(JobState::kFailed) ||
+               IsLive(JobState::kCancelled));
 }
 
 TEST(Ids, AreUniqueAndSortByTime) {
