@@ -12,6 +12,7 @@
 
 #include "api/compression.hpp"
 #include "api/elastic_pool.hpp"
+#include "api/job_json.hpp"
 #include "api/list_query.hpp"
 #include "api/static_assets.hpp"
 #include "api/sweep_json.hpp"
@@ -485,7 +486,7 @@ struct HttpApi::Impl {
     res.set_header("ETag", "\"" + job.id + "." + std::to_string(job.version) + "\"");
     if (jobs::IsLive(job.state)) res.set_header("Retry-After", "1");
     res.status = status;
-    res.set_content(jobs::JobJsonText(job), kJson);
+    res.set_content(JobJsonText(job), kJson);
   }
 
   void NotFoundJob(httplib::Response& res, const std::string& id) {
@@ -539,8 +540,8 @@ struct HttpApi::Impl {
             Problem p =
                 MakeProblem(Code::kConflict, "job " + job->id + " is " + State(*job) +
                                                  (jobs::IsLive(job->state) ? "; poll it until it "
-                                                                       "has finished"
-                                                                     : "; it has no result"));
+                                                                             "has finished"
+                                                                           : "; it has no result"));
             p.errors.push_back({"/state", "is " + State(*job) + ", not succeeded"});
             if (jobs::IsLive(job->state)) res.set_header("Retry-After", "1");
             return SendProblem(res, p);
@@ -819,7 +820,7 @@ struct HttpApi::Impl {
     std::string body = "{\"items\":[";
     for (int i = 0; i < static_cast<int>(rows.size()) && i < limit; ++i) {
       if (i > 0) body += ',';
-      body += jobs::JobJsonText(rows[i], summary);
+      body += JobJsonText(rows[i], summary);
     }
     json next = nullptr;
     if (static_cast<int>(rows.size()) > limit) next = NextCursor(filter, rows[limit - 1], limit);

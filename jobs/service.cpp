@@ -19,53 +19,6 @@ void KeepFreedMemoryForReuse() { mallopt(M_TRIM_THRESHOLD, 64 << 20); }
 
 namespace {
 
-json ParseOrNull(const std::optional<std::string>& text) {
-  return text ? json::parse(*text) : json(nullptr);
-}
-
-json OptString(const std::optional<std::string>& s) { return s ? json(*s) : json(nullptr); }
-
-// The phase a kind last reported ("queued" before a worker has it); null if it never reported.
-json LivePhase(const JobRecord& job) {
-  if (job.state == JobState::kQueued) return "queued";
-  if (!job.live) return nullptr;
-  const json live = json::parse(*job.live);
-  return live.value("phase", "");
-}
-
-// The kind's live numbers (phase removed), or null.
-json LiveNumbers(const JobRecord& job) {
-  if (job.state == JobState::kQueued || !job.live) return nullptr;
-  json live = json::parse(*job.live);
-  live.erase("phase");
-  return live;
-}
-
-// Seconds left for a running job, extrapolated from its measured rate so far (elapsed time over
-// progress made); null while nothing is measured yet or once the job is not running.
-json EtaSeconds(const JobRecord& job) {
-  if (job.state != JobState::kRunning || !job.started_at || job.progress <= 0.0 || job.progress > 1.0)
-    return nullptr;
-  std::tm tm{};
-  int ms = 0;
-  if (std::sscanf(job.started_at->c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon,
-                  &tm.tm_mday, &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms) < 6)
-    return nullptr;
-  tm.tm_year -= 1900;
-  tm.tm_mon -= 1;
-  const double started = static_cast<double>(timegm(&tm)) + ms / 1000.0;
-  const double now =
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-  const double elapsed = std::max(0.0, now - started);
-  return std::round(elapsed * (1.0 - job.progress) / job.progress * 10.0) / 10.0;
-}
-
-}  // namespace
-
-json JobToJson(const JobRecord& job, bool with_spec);
-
-namespace {
-
 std::string DefaultOwner() {
   char host[256] = {};
   gethostname(host, sizeof host - 1);
@@ -73,56 +26,6 @@ std::string DefaultOwner() {
 }
 
 }  // namespace
-
-std::string JobJsonText(const JobRecord& job, bool summary) {
-  json j = JobToJson(job, /*with_spec=*/false);
-  if (summary) {
-    j.erase("spec");
-    return j.dump();
-  }
-  std::string text = j.dump();
-  // Keys are sorted and strings escaped, so the first "spec":null is the key, not string content.
-  constexpr std::string_view kPlaceholder = "\"spec\":null";
-  const auto at = text.find(kPlaceholder);
-  text.replace(at, kPlaceholder.size(), "\"spec\":" + job.spec);
-  return text;
-}
-
-json JobToJson(const JobRecord& job) { return JobToJson(job, true); }
-
-json JobToJson(const JobRecord& job, bool with_spec) {
-  return {{"id", job.id},
-          {"kind", job.kind},
-          {"state", StateName(job.state)},
-          {"progress", job.progress},
-          {"eta_s", EtaSeconds(job)},
-          {"phase", LivePhase(job)},
-          {"live", LiveNumbers(job)},
-          {"spec", with_spec ? json::parse(job.spec) : json(nullptr)},
-          {"spec_hash", job.spec_hash},
-          {"engine_version", job.engine_version},
-          {"created_at", job.created_at},
-          {"started_at", OptString(job.started_at)},
-          {"finished_at", OptString(job.finished_at)},
-          {"attempt", job.attempt},
-          {"cancel_requested", job.cancel_requested},
-          {"error", ParseOrNull(job.error)},
-          {"name", OptString(job.name)},
-          {"tags", json::parse(job.tags)},
-          {"project", job.project},
-          {"created_by", job.created_by},
-          {"note", OptString(job.note)},
-          {"sweep_id", OptString(job.sweep_id)},
-          {"sweep_index", job.sweep_index >= 0 ? json(job.sweep_index) : json(nullptr)},
-          {"reused_from", OptString(job.reused_from)},
-          {"executor", job.executor},
-          {"slurm_job_id", OptString(job.slurm_job_id)},
-          {"links",
-           {{"self", "/v1/jobs/" + job.id},
-            {"result", "/v1/jobs/" + job.id + "/result"},
-            {"cancel", "/v1/jobs/" + job.id + "/cancel"},
-            {"request", "/v1/jobs/" + job.id + "/request"}}}};
-}
 
 JobService::JobService(Store& store, const KindRegistry& kinds, ServiceOptions options)
     : store_(store), kinds_(kinds), options_(std::move(options)) {

@@ -54,13 +54,6 @@ struct SweepTableData {
   std::vector<SweepRow> rows;
 };
 
-// The job resource as the API shows it (without the result).
-json JobToJson(const JobRecord& job);
-// The same, serialised, with the stored canonical spec text spliced in rather than parsed and
-// dumped again (the hot path of GET /v1/jobs/{id} and of listings).
-// view=summary leaves the spec out (list pages are mostly specs otherwise).
-std::string JobJsonText(const JobRecord& job, bool summary = false);
-
 // Process set-up for running jobs on several threads (call once, first thing in main). Workers
 // allocate and free a result's buffers (tens of kB) per job, and glibc hands the freed top of each
 // thread's arena back to the OS past 128 kB (madvise); on a VM every such return is a TLB

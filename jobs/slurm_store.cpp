@@ -131,8 +131,9 @@ int IngestSlurmResults(Store& store, const std::vector<SlurmIngest>& results) {
           .Run();
       if (db.Changes() != 1) continue;  // no longer live under this Slurm id: never twice
       const bool succeeded = r.result.state == "succeeded";  // the result file says which
-      Store::Finish f{r.id, succeeded ? JobState::kSucceeded : JobState::kFailed, std::nullopt,
-                      std::nullopt, r.collected, r.numbers};
+      Store::Finish f{r.id,         succeeded ? JobState::kSucceeded : JobState::kFailed,
+                      std::nullopt, std::nullopt,
+                      r.collected,  r.numbers};
       (succeeded ? f.result : f.error) = r.result.payload;
       if (FinishIn(db, f, kSlurmOwner)) ++done;
     }

@@ -699,13 +699,17 @@ std::vector<std::string> Store::Heartbeat(const std::string& owner,
 namespace {
 
 // Moves a running job held by `owner` to a final state; false if the lease was lost.
-bool Finish(Connection& db, const std::string& id, const std::string& owner,
-            JobState state, const std::optional<std::string>& error) {
+bool Finish(Connection& db, const std::string& id, const std::string& owner, JobState state,
+            const std::optional<std::string>& error) {
   auto s = db.Prepare(
       "UPDATE jobs SET state = ?1, finished_at = ?2, error = ?3, lease_owner = NULL, "
       "progress = CASE WHEN ?1 = 'succeeded' THEN 1 ELSE progress END, version = version + 1 "
       "WHERE id = ?4 AND lease_owner = ?5 AND state = 'running'");
-  s.Bind(1, std::string(StateName(state))).Bind(2, Rfc3339Now()).Bind(3, error).Bind(4, id).Bind(5, owner);
+  s.Bind(1, std::string(StateName(state)))
+      .Bind(2, Rfc3339Now())
+      .Bind(3, error)
+      .Bind(4, id)
+      .Bind(5, owner);
   s.Run();
   return db.Changes() == 1;
 }

@@ -822,7 +822,8 @@ std::string SweepTableCsv(const SweepDefinition& d, const std::vector<SweepRow>&
     } else {
       out.append(d.collect.size(), ',');
     }
-    out += ',' + std::string(StateName(row.state)) + ',' + (row.reason ? CsvField(*row.reason) : "") + ',' + row.job_id;
+    out += ',' + std::string(StateName(row.state)) + ',' +
+           (row.reason ? CsvField(*row.reason) : "") + ',' + row.job_id;
     out += "\r\n";
   }
   return out;

@@ -1,7 +1,7 @@
 // Parameter sweeps over any job kind: the request {kind, base, axes, mode, collect, ...}, its
 // expansion into points, one normalised child spec per point, and the collected table.
-// No SQL, no HTTP (point validation runs on a ThreadTeam). The store keeps the definition and the children; the service
-// glues them; api/ and the CLI only translate.
+// No SQL, no HTTP (point validation runs on a ThreadTeam). The store keeps the definition and the
+// children; the service glues them; api/ and the CLI only translate.
 //
 // Modes: grid = Cartesian product of the axes (first axis slowest), zip = the i-th value of every
 // axis, sample = `samples` points drawn over the axes (Latin hypercube or uniform random, seeded,

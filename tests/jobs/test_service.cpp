@@ -152,7 +152,8 @@ TEST_F(ServiceTest, AJobOfALostWorkerIsRetriedAfterItsLease) {
 
 TEST_F(ServiceTest, RejectsAnInvalidSpecBeforeQueueing) {
   auto service = MakeService(0);
-  auto out = service->Submit({{"kind", "slow"}, {"spec", {{"steps", 0}}}}, std::nullopt, Principal::Local());
+  auto out = service->Submit({{"kind", "slow"}, {"spec", {{"steps", 0}}}}, std::nullopt,
+                             Principal::Local());
   ASSERT_TRUE(std::holds_alternative<Problem>(out));
   const auto& p = std::get<Problem>(out);
   EXPECT_EQ(HttpStatus(p.code), 422);

@@ -251,8 +251,9 @@ TEST(SweepTable, JsonAndCsvWithMissingColumnsAsNull) {
     r["collect"] = {{"r2", "/fits/0/r2"}, {"note", "/summary"}};
     return r;
   }());
-  std::vector<SweepRow> rows = {{0, "[1]", JobState::kSucceeded, "j1", R"([0.5,"a, \"b\""])", std::nullopt},
-                                {1, "[2]", JobState::kFailed, "j2", std::nullopt, "did_not_converge"}};
+  std::vector<SweepRow> rows = {
+      {0, "[1]", JobState::kSucceeded, "j1", R"([0.5,"a, \"b\""])", std::nullopt},
+      {1, "[2]", JobState::kFailed, "j2", std::nullopt, "did_not_converge"}};
   const json table = json::parse(SweepTableJson(s.definition, rows));
   EXPECT_EQ(table["columns"],
             json::parse(R"(["index","/orders/0","note","r2","state","reason","job_id"])"));
