@@ -66,6 +66,9 @@ add_custom_command(
   DEPENDS ${SCHEMA_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_schemas.cmake
   COMMENT "Embedding schemas/*.json")
 add_library(cablessail_jobs STATIC ${JOBS_SOURCES} ${EMBEDDED_SCHEMAS})
+# The embedded schemas are single string literals past the 64 KiB the standard guarantees; GCC and
+# clang take them, and clang's -Woverlength-strings would otherwise warn on every fuzz build.
+set_source_files_properties(${EMBEDDED_SCHEMAS} PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
 target_link_libraries(cablessail_jobs PUBLIC cablessail_engine nlohmann_json::nlohmann_json
                                               SQLite::SQLite3 Threads::Threads OpenSSL::Crypto)
 target_compile_definitions(cablessail_jobs PUBLIC CABLESSAIL_VERSION="${PROJECT_VERSION}")

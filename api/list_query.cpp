@@ -46,6 +46,25 @@ std::optional<std::string> NormalizeTime(const std::string& v, bool end_of_day) 
   return v.substr(0, 10) + "T" + v.substr(11, 8) + "." + ms + "Z";
 }
 
+// "/result/a/b" → "/a/b" when every segment is an object key the result_numbers index holds
+// ([A-Za-z_][A-Za-z0-9_]*), else "" (the pointer reaches through an array or an odd key).
+std::string ResultIndexPointer(const std::string& pointer) {
+  if (pointer.rfind("/result/", 0) != 0) return "";
+  bool indexable = true;
+  for (size_t i = 1; indexable && i <= pointer.size(); ++i) {
+    const char c = i < pointer.size() ? pointer[i] : '/';
+    const bool first = pointer[i - 1] == '/';
+    if (c == '/') {
+      indexable = !first;  // no empty segment
+    } else if (first) {
+      indexable = std::isalpha(static_cast<unsigned char>(c)) || c == '_';
+    } else {
+      indexable = std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+    }
+  }
+  return indexable ? pointer.substr(std::string("/result").size()) : "";
+}
+
 // "<pointer><op><value>" with op one of = != < <= > >=.
 bool ParseWhere(const std::string& text, jobs::FieldFilter& f, std::string& error) {
   const size_t at = text.find_first_of("=!<>");
@@ -58,20 +77,7 @@ bool ParseWhere(const std::string& text, jobs::FieldFilter& f, std::string& erro
   if (!path) return false;
   f.on_result = document == "result";
   f.path = *path;
-  const std::string pointer = text.substr(0, at);
-  bool indexable = f.on_result;
-  for (size_t i = 1; indexable && i <= pointer.size(); ++i) {
-    const char c = i < pointer.size() ? pointer[i] : '/';
-    const bool first = pointer[i - 1] == '/';
-    if (c == '/') {
-      indexable = !first;  // no empty segment
-    } else if (first) {
-      indexable = std::isalpha(static_cast<unsigned char>(c)) || c == '_';
-    } else {
-      indexable = std::isalnum(static_cast<unsigned char>(c)) || c == '_';
-    }
-  }
-  if (indexable) f.index_pointer = pointer.substr(std::string("/result").size());
+  if (f.on_result) f.index_pointer = ResultIndexPointer(text.substr(0, at));
   std::string rest = text.substr(at);
   for (const std::string_view op : {"<=", ">=", "!=", "=", "<", ">"}) {
     if (std::string_view(rest).substr(0, op.size()) == op) {
@@ -255,6 +261,7 @@ engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRe
       std::string document, error;
       filter.order_result_path = PointerToJsonPath(key, document, error);
       if (!filter.order_result_path) bad("order_by", error);
+      filter.order_index_pointer = ResultIndexPointer(key);
     } else {
       bad("order_by",
           "must be created_at, started_at, finished_at or a /result/ JSON pointer, with - for "

@@ -332,7 +332,10 @@ json ListJobsParams() {
       Param("order_by", "query",
             {{"type", "string"}, {"pattern", "^-?(created_at|started_at|finished_at|/result/.+)$"}},
             "Sort key: created_at (default, newest first with -created_at), started_at, "
-            "finished_at or a /result/ JSON pointer; a leading - sorts descending",
+            "finished_at or a /result/ JSON pointer; a leading - sorts descending. By a "
+            "result pointer: jobs with a number there first (in the chosen direction; true "
+            "and false count as 1 and 0), then jobs with another value there, then jobs "
+            "without one",
             false),
       Param("view", "query", {{"enum", {"full", "summary"}}, {"default", "full"}},
             "summary leaves out each job's spec", false),

@@ -926,15 +926,15 @@ void AddFieldFilter(Sql& sql, const FieldFilter& f, bool broad) {
   }
 }
 
+bool NeedsResultJoin(const ListFilter& f, bool ordering_by_json) {
+  return ordering_by_json || std::any_of(f.where.begin(), f.where.end(), [](const FieldFilter& w) {
+           return w.on_result && !UsesNumberIndex(w);
+         });
+}
+
+// The WHERE terms every listing shares: scope, columns, tags, name, times and field filters.
 // `broad[i]`: where[i] is an indexed numeric filter that matches broadly (MatchesBroadly).
-Sql SearchSql(const ListFilter& f, const std::vector<bool>& broad) {
-  const bool result_join =
-      f.order_result_path || std::any_of(f.where.begin(), f.where.end(), [](const FieldFilter& w) {
-        return w.on_result && !UsesNumberIndex(w);
-      });
-  Sql sql(std::string("SELECT ") + kJobColumns + " FROM jobs");
-  if (result_join) sql.Add(" LEFT JOIN results r ON r.job_seq = jobs.seq");
-  sql.Add(" WHERE 1=1");
+void AddJobFilters(Sql& sql, const ListFilter& f, const std::vector<bool>& broad) {
   AddScope(sql, f.scope);
   const auto eq = [&](const char* column, const std::optional<std::string>& v) {
     if (v) sql.Add(std::string(" AND ") + column + " = ?", *v);
@@ -954,6 +954,20 @@ Sql SearchSql(const ListFilter& f, const std::vector<bool>& broad) {
   if (f.finished_from) sql.Add(" AND finished_at >= ?", *f.finished_from);
   if (f.finished_to) sql.Add(" AND finished_at <= ?", *f.finished_to);
   for (size_t i = 0; i < f.where.size(); ++i) AddFieldFilter(sql, f.where[i], broad[i]);
+}
+
+void AddPage(Sql& sql, std::int64_t limit, std::int64_t offset) {
+  sql.Add(" LIMIT ?", limit);
+  sql.Add(" OFFSET ?", offset);
+}
+
+Sql SearchSql(const ListFilter& f, const std::vector<bool>& broad) {
+  Sql sql(std::string("SELECT ") + kJobColumns + " FROM jobs");
+  if (NeedsResultJoin(f, f.order_result_path.has_value())) {
+    sql.Add(" LEFT JOIN results r ON r.job_seq = jobs.seq");
+  }
+  sql.Add(" WHERE 1=1");
+  AddJobFilters(sql, f, broad);
   const std::string dir = f.descending ? " DESC" : " ASC";
   if (f.order_result_path) {
     sql.Add(" ORDER BY (json_extract(r.result, ?) IS NULL)", *f.order_result_path);
@@ -968,24 +982,82 @@ Sql SearchSql(const ListFilter& f, const std::vector<bool>& broad) {
     if (f.before_seq) sql.Add(" AND seq < ?", *f.before_seq);
     sql.Add(" ORDER BY seq DESC");
   }
-  sql.Add(" LIMIT ?", static_cast<std::int64_t>(f.limit));
-  sql.Add(" OFFSET ?", f.offset);
+  AddPage(sql, f.limit, f.offset);
   return sql;
+}
+
+// order_by an indexed result number, first part: the jobs that have a number there, walked in
+// value order along the index (pointer, value, job_seq) itself, so a page costs its own rows and
+// not a sort of the store. `count`: how many such jobs match instead.
+Sql NumberOrderSql(const ListFilter& f, const std::vector<bool>& broad, bool count,
+                   std::int64_t limit, std::int64_t offset) {
+  Sql sql(std::string("SELECT ") + (count ? "count(*)" : kJobColumns) +
+          " FROM result_numbers o CROSS JOIN jobs ON jobs.seq = o.job_seq");
+  if (NeedsResultJoin(f, false)) sql.Add(" LEFT JOIN results r ON r.job_seq = jobs.seq");
+  sql.Add(" WHERE o.pointer = ?", f.order_index_pointer);
+  AddJobFilters(sql, f, broad);
+  if (count) return sql;
+  const std::string dir = f.descending ? " DESC" : " ASC";
+  sql.Add(" ORDER BY o.value" + dir + ", o.job_seq" + dir);
+  AddPage(sql, limit, offset);
+  return sql;
+}
+
+// Second part: the jobs without a number there (another value, or none), ordered as before.
+Sql NonNumberOrderSql(const ListFilter& f, const std::vector<bool>& broad, std::int64_t limit,
+                      std::int64_t offset) {
+  Sql sql(std::string("SELECT ") + kJobColumns +
+          " FROM jobs LEFT JOIN results r ON r.job_seq = jobs.seq");
+  sql.Add(
+      " WHERE NOT EXISTS (SELECT 1 FROM result_numbers o WHERE o.job_seq = jobs.seq AND "
+      "o.pointer = ?)",
+      f.order_index_pointer);
+  AddJobFilters(sql, f, broad);
+  const std::string dir = f.descending ? " DESC" : " ASC";
+  sql.Add(" ORDER BY (json_extract(r.result, ?) IS NULL)", *f.order_result_path);
+  sql.Add(", json_extract(r.result, ?)" + dir, *f.order_result_path);
+  sql.Add(", seq" + dir);
+  AddPage(sql, limit, offset);
+  return sql;
+}
+
+void AppendJobs(Connection& db, const Sql& sql, std::vector<JobRecord>& out) {
+  auto s = db.PrepareOnce(sql.text());
+  sql.BindAll(s);
+  while (s.Step()) out.push_back(ReadJob(s));
 }
 
 }  // namespace
 
+// Ordered by an indexed result number, numbers come first in the chosen direction, then the jobs
+// whose value there is not a number, then those without one (so -/result/x lists the largest x
+// first rather than strings).
 std::vector<JobRecord> Store::List(const ListFilter& f) {
   return Read([&](Connection& db) {
     std::vector<bool> broad(f.where.size(), false);
     for (size_t i = 0; i < f.where.size(); ++i) {
       broad[i] = UsesNumberIndex(f.where[i]) && MatchesBroadly(db, f.where[i]);
     }
-    const Sql sql = SearchSql(f, broad);
-    auto s = db.PrepareOnce(sql.text());
-    sql.BindAll(s);
     std::vector<JobRecord> out;
-    while (s.Step()) out.push_back(ReadJob(s));
+    if (f.order_index_pointer.empty() || !f.order_result_path) {
+      AppendJobs(db, SearchSql(f, broad), out);
+      return out;
+    }
+    const std::int64_t limit = f.limit;
+    AppendJobs(db, NumberOrderSql(f, broad, false, limit, f.offset), out);
+    if (static_cast<std::int64_t>(out.size()) == limit) return out;
+    // The numbered jobs ran out on this page: the rest of it comes from the others.
+    std::int64_t numbered = f.offset + static_cast<std::int64_t>(out.size());
+    if (out.empty() && f.offset > 0) {
+      const Sql count = NumberOrderSql(f, broad, true, 0, 0);
+      auto s = db.PrepareOnce(count.text());
+      count.BindAll(s);
+      numbered = s.Step() ? s.Int(0) : 0;
+      s.Run();
+    }
+    const std::int64_t rest = limit - static_cast<std::int64_t>(out.size());
+    AppendJobs(
+        db, NonNumberOrderSql(f, broad, rest, std::max<std::int64_t>(0, f.offset - numbered)), out);
     return out;
   });
 }

@@ -97,6 +97,9 @@ struct ListFilter {
   // Order: "" newest first (seq; keyset cursor), else a time column or a result path.
   std::string order_column;  // created_at | started_at | finished_at | "" (result path below)
   std::optional<std::string> order_result_path;
+  // The same as a result_numbers pointer when it is indexable (object keys only): the page is
+  // then read in value order from the index (numbers first, then the other jobs).
+  std::string order_index_pointer;
   bool descending = true;
   int limit = 50;
   std::optional<std::int64_t> before_seq;  // keyset cursor for the default order

@@ -241,6 +241,69 @@ TEST_F(StoreTest, ResultNumberFiltersGiveTheSamePagesNarrowAndBroad) {
   EXPECT_TRUE(page_ids(narrow).empty());
 }
 
+// order_by an indexed result number walks the index: numbers in value order (ties newest or
+// oldest first with the direction), then a non-number there, then no value; paged by offset the
+// pages join up to the whole list; a filter applies to both parts. The unindexed path (the same
+// filter without index_pointer) is the reference for the numbers and for the jobs without one.
+TEST_F(StoreTest, OrderByAnIndexedResultNumberWalksTheIndexAndPagesAcrossItsEnd) {
+  Store store(path, {.synchronous = "normal"});
+  const std::vector<std::string> results = {R"({"x":3})", R"({"x":1})",   R"({"x":"text"})",
+                                            R"({"y":5})", R"({"x":2})",   R"({"x":true})",
+                                            R"({"x":1})", R"({"x":null})"};
+  std::vector<std::string> ids;
+  for (size_t i = 0; i < results.size(); ++i) {
+    ids.push_back(store.Insert(MakeJob("{\"n\":" + std::to_string(i) + "}")).job.id);
+    ASSERT_TRUE(store.ClaimNext("w", 60));
+    ASSERT_TRUE(store.Complete(ids.back(), "w", results[i]));
+  }
+  ids.push_back(store.Insert(MakeJob(R"({"n":99})")).job.id);  // queued: no result at all
+  const auto page_ids = [&](ListFilter f) {
+    std::vector<std::string> out;
+    for (const auto& job : store.List(f)) out.push_back(job.id);
+    return out;
+  };
+  ListFilter f;
+  f.order_result_path = "$.x";
+  f.order_index_pointer = "/x";
+  f.limit = 100;
+  f.descending = false;
+  using V = std::vector<std::string>;
+  // true is 1 in the index, as json_extract gives it; equal values by seq in the direction.
+  const V ascending = {ids[1], ids[5], ids[6], ids[4], ids[0], ids[2], ids[3], ids[7], ids[8]};
+  EXPECT_EQ(page_ids(f), ascending);
+  f.descending = true;
+  const V descending = {ids[0], ids[4], ids[6], ids[5], ids[1], ids[2], ids[8], ids[7], ids[3]};
+  EXPECT_EQ(page_ids(f), descending);
+  // Ascending, the unindexed path gives the same order (numbers, then the string, then nulls).
+  ListFilter reference = f;
+  reference.descending = false;
+  reference.order_index_pointer.clear();
+  EXPECT_EQ(page_ids(reference), ascending);
+  // Pages of 2 by offset, across the end of the numbers: the same list.
+  for (const bool desc : {false, true}) {
+    f.descending = desc;
+    V joined;
+    for (std::int64_t offset = 0; offset < 12; offset += 2) {
+      f.limit = 2;
+      f.offset = offset;
+      const auto page = page_ids(f);
+      joined.insert(joined.end(), page.begin(), page.end());
+    }
+    EXPECT_EQ(joined, desc ? descending : ascending);
+  }
+  // A filter holds on both parts: only even n (spec) among them.
+  FieldFilter even;
+  even.on_result = false;
+  even.path = "$.n";
+  even.op = "<";
+  even.value = 4.0;
+  f.where = {even};
+  f.limit = 100;
+  f.offset = 0;
+  f.descending = false;
+  EXPECT_EQ(page_ids(f), (V{ids[1], ids[0], ids[2], ids[3]}));
+}
+
 TEST_F(StoreTest, ConcurrentWritersLoseNothing) {
   Store store(path, {.synchronous = "normal"});
   std::vector<std::thread> threads;
