@@ -49,20 +49,18 @@ std::optional<std::string> NormalizeTime(const std::string& v, bool end_of_day) 
 // "/result/a/b" → "/a/b" when every segment is an object key the result_numbers index holds
 // ([A-Za-z_][A-Za-z0-9_]*), else "" (the pointer reaches through an array or an odd key).
 std::string ResultIndexPointer(const std::string& pointer) {
+  const std::string_view prefix = "/result";
   if (pointer.rfind("/result/", 0) != 0) return "";
-  bool indexable = true;
-  for (size_t i = 1; indexable && i <= pointer.size(); ++i) {
-    const char c = i < pointer.size() ? pointer[i] : '/';
-    const bool first = pointer[i - 1] == '/';
-    if (c == '/') {
-      indexable = !first;  // no empty segment
-    } else if (first) {
-      indexable = std::isalpha(static_cast<unsigned char>(c)) || c == '_';
-    } else {
-      indexable = std::isalnum(static_cast<unsigned char>(c)) || c == '_';
-    }
+  const std::string_view rest = std::string_view(pointer).substr(prefix.size());
+  for (size_t at = 0; at < rest.size();) {  // each "/segment"
+    const size_t next = rest.find('/', at + 1);
+    const auto segment =
+        rest.substr(at + 1, next == std::string_view::npos ? rest.npos : next - at - 1);
+    if (!jobs::IsIndexableKey(segment)) return "";
+    if (next == std::string_view::npos) break;
+    at = next;
   }
-  return indexable ? pointer.substr(std::string("/result").size()) : "";
+  return std::string(rest);
 }
 
 // "<pointer><op><value>" with op one of = != < <= > >=.

@@ -175,6 +175,13 @@ const char* const kJobColumns =
     "timeout_s, version, sweep_id, sweep_index, reused_from, live, project, created_by, note, "
     "executor, slurm_job_id";
 
+bool IsIndexableKey(std::string_view key) {
+  if (key.empty() || std::isdigit(static_cast<unsigned char>(key[0]))) return false;
+  return std::all_of(key.begin(), key.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
+}
+
 JobState StoredState(const std::string& text) {
   if (const auto state = ParseState(text)) return *state;
   throw std::runtime_error("the database holds a job in an unknown state '" + text + "'");
@@ -725,14 +732,6 @@ bool RequeueIn(Connection& db, const std::string& id, const std::string& owner) 
       "WHERE id = ?1 AND lease_owner = ?2 AND state = 'running'");
   s.Bind(1, id).Bind(2, owner).Run();
   return db.Changes() == 1;
-}
-
-// Object-key segments only ([A-Za-z_][A-Za-z0-9_]*): the leaves the result_numbers index holds.
-bool IsIndexableKey(const std::string& key) {
-  if (key.empty() || std::isdigit(static_cast<unsigned char>(key[0]))) return false;
-  return std::all_of(key.begin(), key.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
-  });
 }
 
 void CollectNumbers(const nlohmann::json& v, const std::string& pointer,

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <variant>
 #include <vector>
@@ -85,6 +86,10 @@ struct FieldFilter {
   std::string op;                                           // = != < <= > >=
   std::variant<std::monostate, double, std::string> value;  // monostate: JSON null
 };
+
+// An object key the result_numbers index holds ([A-Za-z_][A-Za-z0-9_]*): numeric leaves reached
+// through such keys only are indexed, and filters and order_by use the index for such pointers.
+bool IsIndexableKey(std::string_view key);
 
 struct ListFilter {
   Scope scope;
