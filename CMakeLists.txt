@@ -13,6 +13,14 @@ option(CABLESSAIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSan
 option(CABLESSAIL_BUILD_TESTS "Build the test suite" ON)
 option(CABLESSAIL_BUILD_BENCH "Build the benchmarks" ON)
 option(CABLESSAIL_FUZZ "Build the libFuzzer target tests/fuzz (needs clang)" OFF)
+# Unity build of the three libraries: each compiles its sources in batches of 8, so the JSON,
+# Eigen and HTTP headers and their template instances are compiled once per batch instead of once
+# per file (the server alone: 484 -> 236 s of compiler time). scripts/serve.sh and the Release
+# stage of .ci/run use it (a bare machine serves sooner, and CI tests what serve builds); the
+# sanitizer stage and day-to-day builds keep one object per file for fast incremental rebuilds.
+option(CABLESSAIL_UNITY_BUILD "Compile the libraries in unity batches" OFF)
+# Static libraries do not link: their objects need not wait for the libraries they use.
+set(CMAKE_OPTIMIZE_DEPENDENCIES ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CABLESSAIL_SANITIZE)
@@ -77,6 +85,12 @@ target_compile_definitions(cablessail_jobs PUBLIC CABLESSAIL_VERSION="${PROJECT_
 add_library(cablessail_api STATIC ${API_SOURCES})
 target_link_libraries(cablessail_api PUBLIC cablessail_jobs PkgConfig::HTTPLIB OpenSSL::SSL
                                              OpenSSL::Crypto)
+set_target_properties(cablessail_engine cablessail_jobs cablessail_api PROPERTIES
+                      UNITY_BUILD ${CABLESSAIL_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
+# httplib.h includes <resolv.h>, whose `_res` macro breaks Eigen's headers read after it in the
+# same unity batch: Eigen comes first in every batch.
+set_target_properties(cablessail_api PROPERTIES UNITY_BUILD_CODE_BEFORE_INCLUDE
+                                               "#include <Eigen/Dense>")
 # Where `serve` finds the dashboard without --web-root when no web/dist sits beside its build dir.
 set_source_files_properties(api/static_assets.cpp PROPERTIES COMPILE_DEFINITIONS
                             CABLESSAIL_WEB_ROOT="${CMAKE_SOURCE_DIR}/web/dist")

@@ -5,7 +5,7 @@
 #   install-deps.sh --serve   only what building and serving need (scripts/serve.sh), with
 #                             Node.js + npm for building the dashboard
 set -euo pipefail
-packages=(build-essential cmake pkg-config curl
+packages=(build-essential cmake ninja-build pkg-config curl
           libeigen3-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libsqlite3-dev)
 # The dashboard (web/, built by serve.sh too) and the contract checks (tools/contract) run on
 # Node.js with npm; a machine that already has both (from any source) keeps them, as Debian's

@@ -7,13 +7,20 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
 bash scripts/install-deps.sh --serve
+# The dashboard served at / (web/dist, found by the server beside its build directory), built
+# beside the C++ build: it is mostly waiting for npm.
+(cd web && npm ci --no-audit --no-fund >/dev/null && npm run build >/dev/null) &
+web_build=$!
 launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-cmake -S . -B build-serve -DCMAKE_BUILD_TYPE=Release -DCABLESSAIL_BUILD_TESTS=OFF \
-      -DCABLESSAIL_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
+# Ninja and unity batches: 254 s -> ~130 s for the server on 2 cores (README, Design).
+if [ -f build-serve/CMakeCache.txt ] && ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$' build-serve/CMakeCache.txt; then
+  rm -rf build-serve  # configured by an older serve.sh with another generator
+fi
+cmake -G Ninja -S . -B build-serve -DCMAKE_BUILD_TYPE=Release -DCABLESSAIL_BUILD_TESTS=OFF \
+      -DCABLESSAIL_BUILD_BENCH=OFF -DCABLESSAIL_UNITY_BUILD=ON "${launcher[@]}" >/dev/null
 cmake --build build-serve -j"$(nproc)" --target cablessail
-# The dashboard served at / (web/dist, found by the server beside its build directory).
-(cd web && npm ci --no-audit --no-fund >/dev/null && npm run build >/dev/null)
+wait "$web_build"
 port=${CABLESSAIL_PORT:-8080}
 if [ -f cablessail.pid ] && kill -0 "$(cat cablessail.pid)" 2>/dev/null; then
   echo "serve: stopping the previous server (pid $(cat cablessail.pid))"

@@ -6,7 +6,9 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 jobs=$(nproc)
 echo "== Release build and tests"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# Unity batches as scripts/serve.sh builds them, so the suite tests what serving runs; the
+# sanitizer stage below builds one object per file.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCABLESSAIL_UNITY_BUILD=ON >/dev/null
 cmake --build build -j"$jobs"
 (cd build && ctest --output-on-failure -j"$jobs")
 echo "== Contract: Spectral, Redocly, ajv strict, openapi-typescript + tsc --strict (tools/contract)"

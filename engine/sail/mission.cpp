@@ -366,18 +366,20 @@ class ShapeCache {
   int solves_ = 0;
 };
 
+struct EvalFailure {
+  std::string message;
+};
+
+}  // namespace
+
+// One point of a case's curve (outside the anonymous namespace: CurveSamples below, which the
+// memo in mission.hpp names, holds one).
 struct Sample {
   bool ok = true;
   double torque_nm = 0.0;
   std::vector<double> row;  // the curve row (actuation first)
   std::string message;
 };
-
-struct EvalFailure {
-  std::string message;
-};
-
-}  // namespace
 
 // What a case's curve is before any target is applied: the samples on the grid (and the largest
 // solvable actuation when the statics fails below the limit). Depends on the boom, the sail, the

@@ -37,7 +37,7 @@ modes::DampingSpec DampingFromJson(const json& d) {
   return out;
 }
 
-modes::TendonLoad LoadFromJson(const json& spec) {
+modes::TendonLoad TendonLoadFromJson(const json& spec) {
   return spec["tendon_load"] == "tip_force" ? modes::TendonLoad::kTipForce
                                             : modes::TendonLoad::kTipMoment;
 }
@@ -68,7 +68,7 @@ modes::ModesStudySpec StudyFromJson(const json& spec) {
   s.beam = BeamFromJson(spec);
   s.modes = spec["modes"];
   s.damping = DampingFromJson(spec["damping"]);
-  s.load = LoadFromJson(spec);
+  s.load = TendonLoadFromJson(spec);
   s.tension_n = spec["tension_n"];
   s.transient = TransientFromJson(spec);
   for (const auto& name : spec["compare_models"]) s.compare_models.push_back(ModelFromJson(name));

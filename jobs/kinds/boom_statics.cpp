@@ -27,7 +27,7 @@ boom::StaticsOptions OptionsFromJson(const json& o) {
   return options;
 }
 
-boom::StaticsLoad LoadFromJson(const json& spec) {
+boom::StaticsLoad StaticsLoadFromJson(const json& spec) {
   boom::StaticsLoad load;
   for (const auto& t : spec["tendons"]) load.tendons.push_back(TendonFromJson(t));
   if (spec.contains("gravity_m_s2")) load.gravity_m_s2 = Vec3FromJson(spec["gravity_m_s2"]);
@@ -67,13 +67,13 @@ class BoomStaticsKind final : public JobKind {
     if (!errors.empty()) return;
     AppendStaticsErrors(
         errors,
-        boom::ValidateStatics(BoomFromJson(spec["boom"]), LoadFromJson(spec),
+        boom::ValidateStatics(BoomFromJson(spec["boom"]), StaticsLoadFromJson(spec),
                               ModelFromJson(spec["model"]), OptionsFromJson(spec["options"])));
   }
 
   json DoRun(const json& spec, const RunContext&) const override {
     const auto result =
-        boom::SolveStatics(BoomFromJson(spec["boom"]), LoadFromJson(spec),
+        boom::SolveStatics(BoomFromJson(spec["boom"]), StaticsLoadFromJson(spec),
                            ModelFromJson(spec["model"]), OptionsFromJson(spec["options"]));
     if (!result.verdict.converged) {
       throw JobFailure{"did_not_converge", spec["model"].get<std::string>() +

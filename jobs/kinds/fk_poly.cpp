@@ -15,7 +15,7 @@ namespace {
 using engine::FieldErrors;
 namespace fk = engine::fk;
 
-fk::FkPolySpec SpecFromJson(const json& spec) {
+fk::FkPolySpec FkPolySpecFromJson(const json& spec) {
   fk::FkPolySpec s;
   s.boom = BoomFromJson(spec["boom"]);
   s.model = ModelFromJson(spec["model"]);
@@ -135,11 +135,11 @@ class FkPolyKind final : public JobKind {
     }
     if (!errors.empty()) return;
     spec["tendon"].erase("tension_n");
-    for (auto& e : SpecFromJson(spec).Validate()) errors.push_back(std::move(e));
+    for (auto& e : FkPolySpecFromJson(spec).Validate()) errors.push_back(std::move(e));
   }
 
   json DoRun(const json& spec, const RunContext& context) const override {
-    const auto s = SpecFromJson(spec);
+    const auto s = FkPolySpecFromJson(spec);
     const auto r = fk::RunFkPoly(s, context.progress);
     if (!r.verdict.converged) throw JobFailure{"did_not_converge", r.verdict.message};
 

@@ -21,7 +21,7 @@ namespace mission = engine::mission;
 namespace sail = engine::sail;
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-json Opt(const std::optional<double>& v) { return v ? Num(*v) : json(nullptr); }
+json OptionalNum(const std::optional<double>& v) { return v ? Num(*v) : json(nullptr); }
 // Largest torque found up to the actuation limit over the (unmargined) requirement.
 json MarginAtLimit(double max_torque, double requirement) {
   return requirement > 0 ? Num(max_torque / requirement) : json(nullptr);
@@ -75,7 +75,7 @@ bool NormalizeFilm(json& film, const std::string& path, FieldErrors& errors) {
   return complete;
 }
 
-mission::MissionCheckSpec SpecFromJson(const json& spec) {
+mission::MissionCheckSpec MissionSpecFromJson(const json& spec) {
   mission::MissionCheckSpec s;
   const json& craft = spec["spacecraft"];
   s.spacecraft = craft.value("name", craft.value("preset", std::string("custom")));
@@ -254,7 +254,7 @@ class MissionCheckKind final : public JobKind {
       if (!req.contains("name")) req["name"] = "custom";
       if (!req.contains("source")) req["source"] = "given in the spec";
     }
-    engine::AppendErrors(errors, "", SpecFromJson(spec).Validate());
+    engine::AppendErrors(errors, "", MissionSpecFromJson(spec).Validate());
   }
 
   // What the curves depend on: everything but the margin and the requirement torques (a case's
@@ -267,7 +267,7 @@ class MissionCheckKind final : public JobKind {
   }
 
   json DoRun(const json& spec, const RunContext& context) const override {
-    const auto s = SpecFromJson(spec);
+    const auto s = MissionSpecFromJson(spec);
     const auto r = mission::RunMissionCheck(s, context.progress, context.mission_memo,
                                             context.mission_memo ? CurveKey(spec) : "");
     json py = json::array();
@@ -279,15 +279,15 @@ class MissionCheckKind final : public JobKind {
                     {"requirement_nm", c.requirement_nm},
                     {"required_torque_nm", c.required_torque_nm},
                     {"reachable", c.reachable},
-                    {"required_tension_n", Opt(c.required_tension_n)},
-                    {"cable_displacement_m", Opt(c.cable_displacement_m)},
-                    {"boom_displacement_m", Opt(c.boom_displacement_m)},
-                    {"normal_force_n", Opt(c.normal_force_n)},
+                    {"required_tension_n", OptionalNum(c.required_tension_n)},
+                    {"cable_displacement_m", OptionalNum(c.cable_displacement_m)},
+                    {"boom_displacement_m", OptionalNum(c.boom_displacement_m)},
+                    {"normal_force_n", OptionalNum(c.normal_force_n)},
                     {"undeformed_normal_force_n", Num(c.undeformed_normal_force_n)},
-                    {"normal_force_loss_pct", Opt(c.normal_force_loss_pct)},
+                    {"normal_force_loss_pct", OptionalNum(c.normal_force_loss_pct)},
                     {"max_torque_found_nm", Num(c.max_torque_found_nm)},
                     {"tension_at_max_torque_n", Num(c.tension_at_max_torque_n)},
-                    {"largest_solvable_tension_n", Opt(c.largest_solvable_actuation)},
+                    {"largest_solvable_tension_n", OptionalNum(c.largest_solvable_actuation)},
                     {"requirement_from", c.requirement_source},
                     {"margin_at_limit", MarginAtLimit(c.max_torque_found_nm, c.requirement_nm)},
                     {"verdict", VerdictToJson(c.verdict)},
@@ -302,19 +302,19 @@ class MissionCheckKind final : public JobKind {
                    {"requirement_nm", c.requirement_nm},
                    {"required_torque_nm", c.required_torque_nm},
                    {"reachable", c.reachable},
-                   {"required_twist_deg", Opt(c.required_twist_deg)},
-                   {"normal_force_n", Opt(c.normal_force_n)},
+                   {"required_twist_deg", OptionalNum(c.required_twist_deg)},
+                   {"normal_force_n", OptionalNum(c.normal_force_n)},
                    {"undeformed_normal_force_n", Num(c.undeformed_normal_force_n)},
-                   {"normal_force_loss_pct", Opt(c.normal_force_loss_pct)},
+                   {"normal_force_loss_pct", OptionalNum(c.normal_force_loss_pct)},
                    {"max_torque_found_nm", Num(c.max_torque_found_nm)},
                    {"actuation_at_max_torque", Num(c.actuation_at_max_torque)},
-                   {"largest_solvable_actuation", Opt(c.largest_solvable_actuation)},
+                   {"largest_solvable_actuation", OptionalNum(c.largest_solvable_actuation)},
                    {"requirement_from", c.requirement_source},
                    {"margin_at_limit", MarginAtLimit(c.max_torque_found_nm, c.requirement_nm)},
                    {"verdict", VerdictToJson(c.verdict)},
                    {"curve", CurveToJson(c.curve)}};
       if (c.method == mission::RollMethod::kTendon)
-        item["required_tension_n"] = Opt(c.required_tension_n);
+        item["required_tension_n"] = OptionalNum(c.required_tension_n);
       roll.push_back(item);
     }
     json binding = {{"pitch_yaw", nullptr}, {"roll", nullptr}};
@@ -344,16 +344,16 @@ class MissionCheckKind final : public JobKind {
     if (r.binding_pitch_yaw >= 0) {
       const auto& b = r.pitch_yaw[r.binding_pitch_yaw];
       binding["pitch_yaw"] = b.name;
-      out["required_tension_n"] = Opt(b.required_tension_n);
-      out["cable_displacement_m"] = Opt(b.cable_displacement_m);
-      out["boom_displacement_m"] = Opt(b.boom_displacement_m);
+      out["required_tension_n"] = OptionalNum(b.required_tension_n);
+      out["cable_displacement_m"] = OptionalNum(b.cable_displacement_m);
+      out["boom_displacement_m"] = OptionalNum(b.boom_displacement_m);
     }
     if (r.binding_roll >= 0) {
       const auto& b = r.roll[r.binding_roll];
       binding["roll"] = b.name;
-      out["required_twist_deg"] = Opt(b.required_twist_deg);
+      out["required_twist_deg"] = OptionalNum(b.required_twist_deg);
       if (b.method == mission::RollMethod::kTendon)
-        out["roll_required_tension_n"] = Opt(b.required_tension_n);
+        out["roll_required_tension_n"] = OptionalNum(b.required_tension_n);
     }
     out["binding"] = binding;
     return out;

@@ -21,7 +21,7 @@ namespace proto = engine::prototype;
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-proto::CompareSpec SpecFromJson(const json& spec) {
+proto::CompareSpec CompareSpecFromJson(const json& spec) {
   proto::CompareSpec s;
   const auto data = *proto::FindPrototypeData(spec["prototype"].get<std::string>());
   s.boom = BoomFromJson(spec["boom"]);
@@ -130,11 +130,11 @@ class PrototypeCompareKind final : public JobKind {
     if (!spec.contains("sweep_max_tension_n"))
       spec["sweep_max_tension_n"] = data->thesis_sweep_max_tension_n;
     if (!spec.contains("cable_free_length_m")) spec["cable_free_length_m"] = boom["length_m"];
-    for (auto& e : SpecFromJson(spec).Validate()) errors.push_back(std::move(e));
+    for (auto& e : CompareSpecFromJson(spec).Validate()) errors.push_back(std::move(e));
   }
 
   json DoRun(const json& spec, const RunContext& context) const override {
-    const auto s = SpecFromJson(spec);
+    const auto s = CompareSpecFromJson(spec);
     const auto data = *proto::FindPrototypeData(spec["prototype"].get<std::string>());
     const auto study = proto::RunPrototypeStudy(s, data, context.progress);
     const auto& r = study.model;
