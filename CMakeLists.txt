@@ -91,6 +91,10 @@ set_target_properties(cablessail_engine cablessail_jobs cablessail_api PROPERTIE
 # same unity batch: Eigen comes first in every batch.
 set_target_properties(cablessail_api PROPERTIES UNITY_BUILD_CODE_BEFORE_INCLUDE
                                                "#include <Eigen/Dense>")
+# The OpenAPI document is built once at start-up from large JSON initialiser lists: optimising
+# them buys nothing at run time and costs a third of their compile time. (Per-file options also
+# keep them out of the unity batches, so they compile beside them.)
+set_source_files_properties(api/openapi.cpp api/openapi_sweeps.cpp PROPERTIES COMPILE_OPTIONS -O1)
 # Where `serve` finds the dashboard without --web-root when no web/dist sits beside its build dir.
 set_source_files_properties(api/static_assets.cpp PROPERTIES COMPILE_DEFINITIONS
                             CABLESSAIL_WEB_ROOT="${CMAKE_SOURCE_DIR}/web/dist")
@@ -98,6 +102,8 @@ set_source_files_properties(api/static_assets.cpp PROPERTIES COMPILE_DEFINITIONS
 # server: thin main wiring it together.
 add_executable(cablessail server/main.cpp server/config.cpp server/client.cpp server/admin.cpp)
 target_link_libraries(cablessail PRIVATE cablessail_api)
+set_target_properties(cablessail PROPERTIES UNITY_BUILD ${CABLESSAIL_UNITY_BUILD}
+                                            UNITY_BUILD_CODE_BEFORE_INCLUDE "#include <Eigen/Dense>")
 endif()
 
 if(CABLESSAIL_FUZZ AND TARGET cablessail_api)

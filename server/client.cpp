@@ -26,7 +26,7 @@ using json = nlohmann::json;
 
 constexpr int kOk = 0, kFailed = 1, kRefused = 2;
 
-struct Options {
+struct ClientOptions {
   std::string server = "http://127.0.0.1:8080";
   std::string token;
   std::vector<std::string> positional;
@@ -37,8 +37,8 @@ struct Options {
 // Flags that take no value, per command.
 const std::set<std::string> kBoolFlags = {"--wait", "--csv", "--quiet"};
 
-std::optional<Options> ParseArgs(const std::vector<std::string>& args, std::string& error) {
-  Options o;
+std::optional<ClientOptions> ParseArgs(const std::vector<std::string>& args, std::string& error) {
+  ClientOptions o;
   if (const char* s = std::getenv("CABLESSAIL_SERVER"); s && *s) o.server = s;
   if (const char* t = std::getenv("CABLESSAIL_TOKEN"); t && *t) o.token = t;
   for (size_t i = 0; i < args.size(); ++i) {
@@ -77,7 +77,7 @@ struct Reply {
 
 class Http {
  public:
-  explicit Http(const Options& o) : client_(o.server), server_(o.server) {
+  explicit Http(const ClientOptions& o) : client_(o.server), server_(o.server) {
     client_.set_connection_timeout(5, 0);
     client_.set_read_timeout(60, 0);
     if (!o.token.empty()) headers_.emplace("Authorization", "Bearer " + o.token);
@@ -289,7 +289,7 @@ int FinishedJob(Http& http, const json& job) {
   return kOk;
 }
 
-int Submit(Http& http, const Options& o) {
+int Submit(Http& http, const ClientOptions& o) {
   if (o.positional.size() != 1) {
     std::cerr << ClientUsage();
     return kRefused;
@@ -320,7 +320,7 @@ int Submit(Http& http, const Options& o) {
   return job ? FinishedJob(http, *job) : code;
 }
 
-int Result(Http& http, const Options& o) {
+int Result(Http& http, const ClientOptions& o) {
   const Reply r = http.Get("/v1/jobs/" + o.positional[0] + "/result");
   if (!Ok(r)) return Report(r);
   const auto table = o.values.find("--table");
@@ -351,7 +351,7 @@ int Result(Http& http, const Options& o) {
   return kOk;
 }
 
-int List(Http& http, const Options& o) {
+int List(Http& http, const ClientOptions& o) {
   httplib::Params params;
   for (const char* name : {"state", "kind", "tag", "limit", "cursor"}) {
     if (auto it = o.values.find(std::string("--") + name); it != o.values.end())
@@ -394,7 +394,7 @@ int RunClient(const std::string& command, const std::vector<std::string>& args) 
               << ClientUsage();
     return kRefused;
   }
-  const Options& o = *parsed;
+  const ClientOptions& o = *parsed;
   Http http(o);
   if (command == "submit") return Submit(http, o);
   if (command == "list") return List(http, o);

@@ -28,7 +28,7 @@ double ToDouble(const std::string& v) {
 }
 
 // One table for flags and config-file keys: "--max-body-bytes" ⇔ "max_body_bytes".
-const std::map<std::string, std::pair<Setter, std::string>>& Options() {
+const std::map<std::string, std::pair<Setter, std::string>>& ConfigOptions() {
   static const auto& options = *new const std::map<std::string, std::pair<Setter, std::string>>{
       {"db",
        {[](Config& c, const std::string& v) { c.db_path = v; }, "SQLite file (cablessail.db)"}},
@@ -157,8 +157,8 @@ const std::map<std::string, std::pair<Setter, std::string>>& Options() {
 }
 
 std::string Apply(Config& config, const std::string& key, const std::string& value) {
-  const auto it = Options().find(key);
-  if (it == Options().end()) return "unknown option '" + key + "'";
+  const auto it = ConfigOptions().find(key);
+  if (it == ConfigOptions().end()) return "unknown option '" + key + "'";
   try {
     it->second.first(config, value);
   } catch (const std::exception&) {
@@ -194,7 +194,7 @@ std::string LoadConfigFile(const std::string& path, Config& config) {
 std::string ServeUsage() {
   std::ostringstream out;
   out << "usage: cablessail serve [--config FILE.json] [--OPTION VALUE ...]\n";
-  for (const auto& [name, option] : Options())
+  for (const auto& [name, option] : ConfigOptions())
     out << "  --" << name << "  " << option.second << "\n";
   return out.str();
 }
