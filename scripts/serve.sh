@@ -8,8 +8,9 @@ cd "$(dirname "$0")/.."
 start=$(date +%s)
 bash scripts/install-deps.sh --serve
 # The dashboard served at / (web/dist, found by the server beside its build directory), built
-# beside the C++ build: it is mostly waiting for npm.
-(cd web && npm ci --no-audit --no-fund >/dev/null && npm run build >/dev/null) &
+# beside the C++ build: it is mostly waiting for npm. Only the bundle: the type check
+# (`npm run build` = tsc + vite) is the test command's job.
+(cd web && npm ci --no-audit --no-fund >/dev/null && npx vite build >/dev/null) &
 web_build=$!
 launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)

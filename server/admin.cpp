@@ -117,7 +117,8 @@ int TokenCommand(const std::vector<std::string>& args) {
     }
     if (verb == "list") {
       const std::string project = Opt(a, "project");
-      const auto tokens = store.ListTokens(project.empty() ? Scope::All() : Scope::Project(project));
+      const auto tokens =
+          store.ListTokens(project.empty() ? Scope::All() : Scope::Project(project));
       std::printf("%-18s %-16s %-16s %-7s %-25s %s\n", "ID", "USER", "PROJECT", "ROLE", "CREATED",
                   "REVOKED");
       for (const auto& t : tokens) {
