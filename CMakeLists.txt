@@ -95,6 +95,14 @@ set_target_properties(cablessail_api PROPERTIES UNITY_BUILD_CODE_BEFORE_INCLUDE
 # them buys nothing at run time and costs a third of their compile time. (Per-file options also
 # keep them out of the unity batches, so they compile beside them.)
 set_source_files_properties(api/openapi.cpp api/openapi_sweeps.cpp PROPERTIES COMPILE_OPTIONS -O1)
+if(CABLESSAIL_UNITY_BUILD)
+  # With the batches, the heavy headers are parsed once per target from a precompiled header
+  # (Eigen before httplib, as above).
+  target_precompile_headers(cablessail_jobs PRIVATE <Eigen/Dense> <nlohmann/json.hpp> <sqlite3.h>
+                            <functional> <map> <memory> <mutex> <optional> <string> <vector>)
+  target_precompile_headers(cablessail_api PRIVATE <Eigen/Dense> <nlohmann/json.hpp> <httplib.h>
+                            <functional> <map> <memory> <optional> <string> <vector>)
+endif()
 # Where `serve` finds the dashboard without --web-root when no web/dist sits beside its build dir.
 set_source_files_properties(api/static_assets.cpp PROPERTIES COMPILE_DEFINITIONS
                             CABLESSAIL_WEB_ROOT="${CMAKE_SOURCE_DIR}/web/dist")
@@ -104,6 +112,9 @@ add_executable(cablessail server/main.cpp server/config.cpp server/client.cpp se
 target_link_libraries(cablessail PRIVATE cablessail_api)
 set_target_properties(cablessail PROPERTIES UNITY_BUILD ${CABLESSAIL_UNITY_BUILD}
                                             UNITY_BUILD_CODE_BEFORE_INCLUDE "#include <Eigen/Dense>")
+if(CABLESSAIL_UNITY_BUILD)
+  target_precompile_headers(cablessail REUSE_FROM cablessail_api)
+endif()
 endif()
 
 if(CABLESSAIL_FUZZ AND TARGET cablessail_api)
