@@ -91,7 +91,9 @@ void SlurmExecutor::Loop() {
   for (;;) {
     {
       std::unique_lock lock(mutex_);
-      wake_.wait_for(lock, std::chrono::duration<double>(options_.poll_s),
+      const bool fast = std::chrono::steady_clock::now() < fast_poll_until_;
+      wake_.wait_for(lock,
+                     std::chrono::duration<double>(fast ? options_.fast_poll_s : options_.poll_s),
                      [this] { return stopping_ || woken_; });
       if (stopping_) return;
       woken_ = false;
@@ -162,7 +164,12 @@ void SlurmExecutor::Tick() {
   // A cancel woke us: scancel what the last squeue showed active before asking squeue again.
   if (!last_jobs_.empty()) CancelTasks(last_jobs_);
   const auto jobs = Query();
-  if (jobs) last_jobs_ = *jobs;
+  if (jobs) {
+    last_jobs_ = *jobs;
+    bool pending = false;
+    for (const auto& [id, job] : *jobs) pending |= job.state == "PENDING";
+    if (!pending) fast_poll_until_ = {};
+  }
   const auto start = std::chrono::steady_clock::now();
   const auto rows = LiveSlurmRows(store_);
   std::set<std::string> ingested;
@@ -368,6 +375,9 @@ bool SlurmExecutor::SubmitClaim(const SlurmClaim& claim) {
     ids.emplace_back(claim.children[i].id, claim.sweep_id ? id + "_" + std::to_string(i / k) : id);
   }
   RecordSlurmIds(store_, ids);
+  fast_poll_until_ = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(options_.fast_poll_window_s));
   ++stats_.submissions;
   stats_.children_submitted += n;
   return true;

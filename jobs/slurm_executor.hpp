@@ -13,6 +13,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -36,6 +37,10 @@ struct SlurmOptions {
   int max_array = 1000;    // array tasks per sbatch at most (and per poll)
   int chunk = 10;          // sweep children per array task
   double poll_s = 0.5;
+  // After an sbatch, poll this often until none of our tasks is PENDING (at most
+  // fast_poll_window_s): a submission shows as running within ~0.1 s of Slurm starting it.
+  double fast_poll_s = 0.1;
+  double fast_poll_window_s = 5.0;
   int max_attempts = 3;
   double command_timeout_s = 30;  // for each sbatch/squeue/scancel
   std::string binary;             // the cablessail binary tasks run; default: this executable
@@ -91,7 +96,9 @@ class SlurmExecutor : public Executor {
   std::set<std::string> rejected_;             // result files already reported invalid
   std::set<std::string> live_subs_;            // submissions with live children at the last poll
   std::map<std::string, SlurmJob> last_jobs_;  // the last squeue, for a prompt scancel
-  std::set<std::string> scancelled_;           // tasks already sent scancel
+  // Poll every fast_poll_s until then (set by an sbatch; cleared when nothing is PENDING).
+  std::chrono::steady_clock::time_point fast_poll_until_{};
+  std::set<std::string> scancelled_;  // tasks already sent scancel
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stopping_ = false, woken_ = false;
