@@ -287,10 +287,9 @@ CompareResult RunPrototypeCompare(const CompareSpec& spec, const ProgressCallbac
   out.sweep_tension_n = sweep.tension;
   for (double d : sweep.delta) out.sweep_motor_rad.push_back(d / rw);
   out.sweep_tip_m = sweep.tip;
-  std::vector<double> torque;
-  for (double t : sweep.tension) torque.push_back(t * rw);
-  out.tip_vs_torque = Fit(torque, sweep.tip, spec.fit_order);
-  out.torque_vs_motor = Fit(out.sweep_motor_rad, torque, spec.fit_order);
+  for (double t : sweep.tension) out.sweep_torque_nm.push_back(t * rw);
+  out.tip_vs_torque = Fit(out.sweep_torque_nm, sweep.tip, spec.fit_order);
+  out.torque_vs_motor = Fit(out.sweep_motor_rad, out.sweep_torque_nm, spec.fit_order);
 
   auto delta_of = [](const boom::StaticsResult& r, double) { return r.tendon_displacement_m[0]; };
   auto tip_of = [](const boom::StaticsResult& r, double) { return r.tip_deflection_m; };

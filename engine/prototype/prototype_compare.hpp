@@ -76,7 +76,8 @@ struct ElasticCableFit {
 
 struct CompareResult {
   double sweep_max_tension_n = 0.0;
-  std::vector<double> sweep_tension_n, sweep_motor_rad, sweep_tip_m;
+  // The sweep's rows: tension, motor angle Δl / r_w, tip deflection, load torque T r_w.
+  std::vector<double> sweep_tension_n, sweep_motor_rad, sweep_tip_m, sweep_torque_nm;
   PolyRelation tip_vs_torque, torque_vs_motor;     // Tables 4.4 / 4.5
   std::vector<ModelPoint> at_set_points;           // Tables 4.6 / 4.7
   std::vector<double> fitted_tip_at_set_points_m;  // via the two fitted relations

@@ -181,7 +181,8 @@ class PrototypeCompareKind final : public JobKind {
 
     json sweep_rows = json::array();
     for (size_t k = 0; k < r.sweep_tension_n.size(); ++k)
-      sweep_rows.push_back({r.sweep_tension_n[k], r.sweep_motor_rad[k], r.sweep_tip_m[k]});
+      sweep_rows.push_back(
+          {r.sweep_tension_n[k], r.sweep_motor_rad[k], r.sweep_tip_m[k], r.sweep_torque_nm[k]});
     auto relation = [](const proto::PolyRelation& rel, const std::vector<double>& thesis) {
       return json{{"coefficients", rel.coefficients},
                   {"r2", rel.r2},
@@ -201,28 +202,28 @@ class PrototypeCompareKind final : public JobKind {
     if (e.valid)
       summary << "; elastic cable C = " << e.compliance_m_per_n << " m/N, slack " << e.slack_m
               << " m, tip RMS residual " << 1e3 * e.tip_rms_residual_m << " mm";
-    return {
-        {"set_points", set_points},
-        {"disagreement", disagreement},
-        {"at_measured_torques", at_torque},
-        {"cable_stretch", stretch},
-        {"elastic_cable", elastic},
-        {"fitted_relations",
-         {{"tip_deflection_vs_torque", relation(r.tip_vs_torque, data.thesis_x1_vs_torque)},
-          {"torque_vs_motor", relation(r.torque_vs_motor, data.thesis_torque_vs_motor)},
-          {"order", s.fit_order}}},
-        {"sweep",
-         {{"max_tension_n", r.sweep_max_tension_n},
-          {"table",
-           {{"columns", {"tension_n", "motor_rad", "tip_deflection_m"}}, {"rows", sweep_rows}}}}},
-        {"data_set",
-         {{"prototype", data.prototype},
-          {"measured_rows", data.measured.size()},
-          {"winch_radius_m", data.winch_radius_m},
-          {"provenance", data.provenance},
-          {"aligned_with_set_points", c.aligned}}},
-        {"verdict", VerdictToJson(r.verdict)},
-        {"summary", summary.str()}};
+    return {{"set_points", set_points},
+            {"disagreement", disagreement},
+            {"at_measured_torques", at_torque},
+            {"cable_stretch", stretch},
+            {"elastic_cable", elastic},
+            {"fitted_relations",
+             {{"tip_deflection_vs_torque", relation(r.tip_vs_torque, data.thesis_x1_vs_torque)},
+              {"torque_vs_motor", relation(r.torque_vs_motor, data.thesis_torque_vs_motor)},
+              {"order", s.fit_order}}},
+            {"sweep",
+             {{"max_tension_n", r.sweep_max_tension_n},
+              {"table",
+               {{"columns", {"tension_n", "motor_rad", "tip_deflection_m", "torque_nm"}},
+                {"rows", sweep_rows}}}}},
+            {"data_set",
+             {{"prototype", data.prototype},
+              {"measured_rows", data.measured.size()},
+              {"winch_radius_m", data.winch_radius_m},
+              {"provenance", data.provenance},
+              {"aligned_with_set_points", c.aligned}}},
+            {"verdict", VerdictToJson(r.verdict)},
+            {"summary", summary.str()}};
   }
 };
 

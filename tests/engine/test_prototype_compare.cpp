@@ -77,6 +77,10 @@ TEST(PrototypeCompare, ReproducesTheSignAndSizeOfTheThesisDisagreement) {
                 0.1 * data.thesis_at_measured_torque[i].motor_rad + 0.01);
   }
   EXPECT_LT(at_torque, 0.25 * ours);
+  // The sweep's torque column is its tension at the winch radius, row by row.
+  ASSERT_EQ(r.sweep_torque_nm.size(), r.sweep_tension_n.size());
+  for (size_t k = 0; k < r.sweep_tension_n.size(); ++k)
+    EXPECT_DOUBLE_EQ(r.sweep_torque_nm[k], r.sweep_tension_n[k] * data.winch_radius_m) << k;
   // Table 5.9: the position ratio is below 1 and grows with the set point.
   ASSERT_EQ(r.position_ratio.size(), 8u);
   for (size_t i = 0; i < 8; ++i) {

@@ -357,9 +357,9 @@ export function rmseTable(rmse: any): Table {
   return { columns: ['output', ...dists.map((d) => `${d} (${rmse[d]?.samples ?? '?'} samples)`)], rows };
 }
 
-// prototype_compare: the model curve (tip deflection and motor torque over motor angle, the
-// torque being cable tension × winch radius) and the set points as measured, as simulated and
-// as the thesis simulated them.
+// prototype_compare: the model curve (tip deflection and load torque over motor angle, as the
+// server's sweep table gives them) and the set points as measured, as simulated and as the
+// thesis simulated them.
 export interface PrototypeView {
   curve: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
   measured: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
@@ -367,9 +367,10 @@ export interface PrototypeView {
   thesis: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
 }
 export function prototypeView(result: any): PrototypeView {
-  const t: Table = result?.sweep?.table ?? { columns: ['tension_n', 'motor_rad', 'tip_deflection_m'], rows: [] };
-  const radius = result?.data_set?.winch_radius_m;
-  const motor = column(t, 'motor_rad'), tip = column(t, 'tip_deflection_m'), tension = column(t, 'tension_n');
+  const t: Table = result?.sweep?.table ?? { columns: ['motor_rad', 'tip_deflection_m', 'torque_nm'], rows: [] };
+  const motor = column(t, 'motor_rad'), tip = column(t, 'tip_deflection_m');
+  // Results stored before the table had its torque column draw no torque curve.
+  const torque = t.columns.includes('torque_nm') ? column(t, 'torque_nm') : motor.map(() => null);
   const keep = motor.map((_, i) => i).filter((i) => isNum(motor[i]));
   const points = (key: string) => {
     const sp = (result?.set_points ?? []).map((p: any) => p[key]).filter((p: any) => p && isNum(p.motor_rad));
@@ -379,7 +380,7 @@ export function prototypeView(result: any): PrototypeView {
   return {
     curve: {
       motor: keep.map((i) => motor[i] as number), tip: keep.map((i) => tip[i]),
-      torque: keep.map((i) => (isNum(tension[i]) && isNum(radius) ? (tension[i] as number) * radius : null)),
+      torque: keep.map((i) => torque[i]),
     },
     measured: points('measured'), simulated: points('simulated'), thesis: points('thesis_simulated'),
   };

@@ -209,10 +209,9 @@ describe('rmseTable', () => {
 });
 
 describe('prototypeView', () => {
-  it('gives the model torque as tension × winch radius and the set points by source', () => {
+  it('takes the model torque from the sweep table and the set points by source', () => {
     const v = prototypeView({
-      data_set: { winch_radius_m: 0.5 },
-      sweep: { table: { columns: ['tension_n', 'motor_rad', 'tip_deflection_m'], rows: [[0, 0, 0], [4, 1, 0.1], [8, null, 0.2]] } },
+      sweep: { table: { columns: ['tension_n', 'motor_rad', 'tip_deflection_m', 'torque_nm'], rows: [[0, 0, 0, 0], [4, 1, 0.1, 2], [8, null, 0.2, 4]] } },
       set_points: [
         { measured: { motor_rad: 1, tip_deflection_m: 0.05, torque_nm: 1.5 }, simulated: { motor_rad: 1, tip_deflection_m: 0.1, torque_nm: 2 }, thesis_simulated: null },
       ],
