@@ -66,6 +66,12 @@ export function decimate(xs: number[], ys: (number | null)[], x0: number, x1: nu
 
 const num = (v: number) => (Math.round(v * 100) / 100).toString();
 
+// Width (px) of `text` at the 11–12 px sans-serif the SVG files use, estimated: a file has no
+// canvas to measure with, and 6.5 px per character is the mean advance of that font there.
+export function textWidthEstimate(text: string): number {
+  return 6.5 * text.length;
+}
+
 // Where a reference line's label starts: after the labels already drawn within `near` of its
 // row (so labels of close lines sit side by side), else at `start`.
 export function labelX(drawn: { y: number; end: number }[], y: number, near: number, start: number, gap: number): number {
@@ -120,7 +126,7 @@ export function plotSvg(p: SvgPlot): string {
     if (l.value < y0 || l.value > y1) continue;
     const y = num(sy(l.value));
     const lx = labelX(labels, sy(l.value), 14, left + 6, 12);
-    labels.push({ y: sy(l.value), end: lx + 6.5 * l.label.length });
+    labels.push({ y: sy(l.value), end: lx + textWidthEstimate(l.label) });
     parts.push(`<g class="hline"><line x1="${left}" y1="${y}" x2="${left + pw}" y2="${y}" stroke="${escapeXml(l.color)}" stroke-width="2" stroke-dasharray="8 4"/>`
       + `<text x="${num(lx)}" y="${num(sy(l.value) - 4)}" fill="${escapeXml(l.color)}" font-size="12">${escapeXml(l.label)}</text></g>`);
   }
@@ -134,7 +140,7 @@ export function plotSvg(p: SvgPlot): string {
   const legend: string[] = [];
   for (const s of p.series) {
     legend.push(`<rect x="${lx}" y="${H - 14}" width="14" height="4" fill="${escapeXml(s.color)}"/><text x="${lx + 18}" y="${H - 9}" fill="#24292f">${escapeXml(s.label)}</text>`);
-    lx += 40 + 6.5 * s.label.length;
+    lx += 40 + textWidthEstimate(s.label);
   }
   parts.push(`<g class="legend">${legend.join('')}</g></svg>`);
   return parts.join('\n');
@@ -165,7 +171,7 @@ export function heatmapSvg(heat: Heat, xLabel: string, yLabel: string, vLabel: s
     let x = left;
     heat.categories.forEach((c, i) => {
       parts.push(`<rect x="${x}" y="${H - 20}" width="14" height="14" fill="${escapeXml(color(i))}"/><text x="${x + 18}" y="${H - 9}">${escapeXml(c)}</text>`);
-      x += 36 + 6.5 * c.length;
+      x += 36 + textWidthEstimate(c);
     });
   } else {
     parts.push(`<text x="${left + 54}" y="${H - 9}" text-anchor="end">${escapeXml(fmt(heat.min))}</text>`);
