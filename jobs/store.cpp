@@ -639,8 +639,8 @@ std::optional<std::string> Store::GetResult(const std::string& id, const Scope& 
 
 std::map<std::string, std::int64_t> Store::CountByState() {
   return Read([&](Connection& db) {
-    std::map<std::string, std::int64_t> counts = {
-        {"queued", 0}, {"running", 0}, {"succeeded", 0}, {"failed", 0}, {"cancelled", 0}};
+    std::map<std::string, std::int64_t> counts;  // every state, those with no job at 0
+    for (JobState state : kJobStates) counts[std::string(StateName(state))] = 0;
     auto s = db.Prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
     while (s.Step()) counts[s.Text(0)] = s.Int(1);
     return counts;

@@ -44,6 +44,23 @@ TEST_F(StoreTest, MigratesAndReopens) {
   EXPECT_EQ(job->spec, R"({"n":1})");
 }
 
+TEST_F(StoreTest, CountByStateNamesEveryStateTheTableAccepts) {
+  Store store(path);
+  store.Insert(MakeJob());
+  const auto counts = store.CountByState();
+  ASSERT_EQ(counts.size(), kJobStates.size());
+  for (JobState state : kJobStates) {
+    const auto it = counts.find(std::string(StateName(state)));
+    ASSERT_NE(it, counts.end()) << state;
+    EXPECT_EQ(it->second, state == JobState::kQueued ? 1 : 0) << state;
+  }
+  // The table's CHECK constraint takes exactly these names.
+  Connection db(path, false);
+  for (JobState state : kJobStates)
+    db.Exec("UPDATE jobs SET state = '" + std::string(StateName(state)) + "'");
+  EXPECT_THROW(db.Exec("UPDATE jobs SET state = 'paused'"), SqliteError);
+}
+
 TEST_F(StoreTest, RefusesANewerSchema) {
   { Store store(path); }
   {
