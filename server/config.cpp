@@ -131,6 +131,10 @@ const std::map<std::string, std::pair<Setter, std::string>>& ConfigOptions() {
       {"slurm-poll-s",
        {[](Config& c, const std::string& v) { c.slurm.poll_s = ToDouble(v); },
         "how often squeue and the result files are read (0.5)"}},
+      {"slurm-fast-poll-s",
+       {[](Config& c, const std::string& v) { c.slurm.fast_poll_s = ToDouble(v); },
+        "how often squeue is read for up to 5 s after an sbatch, until no task is PENDING "
+        "(0.1; set it to slurm-poll-s to poll evenly, e.g. on a busy controller)"}},
       {"slurm-route-min-points",
        {[](Config& c, const std::string& v) { c.routing.min_sweep_points = ToInt(v); },
         "sweeps with at least this many points go to Slurm (100)"}},
@@ -240,8 +244,9 @@ std::string ParseServeArgs(const std::vector<std::string>& args, Config& config)
   if (config.executor == "slurm") {
     if (config.slurm.partition.empty() || config.slurm.shared_dir.empty())
       return "--executor slurm needs --slurm-partition and --slurm-shared-dir";
-    if (config.slurm.max_array < 1 || config.slurm.chunk < 1 || config.slurm.poll_s <= 0)
-      return "slurm-max-array and slurm-chunk must be >= 1, slurm-poll-s > 0";
+    if (config.slurm.max_array < 1 || config.slurm.chunk < 1 || config.slurm.poll_s <= 0 ||
+        config.slurm.fast_poll_s <= 0)
+      return "slurm-max-array and slurm-chunk must be >= 1, slurm-poll-s and slurm-fast-poll-s > 0";
     if (config.routing.min_sweep_points < 1) return "slurm-route-min-points must be >= 1";
   }
   config.slurm.max_attempts = config.service.max_attempts;

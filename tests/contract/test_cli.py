@@ -99,6 +99,17 @@ class CliTest(unittest.TestCase):
         self.assertEqual(unreachable.returncode, 1)
         self.assertIn("127.0.0.1:1", unreachable.stderr)
 
+    def test_serve_refuses_bad_slurm_polls(self):
+        with tempfile.TemporaryDirectory() as d:
+            base = [binary(), "serve", "--db", os.path.join(d, "x.db"), "--port", "0",
+                    "--executor", "slurm", "--slurm-partition", "debug",
+                    "--slurm-shared-dir", os.path.join(d, "shared")]
+            for flag, value in (("--slurm-fast-poll-s", "0"), ("--slurm-poll-s", "-1")):
+                out = subprocess.run(base + [flag, value], capture_output=True, text=True,
+                                     timeout=30)
+                self.assertEqual(out.returncode, 2, flag)
+                self.assertIn("slurm-poll-s and slurm-fast-poll-s > 0", out.stderr, flag)
+
     def test_cancel_and_failed_watch(self):
         job = json.loads(self.cli("submit", self.file(BOOM), server=self.idle.url).stdout)
         out = self.cli("cancel", job["id"], server=self.idle.url)
