@@ -14,6 +14,7 @@
 #include "api/elastic_pool.hpp"
 #include "api/job_json.hpp"
 #include "api/list_query.hpp"
+#include "api/result_stream.hpp"
 #include "api/static_assets.hpp"
 #include "api/sweep_json.hpp"
 #include "jobs/canonical.hpp"
@@ -546,20 +547,12 @@ struct HttpApi::Impl {
             if (jobs::IsLive(job->state)) res.set_header("Retry-After", "1");
             return SendProblem(res, p);
           }
-          const auto result = service.Result(job->id, who);
-          if (!result) return SendProblem(res, MakeProblem(Code::kInternal, "result missing"));
-          if (!req.params.empty()) return SendTable(req, res, *result);
-          // A stored result never changes, so its ETag is strong (the hash of its bytes) and the
-          // client may keep it for good (private: a result belongs to a project).
-          const std::string etag = "\"" + jobs::Sha256Hex(*result) + "\"";
-          res.set_header("ETag", etag);
-          res.set_header("Cache-Control", "private, max-age=31536000, immutable");
-          if (req.get_header_value("If-None-Match") == etag) {
-            res.status = 304;
-            return;
+          auto stored = service.ResultLocation(job->id, who);
+          if (!stored) return SendProblem(res, MakeProblem(Code::kInternal, "result missing"));
+          if (!req.params.empty()) {
+            return SendTable(req, res, service.ResultText(std::move(*stored)));
           }
-          res.status = 200;
-          res.set_content(*result, kJson);
+          SendResult(req, res, *stored);
         });
     Add("POST", "/v1/jobs/{id}/cancel", Access::kWriter,
         [this](auto&, auto& res, auto& m, auto& who) {
@@ -833,6 +826,35 @@ struct HttpApi::Impl {
     SendProblem(res, MakeProblem(Code::kForbidden, "job " + id + " was created by another user; " +
                                                        jobs::RoleName(who.role) +
                                                        "s change only their own jobs"));
+  }
+
+  // A stored result never changes, so its ETag is strong (the SHA-256 of its bytes, stored with
+  // an artifact) and the client may keep it for good (private: a result belongs to a project).
+  // An artifact is streamed from its file.
+  void SendResult(const httplib::Request& req, httplib::Response& res,
+                  const jobs::StoredResult& stored) {
+    const auto& artifact = stored.artifact;
+    const std::string etag =
+        "\"" + (artifact ? artifact->sha256 : jobs::Sha256Hex(stored.text)) + "\"";
+    res.set_header("ETag", etag);
+    res.set_header("Cache-Control", "private, max-age=31536000, immutable");
+    if (req.get_header_value("If-None-Match") == etag) {
+      res.status = 304;
+      return;
+    }
+    if (!artifact) {
+      res.status = 200;
+      res.set_content(stored.text, kJson);
+    } else if (!StreamArtifact(service.artifacts(), *artifact, res)) {
+      res.headers.erase("ETag");
+      res.headers.erase("Cache-Control");
+      SendProblem(res, MakeProblem(Code::kInternal, "the result file " + artifact->file +
+                                                        " is missing or damaged on the server"));
+      return;
+    }
+    // A Range request (a client resuming a large download): httplib cuts the body to the ranges
+    // when the handler answers 206 (416 when they lie outside it).
+    if (!req.ranges.empty()) res.status = 206;
   }
 
   // GET /v1/jobs/{id}/result?table=<pointer>: that part of the result, as CSV when asked for.

@@ -47,8 +47,7 @@ std::string RandomBytes(size_t n) {
 }
 
 std::string Base64Url(std::string_view bytes) {
-  static constexpr char kB64[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+  static constexpr char kB64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
   std::string out;
   unsigned val = 0;
   int bits = -6;
@@ -113,8 +112,9 @@ std::variant<Principal, AuthError> Authenticator::Authenticate(std::string_view 
     if (cache_s_ > 0) {
       std::lock_guard lock(mutex_);
       if (cache_.size() > 10000) cache_.clear();  // bounded: only real tokens get here
-      cache_[hash] = {*record, now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                         std::chrono::duration<double>(cache_s_))};
+      cache_[hash] = {*record,
+                      now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                std::chrono::duration<double>(cache_s_))};
     }
   }
   if (!ConstantTimeEquals(record->hash, hash)) return AuthError::kUnknown;
@@ -131,7 +131,8 @@ double RateLimiter::Take(const std::string& key) {
   auto [it, fresh] = buckets_.try_emplace(key, Bucket{burst_, now});
   Bucket& b = it->second;
   if (!fresh) {
-    b.tokens = std::min(burst_, b.tokens + rate_ * std::chrono::duration<double>(now - b.last).count());
+    b.tokens =
+        std::min(burst_, b.tokens + rate_ * std::chrono::duration<double>(now - b.last).count());
     b.last = now;
   }
   if (b.tokens >= 1.0) {

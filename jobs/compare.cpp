@@ -72,7 +72,8 @@ std::vector<std::pair<std::string, json>> KeyResults(const std::string& kind, co
     json loss = nullptr;
     const json binding = At(result, "/binding/pitch_yaw");
     for (const auto& c : result.value("pitch_yaw", json::array())) {
-      if (c.value("case", json(nullptr)) == binding) loss = c.value("normal_force_loss_pct", json());
+      if (c.value("case", json(nullptr)) == binding)
+        loss = c.value("normal_force_loss_pct", json());
     }
     for (const char* p : {"/required_tension_n", "/cable_displacement_m", "/boom_displacement_m",
                           "/required_twist_deg"}) {
@@ -128,7 +129,8 @@ json CompareJobs(const std::vector<JobRecord>& jobs,
     }
   }
   json keys = json::array();
-  for (const auto& p : order) keys.push_back({{"pointer", "/result" + p}, {"values", key_values[p]}});
+  for (const auto& p : order)
+    keys.push_back({{"pointer", "/result" + p}, {"values", key_values[p]}});
   bool same_hash = true;
   for (const auto& h : hashes) same_hash = same_hash && h == hashes[0];
   return {{"ids", ids},
@@ -178,7 +180,8 @@ std::variant<std::string, CsvError> TableToCsv(const json& t) {
     std::vector<json> header;
     size_t n = 0;
     for (auto it = t.begin(); it != t.end(); ++it) {
-      if (!IsScalarArray(it.value())) return CsvError{"is an object whose members are not all arrays"};
+      if (!IsScalarArray(it.value()))
+        return CsvError{"is an object whose members are not all arrays"};
       if (header.empty()) n = it.value().size();
       if (it.value().size() != n) return CsvError{"has columns of different lengths"};
       header.push_back(it.key());

@@ -15,7 +15,8 @@ namespace cablessail::jobs {
 // {ids, kinds, spec_differences: [{pointer, values: [per job, null where absent]}],
 //  key_results: [{name, pointer, values: [...]}], same_spec_hash}. `results` aligns with `jobs`
 // (nullopt for a job without a result). Arrays of scalars compare as one value.
-json CompareJobs(const std::vector<JobRecord>& jobs, const std::vector<std::optional<json>>& results);
+json CompareJobs(const std::vector<JobRecord>& jobs,
+                 const std::vector<std::optional<json>>& results);
 
 // The key numbers of a result by kind (mission_check: required tension, stroke, deflection,
 // twist, thrust loss, binding case, outcome; other kinds: the result's top-level scalars).

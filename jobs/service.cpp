@@ -342,6 +342,7 @@ void JobService::WorkerLoop() {
       if (ended && abort_running_) {
         // Shutting down with the disk still full: the lease expires and the job reruns later.
         std::fprintf(stderr, "cablessail: giving up writing job %s\n", ended->finish.id.c_str());
+        store_.DiscardStaged(ended->finish);
         running_.erase(ended->finish.id);
         idle_.notify_all();
         ended.reset();

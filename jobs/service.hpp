@@ -87,6 +87,12 @@ class JobService {
   std::optional<std::string> Result(const std::string& id, const Principal& who) {
     return store_.GetResult(id, who.scope());
   }
+  // Where the result is (inline, or an artifact file GET streams); see Store::GetStoredResult.
+  std::optional<StoredResult> ResultLocation(const std::string& id, const Principal& who) {
+    return store_.GetStoredResult(id, who.scope());
+  }
+  const ResultArtifacts& artifacts() const { return store_.artifacts(); }
+  std::string ResultText(StoredResult stored) const { return store_.ResultText(std::move(stored)); }
   CancelOutcome Cancel(const std::string& id, const Principal& who);
   PatchOutcome Update(const std::string& id, const JobPatch& patch,
                       std::optional<std::int64_t> if_version, const Principal& who) {

@@ -1,9 +1,5 @@
 #include "jobs/slurm_files.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,51 +8,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "jobs/atomic_file.hpp"
 #include "jobs/canonical.hpp"
 
 namespace cablessail::jobs {
 namespace {
 
 constexpr const char* kMagic = "cablessail-result 1 ";
-
-void WriteAll(int fd, const std::string& bytes, const std::string& path) {
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw std::runtime_error("cannot write " + path);
-    done += static_cast<size_t>(n);
-  }
-}
-
-void FsyncDir(const std::string& dir) {
-  const int fd = open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd >= 0) {
-    fsync(fd);
-    close(fd);
-  }
-}
-
-// tmp + fsync + rename + fsync of the folder: after a crash the file is whole or absent.
-void WriteAtomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot create " + tmp);
-  try {
-    WriteAll(fd, bytes, tmp);
-    if (fsync(fd) != 0) throw std::runtime_error("cannot sync " + tmp);
-  } catch (...) {
-    close(fd);
-    unlink(tmp.c_str());
-    throw;
-  }
-  close(fd);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    unlink(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp);
-  }
-  FsyncDir(std::filesystem::path(path).parent_path().string());
-}
 
 std::string ResultBytes(const ChildResult& r) {
   return kMagic + r.state + " " + std::to_string(r.payload.size()) + " " + Sha256Hex(r.payload) +
@@ -86,7 +44,7 @@ void WriteTaskFile(const std::string& path, const std::vector<ChunkChild>& child
             ",\"kind\":" + json(c.kind).dump() + ",\"spec\":" + c.spec + "}";
   }
   text += "]}\n";
-  WriteAtomically(path, text);
+  WriteFileAtomically(path, text);
 }
 
 std::vector<ChunkChild> ReadTaskFile(const std::string& path) {
@@ -102,7 +60,7 @@ std::vector<ChunkChild> ReadTaskFile(const std::string& path) {
 }
 
 void WriteResultFile(const std::string& path, const ChildResult& r) {
-  WriteAtomically(path, ResultBytes(r));
+  WriteFileAtomically(path, ResultBytes(r));
 }
 
 std::optional<ChildResult> ReadResultFile(const std::string& path, std::string* why) {

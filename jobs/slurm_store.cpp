@@ -111,13 +111,18 @@ void MarkSlurmRunning(Store& store, const std::vector<std::string>& slurm_job_id
   });
 }
 
-int IngestSlurmResults(Store& store, const std::vector<SlurmIngest>& results) {
+namespace {
+
+// Finishes the children whose results were read, in one transaction; `finished[i]` says which
+// committed (a child no longer live under its Slurm id is never finished twice).
+int FinishSlurmChildren(Store& store, const std::vector<SlurmIngest>& results,
+                        const std::vector<Store::Finish>& finishes, std::vector<bool>& finished) {
   int done = 0;
-  if (results.empty()) return done;
   store.WriteWith([&](Connection& db) {
     done = 0;
     const std::string now = Rfc3339Now();
-    for (const auto& r : results) {
+    for (size_t i = 0; i < results.size(); ++i) {
+      const SlurmIngest& r = results[i];
       // A child whose task ended before a poll saw it running was never marked running.
       db.Prepare(
             "UPDATE jobs SET state = 'running', started_at = COALESCE(started_at, ?1), "
@@ -129,15 +134,40 @@ int IngestSlurmResults(Store& store, const std::vector<SlurmIngest>& results) {
           .Bind(4, r.id)
           .Bind(5, r.slurm_job_id)
           .Run();
-      if (db.Changes() != 1) continue;  // no longer live under this Slurm id: never twice
-      const bool succeeded = r.result.state == "succeeded";  // the result file says which
-      Store::Finish f{r.id,         succeeded ? JobState::kSucceeded : JobState::kFailed,
-                      std::nullopt, std::nullopt,
-                      r.collected,  r.numbers};
-      (succeeded ? f.result : f.error) = r.result.payload;
-      if (FinishIn(db, f, kSlurmOwner)) ++done;
+      if (db.Changes() != 1) continue;
+      finished[i] = FinishIn(db, finishes[i], kSlurmOwner);
+      if (finished[i]) ++done;
     }
   });
+  return done;
+}
+
+}  // namespace
+
+int IngestSlurmResults(Store& store, const std::vector<SlurmIngest>& results) {
+  if (results.empty()) return 0;
+  std::vector<Store::Finish> finishes;
+  finishes.reserve(results.size());
+  std::vector<bool> finished(results.size(), false);
+  int done = 0;
+  try {
+    for (const auto& r : results) {
+      const bool succeeded = r.result.state == "succeeded";  // the result file says which
+      Store::Finish& f = finishes.emplace_back(
+          Store::Finish{r.id, succeeded ? JobState::kSucceeded : JobState::kFailed, std::nullopt,
+                        std::nullopt, r.collected, r.numbers, std::nullopt});
+      (succeeded ? f.result : f.error) = r.result.payload;
+      store.StageResult(f);  // outside the writer: a large result goes to its artifact file
+    }
+    done = FinishSlurmChildren(store, results, finishes, finished);
+  } catch (...) {
+    // Nothing committed: no artifact written here may stay (the next poll reads the files again).
+    for (const auto& f : finishes) store.DiscardStaged(f);
+    throw;
+  }
+  for (size_t i = 0; i < finishes.size(); ++i) {
+    if (!finished[i]) store.DiscardStaged(finishes[i]);
+  }
   return done;
 }
 

@@ -165,6 +165,13 @@ CREATE INDEX jobs_by_executor ON jobs(executor, state, seq) WHERE executor <> 'l
 CREATE INDEX jobs_by_slurm_submission ON jobs(slurm_submission) WHERE slurm_submission IS NOT NULL;
 CREATE INDEX jobs_by_slurm_job_id ON jobs(slurm_job_id) WHERE slurm_job_id IS NOT NULL;
 )SQL",
+    // 9: result artifacts (issue 13). A result over --result-inline-bytes lives in a file beside
+    // the database; its row keeps '{}' as `result` and names the file, its size and SHA-256.
+    R"SQL(
+ALTER TABLE results ADD COLUMN artifact TEXT;
+ALTER TABLE results ADD COLUMN artifact_bytes INTEGER;
+ALTER TABLE results ADD COLUMN artifact_sha256 TEXT;
+)SQL",
 };
 
 }  // namespace
@@ -185,6 +192,16 @@ bool IsIndexableKey(std::string_view key) {
 JobState StoredState(const std::string& text) {
   if (const auto state = ParseState(text)) return *state;
   throw std::runtime_error("the database holds a job in an unknown state '" + text + "'");
+}
+
+StoredResult StoredResultOf(const Statement& s, int first) {
+  StoredResult stored;
+  if (s.IsNull(first + 1)) {
+    stored.text = s.Text(first);
+  } else {
+    stored.artifact = ArtifactRef{s.Text(first + 1), s.Text(first + 3), s.Int(first + 2)};
+  }
+  return stored;
 }
 
 JobRecord ReadJob(const Statement& s) {
@@ -316,7 +333,8 @@ void CreatePrivateFile(const std::string& path) {
 
 }  // namespace
 
-Store::Store(std::string path, StoreOptions options) : path_(std::move(path)), options_(options) {
+Store::Store(std::string path, StoreOptions options)
+    : path_(std::move(path)), options_(options), artifacts_(ResultArtifacts::FolderFor(path_)) {
   CreatePrivateFile(path_);
   writer_db_ = std::make_unique<Connection>(path_, false);
   writer_db_->Exec("PRAGMA journal_mode=WAL");
@@ -353,8 +371,22 @@ Store::Store(std::string path, StoreOptions options) : path_(std::move(path)), o
     reader->Exec("PRAGMA mmap_size=" + std::to_string(options_.reader_mmap_bytes));
     idle_readers_.push_back(std::move(reader));
   }
+  RemoveOrphanArtifacts();
   writer_ = std::thread([this] { WriterLoop(); });
   checkpointer_ = std::thread([this] { CheckpointLoop(); });
+}
+
+void Store::RemoveOrphanArtifacts() {
+  if (!artifacts_.enabled()) return;
+  std::set<std::string> referenced;
+  auto s = writer_db_->Prepare("SELECT artifact FROM results WHERE artifact IS NOT NULL");
+  while (s.Step()) referenced.insert(s.Text(0));
+  // Written by a worker that crashed before its finish committed. Ten minutes: another process
+  // sharing this database may be between writing a file and committing the row that names it.
+  const int removed = artifacts_.RemoveUnreferenced(referenced, 600.0);
+  if (removed > 0) {
+    std::fprintf(stderr, "cablessail: removed %d result artifact(s) no job names\n", removed);
+  }
 }
 
 void Store::CheckpointLoop() {
@@ -417,7 +449,35 @@ StoreStats Store::Stats() const {
   return stats;
 }
 
-void BackupDatabase(const std::string& db_path, const std::string& to_path) {
+namespace {
+
+// The artifacts the copy's rows name, copied beside it (an older database has no column for them).
+int CopyArtifacts(Connection& copy, const std::string& db_path, const std::string& to_path) {
+  auto has_column =
+      copy.Prepare("SELECT count(*) FROM pragma_table_info('results') WHERE name = 'artifact'");
+  if (!has_column.Step() || has_column.Int(0) == 0) return 0;
+  const ResultArtifacts from(ResultArtifacts::FolderFor(db_path));
+  const ResultArtifacts to(ResultArtifacts::FolderFor(to_path));
+  auto s = copy.Prepare(
+      "SELECT artifact, artifact_bytes, artifact_sha256 FROM results WHERE artifact IS NOT NULL");
+  int copied = 0;
+  while (s.Step()) {
+    const ArtifactRef ref{s.Text(0), s.Text(2), s.Int(1)};
+    // Read and checked whole: a damaged file is not copied as if it were the result.
+    const auto text = from.Read(ref);
+    if (!text) {
+      throw SqliteError("backup: result artifact " + from.PathOf(ref) +
+                        " is missing or damaged (purged during the backup? run it again)");
+    }
+    to.WriteAs(ref, *text);
+    ++copied;
+  }
+  return copied;
+}
+
+}  // namespace
+
+int BackupDatabase(const std::string& db_path, const std::string& to_path) {
   Connection source(db_path, true);
   CreatePrivateFile(to_path);
   Connection target(to_path, false);
@@ -436,6 +496,7 @@ void BackupDatabase(const std::string& db_path, const std::string& to_path) {
   }
   // The copy is a plain rollback-journal file until a server opens it (which turns WAL back on).
   target.Exec("PRAGMA journal_mode=DELETE");
+  return CopyArtifacts(target, db_path, to_path);
 }
 
 Store::~Store() {
@@ -621,20 +682,38 @@ std::optional<JobRecord> Store::Get(const std::string& id, const Scope& scope) {
   return Read([&](Connection& db) { return SelectJob(db, id, scope); });
 }
 
-std::optional<std::string> Store::GetResult(const std::string& id, const Scope& scope) {
-  return Read([&](Connection& db) -> std::optional<std::string> {
+std::optional<StoredResult> Store::GetStoredResult(const std::string& id, const Scope& scope) {
+  return Read([&](Connection& db) -> std::optional<StoredResult> {
     // A reused sweep child links to the job that computed its result.
     Sql sql;
     sql.Add(
-        "SELECT r.result FROM jobs j JOIN results r ON r.job_seq = COALESCE((SELECT o.seq FROM "
-        "jobs o WHERE o.id = j.reused_from), j.seq) WHERE j.id = ?",
+        "SELECT r.result, r.artifact, r.artifact_bytes, r.artifact_sha256 FROM jobs j JOIN "
+        "results r ON r.job_seq = COALESCE((SELECT o.seq FROM jobs o WHERE o.id = j.reused_from), "
+        "j.seq) WHERE j.id = ?",
         id);
     AddScope(sql, scope, "j.project");
     auto s = db.Prepare(sql.text());
     sql.BindAll(s);
     if (!s.Step()) return std::nullopt;
-    return s.Text(0);
+    return StoredResultOf(s, 0);
   });
+}
+
+std::optional<std::string> Store::GetResult(const std::string& id, const Scope& scope) {
+  auto stored = GetStoredResult(id, scope);
+  if (!stored) return std::nullopt;
+  return ResultText(std::move(*stored));
+}
+
+std::string Store::ResultText(StoredResult stored) const {
+  if (!stored.artifact) return std::move(stored.text);
+  auto text = artifacts_.Read(*stored.artifact);
+  if (!text) {
+    throw SqliteError("result artifact " + artifacts_.PathOf(*stored.artifact) +
+                          " is missing or does not match its stored size and SHA-256",
+                      SQLITE_CORRUPT);
+  }
+  return std::move(*text);
 }
 
 std::map<std::string, std::int64_t> Store::CountByState() {
@@ -764,7 +843,14 @@ void IndexResultNumbers(Connection& db, std::int64_t rowid, const Store::ResultN
 bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) {
   if (f.state == JobState::kQueued) return RequeueIn(db, f.id, owner);
   if (!Finish(db, f.id, owner, f.state, f.error)) return false;
-  if (f.result) {
+  if (f.artifact) {
+    auto s = db.Prepare(
+        "INSERT INTO results (job_seq, result, artifact, artifact_bytes, artifact_sha256) "
+        "SELECT seq, '{}', ?1, ?2, ?3 FROM jobs WHERE id = ?4");
+    s.Bind(1, f.artifact->file).Bind(2, f.artifact->bytes).Bind(3, f.artifact->sha256);
+    s.Bind(4, f.id).Run();
+    IndexResultNumbers(db, sqlite3_last_insert_rowid(db.raw()), f.numbers.value());
+  } else if (f.result) {
     auto s =
         db.Prepare("INSERT INTO results (job_seq, result) SELECT seq, ?1 FROM jobs WHERE id = ?2");
     s.Bind(1, *f.result).Bind(2, f.id).Run();
@@ -778,8 +864,9 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
   return true;
 }
 
-Store::FinishOutcome Store::FinishAndClaim(const Finish* finish, const std::string& owner,
-                                           double lease_s, bool claim) {
+Store::FinishOutcome Store::FinishAndClaim(Finish* finish, const std::string& owner, double lease_s,
+                                           bool claim) {
+  if (finish) StageResult(*finish);
   FinishOutcome out;
   Write(
       [&](Connection& db) {
@@ -787,7 +874,27 @@ Store::FinishOutcome Store::FinishAndClaim(const Finish* finish, const std::stri
         if (claim) out.next = ClaimIn(db, owner, lease_s);
       },
       Durability::kRecoverable);
+  if (finish && !out.finished) DiscardStaged(*finish);
   return out;
+}
+
+void Store::StageResult(Finish& f) {
+  if (!f.result || f.artifact || f.result->size() <= options_.result_inline_bytes ||
+      !artifacts_.enabled()) {
+    return;
+  }
+  if (!f.numbers) f.numbers = NumbersOf(nlohmann::json::parse(*f.result));
+  try {
+    f.artifact = artifacts_.Write(f.id, *f.result);
+  } catch (const SqliteError& e) {
+    if (e.disk_full()) disk_full_ = true;  // /healthz says so until a write succeeds again
+    throw;
+  }
+  f.result.reset();
+}
+
+void Store::DiscardStaged(const Finish& f) {
+  if (f.artifact) artifacts_.Remove(f.artifact->file);
 }
 
 Store::ResultNumbers Store::NumbersOf(const nlohmann::json& result) {
@@ -796,23 +903,36 @@ Store::ResultNumbers Store::NumbersOf(const nlohmann::json& result) {
   return numbers;
 }
 
+namespace {
+
+Store::Finish Ending(const std::string& id, JobState state) {
+  Store::Finish f;
+  f.id = id;
+  f.state = state;
+  return f;
+}
+
+}  // namespace
+
 bool Store::Complete(const std::string& id, const std::string& owner, const std::string& result) {
-  const Finish f{id, JobState::kSucceeded, result, std::nullopt, std::nullopt, std::nullopt};
+  Finish f = Ending(id, JobState::kSucceeded);
+  f.result = result;
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Fail(const std::string& id, const std::string& owner, const std::string& problem) {
-  const Finish f{id, JobState::kFailed, std::nullopt, problem, std::nullopt, std::nullopt};
+  Finish f = Ending(id, JobState::kFailed);
+  f.error = problem;
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::FinishCancelled(const std::string& id, const std::string& owner) {
-  const Finish f{id, JobState::kCancelled, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+  Finish f = Ending(id, JobState::kCancelled);
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
 bool Store::Requeue(const std::string& id, const std::string& owner) {
-  const Finish f{id, JobState::kQueued, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+  Finish f = Ending(id, JobState::kQueued);
   return FinishAndClaim(&f, owner, 0, false).finished;
 }
 
@@ -1109,7 +1229,7 @@ PatchOutcome Store::Update(const std::string& id, const Scope& scope, const JobP
 }
 
 std::vector<std::string> Store::Purge(const PurgeOptions& o) {
-  std::vector<std::string> ids;
+  std::vector<std::string> ids, artifact_files;
   Write([&](Connection& db) {
     Sql sql("SELECT seq, id, project FROM jobs WHERE state IN ('succeeded','failed','cancelled')");
     sql.Add(" AND finished_at < ?", o.finished_before);
@@ -1125,6 +1245,10 @@ std::vector<std::string> Store::Purge(const PurgeOptions& o) {
       ++per_project[project];
       if (o.dry_run) continue;
       db.Prepare("DELETE FROM result_numbers WHERE job_seq = ?1").Bind(1, seq).Run();
+      auto artifact = db.Prepare(
+          "SELECT artifact FROM results WHERE job_seq = ?1 AND artifact "
+          "IS NOT NULL");
+      if (artifact.Bind(1, seq).Step()) artifact_files.push_back(artifact.Text(0));
       db.Prepare("DELETE FROM results WHERE job_seq = ?1").Bind(1, seq).Run();
       db.Prepare("DELETE FROM job_tags WHERE job_seq = ?1").Bind(1, seq).Run();
       db.Prepare("DELETE FROM jobs WHERE seq = ?1").Bind(1, seq).Run();
@@ -1136,6 +1260,8 @@ std::vector<std::string> Store::Purge(const PurgeOptions& o) {
                "finished before " + o.finished_before + (o.keep_tagged ? ", kept tagged" : "")});
     }
   });
+  // After the commit: a crash before this leaves files no row names, removed at the next start.
+  for (const auto& file : artifact_files) artifacts_.Remove(file);
   return ids;
 }
 

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -25,6 +26,7 @@
 
 #include "jobs/auth.hpp"
 #include "jobs/job_state.hpp"
+#include "jobs/result_artifacts.hpp"
 #include "jobs/sqlite.hpp"
 #include "jobs/sweep_progress.hpp"
 
@@ -188,6 +190,12 @@ struct ReusableResult {
   std::string job_id, result;
 };
 
+// A stored result: inline text, or the artifact file that holds it (jobs/result_artifacts.hpp).
+struct StoredResult {
+  std::string text;  // the result (empty when `artifact` holds it)
+  std::optional<ArtifactRef> artifact;
+};
+
 struct StoreOptions {
   // "full" syncs the WAL on each group commit (survives power loss); "normal" survives a process
   // crash but not power loss.
@@ -201,6 +209,8 @@ struct StoreOptions {
   double idle_checkpoint_s = 1.0;
   // After a checkpoint resets the WAL, SQLite truncates the file to this size.
   std::int64_t wal_size_limit_bytes = 4 << 20;
+  // A result larger than this is kept in an artifact file beside the database, not in its row.
+  std::size_t result_inline_bytes = 1u << 20;
 };
 
 // What /metrics and /healthz show of the store.
@@ -230,7 +240,15 @@ class Store {
   std::optional<JobRecord> Get(const std::string& id, const Scope& scope);
   // Throws SqliteError on a filter SQLite rejects (the API has validated it first).
   std::vector<JobRecord> List(const ListFilter& filter);
+  // The result's text, read from its artifact file when it has one. Throws SqliteError when the
+  // row names an artifact that is missing or damaged.
   std::optional<std::string> GetResult(const std::string& id, const Scope& scope);
+  // Where the result is, without reading an artifact (GET streams it from its file).
+  std::optional<StoredResult> GetStoredResult(const std::string& id, const Scope& scope);
+  const ResultArtifacts& artifacts() const { return artifacts_; }
+  // The text of a result GetStoredResult found (reads and checks its artifact; throws SqliteError
+  // when the file is missing or damaged).
+  std::string ResultText(StoredResult stored) const;
   // owner: when set, only a job created by that user may change (else kForbidden).
   PatchOutcome Update(const std::string& id, const Scope& scope, const JobPatch& patch,
                       std::optional<std::int64_t> if_version,
@@ -269,15 +287,24 @@ class Store {
     std::optional<std::string> collected;  // sweep children: the collected columns (JSON array)
     // Of `result`, taken by the worker from the document it dumped (else the store parses it).
     std::optional<ResultNumbers> numbers;
+    // Set by StageResult: the artifact file that holds the result (`result` is then empty).
+    std::optional<ArtifactRef> artifact;
   };
   struct FinishOutcome {
     bool finished = false;  // false: the lease was lost, someone else owns the job now
     std::optional<JobRecord> next;
   };
   // Finishes `finish` (if given) and claims the next queued job (if `claim`), in one transaction:
-  // a busy worker costs one commit per job, not two.
-  FinishOutcome FinishAndClaim(const Finish* finish, const std::string& owner, double lease_s,
+  // a busy worker costs one commit per job, not two. Stages the result first (StageResult), so a
+  // finish retried after a failed write does not write its artifact again.
+  FinishOutcome FinishAndClaim(Finish* finish, const std::string& owner, double lease_s,
                                bool claim);
+  // A result over `result_inline_bytes` is written to its artifact file (throws SqliteError as a
+  // failed write does: SQLITE_FULL when the disk is full), and `finish` then names the file.
+  // Call before FinishIn; FinishAndClaim does.
+  void StageResult(Finish& finish);
+  // Removes the artifact of a finish that was not committed (its lease was lost).
+  void DiscardStaged(const Finish& finish);
   static ResultNumbers NumbersOf(const nlohmann::json& result);
   // Each finisher writes only if `owner` still holds the lease; false if it was lost.
   bool Complete(const std::string& id, const std::string& owner, const std::string& result);
@@ -357,9 +384,12 @@ class Store {
     return f(*db);
   }
   void Migrate(Connection& db);
+  // At open: artifact files no results row names (a crash between writing one and committing).
+  void RemoveOrphanArtifacts();
 
   std::string path_;
   StoreOptions options_;
+  ResultArtifacts artifacts_;
   int schema_version_ = 0;
 
   std::unique_ptr<Connection> writer_db_;
@@ -398,7 +428,9 @@ class Store {
 
 // SQLite's online backup of the database at `db_path` into `to_path` (a consistent snapshot, taken
 // while a server may be writing). Throws SqliteError.
-void BackupDatabase(const std::string& db_path, const std::string& to_path);
+// The result artifacts its rows name are copied into the copy's own folder (`<to>.results/`);
+// returns how many.
+int BackupDatabase(const std::string& db_path, const std::string& to_path);
 
 // Wall-clock helpers shared by the store and the service.
 double UnixNow();

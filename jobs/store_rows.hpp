@@ -18,6 +18,8 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner);
 JobRecord ReadJob(const Statement& s);
 // A state column's text as the enum; throws on a name no version of the schema wrote.
 JobState StoredState(const std::string& text);
+// Four columns from `first`: results.result, artifact, artifact_bytes, artifact_sha256.
+StoredResult StoredResultOf(const Statement& s, int first);
 std::optional<JobRecord> SelectJob(Connection& db, const std::string& id, const Scope& scope);
 
 }  // namespace cablessail::jobs

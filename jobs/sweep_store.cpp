@@ -262,15 +262,24 @@ int Store::RetrySweep(const std::string& id) {
 std::optional<ReusableResult> Store::FindReusable(const std::string& spec_hash,
                                                   const std::string& engine_version,
                                                   const std::string& project) {
-  return Read([&](Connection& db) -> std::optional<ReusableResult> {
+  auto found = Read([&](Connection& db) -> std::optional<std::pair<std::string, StoredResult>> {
     auto s = db.Prepare(
-        "SELECT j.id, r.result FROM jobs j JOIN results r ON r.job_seq = j.seq "
+        "SELECT j.id, r.result, r.artifact, r.artifact_bytes, r.artifact_sha256 FROM jobs j "
+        "JOIN results r ON r.job_seq = j.seq "
         "WHERE j.spec_hash = ?1 AND j.engine_version = ?2 AND j.state = 'succeeded' "
         "AND j.reused_from IS NULL AND j.project = ?3 ORDER BY j.seq DESC LIMIT 1");
     s.Bind(1, spec_hash).Bind(2, engine_version).Bind(3, project);
     if (!s.Step()) return std::nullopt;
-    return ReusableResult{s.Text(0), s.Text(1)};
+    return std::pair{s.Text(0), StoredResultOf(s, 1)};
   });
+  if (!found) return std::nullopt;
+  auto& [job_id, stored] = *found;
+  if (!stored.artifact) return ReusableResult{job_id, std::move(stored.text)};
+  // (read outside the snapshot: an artifact never changes). A missing or damaged file is not
+  // reused: the child computes its result again.
+  auto text = artifacts_.Read(*stored.artifact);
+  if (!text) return std::nullopt;
+  return ReusableResult{job_id, std::move(*text)};
 }
 
 }  // namespace cablessail::jobs

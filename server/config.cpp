@@ -60,6 +60,12 @@ const std::map<std::string, std::pair<Setter, std::string>>& ConfigOptions() {
           c.service.max_result_bytes = static_cast<size_t>(ToDouble(v));
         },
         "largest stored result; a bigger one fails its job as result_too_large (67108864)"}},
+      {"result-inline-bytes",
+       {[](Config& c, const std::string& v) {
+          c.store.result_inline_bytes = static_cast<size_t>(ToDouble(v));
+        },
+        "results larger than this are kept in files in <db>.results/, not in the database "
+        "(1048576)"}},
       {"listen-backlog",
        {[](Config& c, const std::string& v) { c.api.listen_backlog = ToInt(v); },
         "connections queued by the kernel before accept (1024)"}},

@@ -113,17 +113,25 @@ int Backup(const std::vector<std::string>& args) {
     std::cerr << "usage: cablessail backup --db PATH --to FILE\n";
     return 2;
   }
-  if (access(to.c_str(), F_OK) == 0) {
-    std::cerr << "cablessail backup: " << to << " exists; not overwriting it\n";
-    return 2;
+  for (const std::string& path : {to, jobs::ResultArtifacts::FolderFor(to)}) {
+    if (access(path.c_str(), F_OK) == 0) {
+      std::cerr << "cablessail backup: " << path << " exists; not overwriting it\n";
+      return 2;
+    }
   }
+  int artifacts = 0;
   try {
-    jobs::BackupDatabase(db, to);
+    artifacts = jobs::BackupDatabase(db, to);
   } catch (const std::exception& e) {
     std::cerr << "cablessail backup: " << e.what() << "\n";
     return 1;
   }
-  std::cout << "backed up " << db << " to " << to << "\n";
+  std::cout << "backed up " << db << " to " << to;
+  if (artifacts > 0) {
+    std::cout << " and " << artifacts << " result file(s) to "
+              << jobs::ResultArtifacts::FolderFor(to);
+  }
+  std::cout << "\n";
   return 0;
 }
 

@@ -13,12 +13,14 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
+#include "jobs/canonical.hpp"
 #include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -177,11 +179,16 @@ class FullDisk {
   bool mounted_ = false;
 };
 
-TEST_F(RobustTest, DiskFullKeepsTheResultAnswers507AndRecovers) {
+// With `args` for the server: the finish of a running job meets a full disk.
+// `check` runs on the database's path before the small disk goes.
+void DiskFullKeepsTheResultAnswers507AndRecovers(
+    const cablessail::testing::TempDir& dir, std::vector<std::string> args,
+    const std::function<void(const std::string&)>& check = nullptr) {
   FullDisk disk(dir.File("small"));
   if (!disk.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (not root?)";
   const std::string small_db = dir.File("small") + "/full.db";
-  ServerProcess server(small_db, {"--workers", "1"});
+  args.insert(args.end(), {"--workers", "1"});
+  ServerProcess server(small_db, args);
   auto c = server.Client();
   // ~0.5 s of prb solves, so the disk fills while it runs.
   const json sweep = {{"kind", "tension_sweep"},
@@ -220,6 +227,25 @@ TEST_F(RobustTest, DiskFullKeepsTheResultAnswers507AndRecovers) {
   ASSERT_EQ(c.Get(("/v1/jobs/" + id + "/result").c_str())->status, 200);
   EXPECT_EQ(Post(c, "/v1/jobs", other)->status, 202);
   EXPECT_EQ(Body(c.Get("/healthz"))["disk_full"], false);
+  if (check) check(small_db);
+}
+
+TEST_F(RobustTest, DiskFullKeepsTheResultAnswers507AndRecovers) {
+  DiskFullKeepsTheResultAnswers507AndRecovers(dir, {});
+}
+
+// The same when the result goes to an artifact file: that write meets the full disk.
+TEST_F(RobustTest, DiskFullWhileWritingAResultArtifactIsRetriedTheSameWay) {
+  DiskFullKeepsTheResultAnswers507AndRecovers(
+      dir, {"--result-inline-bytes", "1000"}, [](const std::string& small_db) {
+        std::error_code ec;
+        int files = 0;
+        for (const auto& e : std::filesystem::directory_iterator(small_db + ".results", ec)) {
+          EXPECT_EQ(e.path().extension(), ".json") << "a temporary file was left: " << e.path();
+          ++files;
+        }
+        EXPECT_EQ(files, 1) << "the one result, written once space came back";
+      });
 }
 
 TEST_F(RobustTest, ChunkedBodiesObeyTheBodyLimit) {
@@ -367,6 +393,71 @@ TEST_F(RobustTest, AResultTooLargeToStoreFailsTheJobOnce) {
   EXPECT_EQ(job["error"]["reason"], "result_too_large");
   std::this_thread::sleep_for(1500ms);
   EXPECT_EQ(Body(c.Get(("/v1/jobs/" + id).c_str()))["attempt"], 1) << "never retried";
+}
+
+// A result over --result-inline-bytes is a file beside the database, streamed on GET with its
+// stored SHA-256 as ETag; tables, compare, a restart and a backup read it as they read a row.
+TEST_F(RobustTest, LargeResultsAreStreamedFromArtifactFiles) {
+  const json sweep = {{"kind", "tension_sweep"},
+                      {"spec",
+                       {{"boom", {{"preset", "solar_cruiser"}}},
+                        {"tension_n", {{"from", 0}, {"to", 60}, {"points", 200}}}}}};
+  std::string a, b, body;
+  {
+    ServerProcess server(db, {"--workers", "1", "--result-inline-bytes", "2000"});
+    auto c = server.Client();
+    a = Body(Post(c, "/v1/jobs", sweep))["id"];
+    json other = sweep;
+    other["spec"]["tension_n"]["points"] = 150;
+    b = Body(Post(c, "/v1/jobs", other))["id"];
+    ASSERT_EQ(WaitFor(c, b, {"succeeded", "failed"})["state"], "succeeded");
+    ASSERT_EQ(WaitFor(c, a, {"succeeded", "failed"})["state"], "succeeded");
+    auto r = c.Get(("/v1/jobs/" + a + "/result").c_str());
+    ASSERT_EQ(r->status, 200);
+    body = r->body;
+    EXPECT_GT(body.size(), 2000u);
+    EXPECT_EQ(json::parse(body)["summary"].is_null(), false);
+    EXPECT_EQ(r->get_header_value("Content-Length"), std::to_string(body.size()));
+    EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+    const std::string etag = r->get_header_value("ETag");
+    EXPECT_EQ(etag, "\"" + jobs::Sha256Hex(body) + "\"");
+    EXPECT_EQ(c.Get(("/v1/jobs/" + a + "/result").c_str(), {{"If-None-Match", etag}})->status, 304);
+    // A byte range of the file (a client resuming a large download).
+    auto part = c.Get(("/v1/jobs/" + a + "/result").c_str(), {{"Range", "bytes=10-19"}});
+    EXPECT_EQ(part->status, 206);
+    EXPECT_EQ(part->body, body.substr(10, 10));
+    auto table = c.Get(("/v1/jobs/" + a + "/result?table=/summary").c_str());
+    EXPECT_EQ(table->status, 200) << table->body;
+    EXPECT_EQ(json::parse(table->body), json::parse(body)["summary"]);
+    auto compare = c.Get(("/v1/compare?ids=" + a + "," + b).c_str());
+    EXPECT_EQ(compare->status, 200) << compare->body;
+    EXPECT_FALSE(Body(compare)["key_results"].empty());
+    std::set<std::string> files;
+    for (const auto& e : std::filesystem::directory_iterator(db + ".results")) {
+      files.insert(e.path().filename());
+    }
+    EXPECT_EQ(files.size(), 2u);
+  }
+  const std::string copy = dir.File("copy.db");
+  ASSERT_EQ(std::system((std::string(CABLESSAIL_BINARY) + " backup --db " + db + " --to " + copy +
+                         " >/dev/null")
+                            .c_str()),
+            0);
+  ServerProcess again(db, {"--workers", "0"});
+  auto c = again.Client();
+  EXPECT_EQ(c.Get(("/v1/jobs/" + a + "/result").c_str())->body, body) << "after a restart";
+  // A file lost on the server is said to be lost, never passed off as a result.
+  for (const auto& e : std::filesystem::directory_iterator(db + ".results")) {
+    if (e.path().filename().string().rfind(a, 0) == 0) std::filesystem::remove(e.path());
+  }
+  auto lost = c.Get(("/v1/jobs/" + a + "/result").c_str());
+  EXPECT_EQ(lost->status, 500);
+  EXPECT_NE(Body(lost)["detail"].get<std::string>().find("missing or damaged"), std::string::npos);
+  EXPECT_TRUE(lost->get_header_value("ETag").empty());
+  again.Stop();
+  ServerProcess restored(copy, {"--workers", "0"});
+  auto rc = restored.Client();
+  EXPECT_EQ(rc.Get(("/v1/jobs/" + a + "/result").c_str())->body, body) << "from the backup";
 }
 
 TEST_F(RobustTest, OnlineBackupRestores) {

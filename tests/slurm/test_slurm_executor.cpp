@@ -5,9 +5,11 @@
 // mid-sweep that re-attaches on restart and runs nothing twice. Skipped only when
 // CABLESSAIL_NO_SLURM is set.
 #include <gtest/gtest.h>
+
 #include <stdlib.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -380,6 +382,26 @@ TEST_F(SlurmExecutorTest, AResultOverTheStoredLimitFailsTheChildOnceAsLocally) {
     EXPECT_EQ(j["attempt"], 1) << "a result too large is not retried";
     EXPECT_EQ(j["error"]["reason"], "result_too_large") << j.dump();
   }
+}
+
+TEST_F(SlurmExecutorTest, LargeResultsFromSlurmAreKeptAsArtifactFilesAsLocally) {
+  const std::string db = dir.File("slurm.db");
+  auto server = Serve(db, {"--result-inline-bytes", "1000"});  // a mission_check result: ~26 kB
+  auto c = server->Client();
+  json body = MarginSweep(3);
+  body["executor"] = "slurm";
+  const std::string id = Post(c, "/v1/sweeps", body)["id"];
+  ASSERT_EQ(WaitForSweep(c, id, {"succeeded", "failed"})["state"], "succeeded");
+  for (const auto& j : Children(c, id)) {
+    const json result = Get(c, "/v1/jobs/" + j["id"].get<std::string>() + "/result");
+    EXPECT_TRUE(result["outcome"] == "pass" || result["outcome"] == "fail") << result.dump();
+  }
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(db + ".results")) {
+    EXPECT_EQ(e.path().extension(), ".json") << e.path();
+    ++files;
+  }
+  EXPECT_EQ(files, 3);
 }
 
 TEST_F(SlurmExecutorTest, AServiceKilledMidSweepReattachesAndRunsNothingTwice) {
