@@ -245,7 +245,7 @@ struct HttpApi::Impl {
          {"Referrer-Policy", "no-referrer"}});
     const auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {
       Dispatch(req, res);
-      LimitCompression(req, res);
+      BeforeWrite(req, res);
     };
     // Bodies are read through our own receiver, so --max-body-bytes holds for chunked bodies too
     // (httplib checks the limit only against Content-Length).
@@ -273,7 +273,7 @@ struct HttpApi::Impl {
       // its own (not const), so the handlers read the body we collected from there.
       const_cast<httplib::Request&>(req).body = std::move(body);
       Dispatch(req, res);
-      LimitCompression(req, res);
+      BeforeWrite(req, res);
     };
     // RFC 9112 §6.3: a request with neither Content-Length nor Transfer-Encoding has an empty
     // body. httplib 0.11 instead reads such a POST until the connection's read timeout (5 s) and
@@ -283,7 +283,7 @@ struct HttpApi::Impl {
       if (req.has_header("Content-Length") || req.has_header("Transfer-Encoding"))
         return httplib::Server::HandlerResponse::Unhandled;
       Dispatch(req, res);
-      LimitCompression(req, res);
+      BeforeWrite(req, res);
       return httplib::Server::HandlerResponse::Handled;
     });
     for (const char* pattern : {".*"}) {
@@ -842,6 +842,18 @@ struct HttpApi::Impl {
       res.status = 304;
       return;
     }
+    const std::int64_t size =
+        artifact ? artifact->bytes : static_cast<std::int64_t>(stored.text.size());
+    if (!RangesSatisfiable(req.ranges, size)) {
+      res.headers.erase("ETag");
+      res.headers.erase("Cache-Control");
+      res.set_header("Content-Range", "bytes */" + std::to_string(size));
+      Problem p = MakeProblem(Code::kRangeNotSatisfiable,
+                              "the result has " + std::to_string(size) +
+                                  " bytes; the Range asks for bytes outside them");
+      p.errors.push_back({"/headers/Range", "lies outside bytes 0-" + std::to_string(size - 1)});
+      return SendProblem(res, p);
+    }
     if (!artifact) {
       res.status = 200;
       res.set_content(stored.text, kJson);
@@ -855,6 +867,24 @@ struct HttpApi::Impl {
     // A Range request (a client resuming a large download): httplib cuts the body to the ranges
     // when the handler answers 206 (416 when they lie outside it).
     if (!req.ranges.empty()) res.status = 206;
+  }
+
+  // What httplib does to a response as it writes it, limited: br is dropped and large bodies go
+  // uncompressed (api/compression.hpp), and a Range header applies only to the 206 the result
+  // route answers. httplib 0.11 slices any body by the request's ranges, whatever the status:
+  // a Range header on GET /v1/jobs/{id} cut its JSON (with 200), and cut a 416 problem to nothing.
+  static void BeforeWrite(const httplib::Request& req, const httplib::Response& res) {
+    LimitCompression(req, res);
+    if (res.status != 206) const_cast<httplib::Request&>(req).ranges.clear();
+  }
+
+  // RFC 9110 §14.1.2: each range is first-last (last may be open) or a suffix (-n, httplib: first
+  // -1); unsatisfiable when it starts past the end or is an empty suffix.
+  static bool RangesSatisfiable(const httplib::Ranges& ranges, std::int64_t size) {
+    return std::all_of(ranges.begin(), ranges.end(), [&](const auto& r) {
+      if (r.first < 0) return r.second > 0 && size > 0;
+      return r.first < size && (r.second < 0 || r.second >= r.first);
+    });
   }
 
   // GET /v1/jobs/{id}/result?table=<pointer>: that part of the result, as CSV when asked for.

@@ -386,6 +386,7 @@ json JobPaths(const json& request_examples, const json& result_examples) {
        {"304", {{"description", "Not modified since the ETag sent in If-None-Match"}}},
        {"404", ProblemResponse("No such job")},
        {"409", ProblemResponse("The job has not succeeded; the problem names its state")},
+       {"416", ProblemResponse("The Range lies outside the result (Content-Range: bytes */size)")},
        {"422", ProblemResponse("?table= names no part of the result, or it is not a table")}},
       {id, IfNoneMatchParam(),
        Param("Range", "header", {{"type", "string"}},

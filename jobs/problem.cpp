@@ -25,6 +25,7 @@ constexpr CodeInfo kCodes[] = {
     {Code::kUriTooLong, 414, "uri-too-long", "Request URI too long"},
     {Code::kUnsupportedMediaType, 415, "unsupported-media-type", "Unsupported media type"},
     {Code::kHeadersTooLarge, 431, "headers-too-large", "Request headers too large"},
+    {Code::kRangeNotSatisfiable, 416, "range-not-satisfiable", "Range not satisfiable"},
     {Code::kUnprocessable, 422, "validation-error", "Request failed validation"},
     {Code::kUnavailable, 503, "unavailable", "Service unavailable"},
     {Code::kInsufficientStorage, 507, "insufficient-storage", "Insufficient storage"},

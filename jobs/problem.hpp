@@ -28,6 +28,7 @@ enum class Code {
   kUriTooLong,
   kUnsupportedMediaType,
   kHeadersTooLarge,
+  kRangeNotSatisfiable,  // a Range header outside the result's bytes
   kUnprocessable,        // well-formed but violates the schema or a rule
   kUnavailable,          // shutting down, or the database cannot be written for now
   kInsufficientStorage,  // the database's disk is full: retry later

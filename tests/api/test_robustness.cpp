@@ -426,6 +426,15 @@ TEST_F(RobustTest, LargeResultsAreStreamedFromArtifactFiles) {
     auto part = c.Get(("/v1/jobs/" + a + "/result").c_str(), {{"Range", "bytes=10-19"}});
     EXPECT_EQ(part->status, 206);
     EXPECT_EQ(part->body, body.substr(10, 10));
+    auto outside = c.Get(("/v1/jobs/" + a + "/result").c_str(), {{"Range", "bytes=99999999-"}});
+    EXPECT_EQ(outside->status, 416);
+    EXPECT_EQ(outside->get_header_value("Content-Range"), "bytes */" + std::to_string(body.size()));
+    EXPECT_EQ(Body(outside)["errors"][0]["path"], "/headers/Range") << outside->body;
+    // Elsewhere a Range header is ignored (httplib would cut any body by it).
+    auto job = c.Get(("/v1/jobs/" + a).c_str(), {{"Range", "bytes=0-9"}});
+    EXPECT_EQ(job->status, 200);
+    EXPECT_EQ(Body(job)["id"], a);
+    EXPECT_EQ(c.Get(("/v1/jobs/" + a + "/result").c_str(), {{"Range", "bytes=x-y"}})->status, 416);
     auto table = c.Get(("/v1/jobs/" + a + "/result?table=/summary").c_str());
     EXPECT_EQ(table->status, 200) << table->body;
     EXPECT_EQ(json::parse(table->body), json::parse(body)["summary"]);
