@@ -26,8 +26,8 @@ const char* kSmallFit =
 void Report(const char* what, std::vector<double> ms) {
   std::sort(ms.begin(), ms.end());
   const auto at = [&](double q) { return ms[static_cast<size_t>(q * (ms.size() - 1))]; };
-  std::printf("%s: n=%zu median=%.3f ms p90=%.3f ms p99=%.3f ms max=%.3f ms\n", what, ms.size(), at(0.5),
-              at(0.9), at(0.99), ms.back());
+  std::printf("%s: n=%zu median=%.3f ms p90=%.3f ms p99=%.3f ms max=%.3f ms\n", what, ms.size(),
+              at(0.5), at(0.9), at(0.99), ms.back());
 }
 
 int Seed(const std::string& db, int n) {
@@ -50,7 +50,8 @@ int Seed(const std::string& db, int n) {
     });
   }
   for (auto& t : threads) t.join();
-  std::printf("seeded %d jobs in %.1f s\n", n, std::chrono::duration<double>(Clock::now() - start).count());
+  std::printf("seeded %d jobs in %.1f s\n", n,
+              std::chrono::duration<double>(Clock::now() - start).count());
   return 0;
 }
 
@@ -80,7 +81,8 @@ int SeedResults(const std::string& db, int n) {
   // The result_numbers index, as the store fills it when a worker finishes a job.
   c.Exec(
       "INSERT OR IGNORE INTO result_numbers (pointer, value, job_seq) SELECT '/' || "
-      "replace(replace(substr(t.fullkey, 3), '\"', ''), '.', '/'), CASE t.type WHEN 'true' THEN 1 WHEN 'false' THEN "
+      "replace(replace(substr(t.fullkey, 3), '\"', ''), '.', '/'), CASE t.type WHEN 'true' THEN 1 "
+      "WHEN 'false' THEN "
       "0 ELSE t.value END, r.job_seq FROM results r, json_tree(r.result) t WHERE t.type IN "
       "('integer', 'real', 'true', 'false') AND t.fullkey GLOB '$.[A-Za-z_\"]*' AND NOT "
       "t.fullkey GLOB '*[^A-Za-z0-9_.\"$]*'");
@@ -146,9 +148,12 @@ int List(int port, int n) {
 
 int main(int argc, char** argv) {
   if (argc == 4 && std::string(argv[1]) == "seed") return Seed(argv[2], std::stoi(argv[3]));
-  if (argc == 4 && std::string(argv[1]) == "latency") return Latency(std::stoi(argv[2]), std::stoi(argv[3]));
-  if (argc == 4 && std::string(argv[1]) == "list") return List(std::stoi(argv[2]), std::stoi(argv[3]));
-  if (argc == 4 && std::string(argv[1]) == "seed-results") return SeedResults(argv[2], std::stoi(argv[3]));
+  if (argc == 4 && std::string(argv[1]) == "latency")
+    return Latency(std::stoi(argv[2]), std::stoi(argv[3]));
+  if (argc == 4 && std::string(argv[1]) == "list")
+    return List(std::stoi(argv[2]), std::stoi(argv[3]));
+  if (argc == 4 && std::string(argv[1]) == "seed-results")
+    return SeedResults(argv[2], std::stoi(argv[3]));
   if ((argc == 5 || argc == 6) && std::string(argv[1]) == "search") {
     return Search(std::stoi(argv[2]), std::stoi(argv[3]), argv[4], argc == 6 ? argv[5] : "");
   }

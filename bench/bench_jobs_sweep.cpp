@@ -139,6 +139,7 @@ json MissionMargins(int n) {
 
 void BM_ChildrenThroughQueue(benchmark::State& state) {
   const int n = 200;
+  double submit_s = 0.0, run_s = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     TempDb db;
@@ -148,8 +149,11 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
     JobService service(store, BuiltinKinds(), options);
     service.Start();
     state.ResumeTiming();
+    const auto t0 = std::chrono::steady_clock::now();
     const auto out = service.SubmitSweep(MissionMargins(n), std::nullopt, Principal::Local());
     const std::string id = std::get<SweepSubmitResult>(out).sweep.id;
+    submit_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto t1 = std::chrono::steady_clock::now();
     for (;;) {
       const auto s = service.GetSweep(id, Principal::Local());
       if (s->counts.succeeded + s->counts.failed == n) break;
@@ -157,12 +161,19 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
       // of the run without the poller taking a core's share from the two workers.
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    run_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     state.PauseTiming();
     service.Stop(1.0);
     state.ResumeTiming();
   }
   state.counters["children_per_s"] =
       benchmark::Counter(n * state.iterations(), benchmark::Counter::kIsRate);
+  // The submission (validation of every point and one transaction) is in the time above; the
+  // workers cannot start before it commits. Its share, to tell queue overhead from it:
+  state.counters["submit_ms"] = 1000.0 * submit_s / static_cast<double>(state.iterations());
+  // From the submission's commit to the last child done: the rate the raw figure below compares
+  // with (it, too, starts from parsed specs).
+  state.counters["queued_children_per_s"] = n * static_cast<double>(state.iterations()) / run_s;
 }
 BENCHMARK(BM_ChildrenThroughQueue)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <limits>
 #include <string_view>
 
 #include "jobs/canonical.hpp"
@@ -300,7 +301,9 @@ CancelOutcome JobService::Cancel(const std::string& id, const Principal& who) {
 }
 
 void JobService::WorkerLoop() {
-  std::optional<Ended> ended;  // the job this worker just ran, to be finished with the next claim
+  std::optional<Ended> ended;      // the job this worker just ran, to be finished
+  std::optional<JobRecord> ahead;  // claimed and registered, not run yet
+  double last_run_s = std::numeric_limits<double>::infinity();  // how long the last job ran
   for (;;) {
     std::uint64_t seen = 0;  // read before claiming, so a submission racing the claim is not missed
     bool claim = false;
@@ -308,45 +311,48 @@ void JobService::WorkerLoop() {
       std::lock_guard lock(mutex_);
       claim = claiming_;
       seen = work_signals_;
-      if (!claim && !ended) return;
-      if (claim)
+      if (!claim && !ended && !ahead) return;
+      if (claim && !ahead)
         ++claims_in_flight_;  // Stop() waits for these too: a just-claimed job gets its grace
+    }
+    if (ahead && claim) {
+      RunAhead(ended, ahead, last_run_s);
+      continue;
+    }
+    if (ahead && !ended) {
+      // Shutting down: the job claimed ahead goes back to the queue, its attempt not counted.
+      ended.emplace();
+      ended->finish.id = ahead->id;
+      ended->finish.state = JobState::kQueued;
+      ended->kind = ahead->kind;
+      ended->label = "requeued";
+      ahead.reset();
     }
     Store::FinishOutcome out;
     bool write_failed = false;
+    std::string given_up;  // a finish that can never be written: its lease is left to expire
     try {
       out = store_.FinishAndClaim(ended ? &ended->finish : nullptr, options_.owner,
                                   options_.lease_s, claim);
     } catch (const std::exception& e) {
       write_failed = true;
-      if (ended && !KeepForRetry(*ended, e)) ended.reset();
+      if (ended && !KeepForRetry(*ended, e)) {
+        given_up = ended->finish.id;
+        ended.reset();
+      }
       if (!ended) std::fprintf(stderr, "cablessail: claim failed: %s\n", e.what());
     }
-    std::shared_ptr<Running> running;
     {
       std::lock_guard lock(mutex_);
       if (claim) --claims_in_flight_;
+      if (!given_up.empty()) running_.erase(given_up);
       // A finish kept for retry stays registered, so the heartbeat keeps renewing its lease.
       if (ended && !write_failed) running_.erase(ended->finish.id);
-      if (out.next) {
-        running = std::make_shared<Running>();
-        running->cancel = out.next->cancel_requested;
-        running_[out.next->id] = running;
-      }
+      if (out.next) Register(*out.next);
       idle_.notify_all();
     }
     if (write_failed) {
-      std::unique_lock lock(mutex_);
-      wake_.wait_for(lock, std::chrono::duration<double>(options_.store_retry_s),
-                     [this] { return abort_running_.load(); });
-      if (ended && abort_running_) {
-        // Shutting down with the disk still full: the lease expires and the job reruns later.
-        std::fprintf(stderr, "cablessail: giving up writing job %s\n", ended->finish.id.c_str());
-        store_.DiscardStaged(ended->finish);
-        running_.erase(ended->finish.id);
-        idle_.notify_all();
-        ended.reset();
-      }
+      if (ended && !WaitToRetry(*ended)) ended.reset();
       continue;
     }
     if (ended) {
@@ -354,14 +360,122 @@ void JobService::WorkerLoop() {
       ended.reset();
     }
     if (out.next) {
-      ended = RunJob(*out.next, running);
+      ahead = std::move(out.next);  // run now (even if a shutdown began: it was claimed before)
+      RunAhead(ended, ahead, last_run_s);
       continue;
     }
-    if (!claim) return;
+    if (!claim) continue;  // (returns at the top once nothing is left to finish)
     std::unique_lock lock(mutex_);
     // Submissions signal; the timeout catches jobs requeued by recovery or other processes.
     wake_.wait_for(lock, std::chrono::milliseconds(250),
                    [&] { return !claiming_ || work_signals_ != seen; });
+  }
+}
+
+std::shared_ptr<JobService::Running> JobService::Register(const JobRecord& job) {
+  auto running = std::make_shared<Running>();
+  running->cancel = job.cancel_requested;
+  running_[job.id] = running;
+  return running;
+}
+
+bool JobService::WaitToRetry(Ended& ended) {
+  std::unique_lock lock(mutex_);
+  wake_.wait_for(lock, std::chrono::duration<double>(options_.store_retry_s),
+                 [this] { return abort_running_.load(); });
+  if (!abort_running_) return true;
+  // Shutting down with the disk still full: the lease expires and the job reruns later.
+  std::fprintf(stderr, "cablessail: giving up writing job %s\n", ended.finish.id.c_str());
+  store_.DiscardStaged(ended.finish);
+  running_.erase(ended.finish.id);
+  idle_.notify_all();
+  return false;
+}
+
+void JobService::RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>& ahead,
+                          double& last_run_s) {
+  const JobRecord job = std::move(*ahead);
+  ahead.reset();
+  std::shared_ptr<Running> running;
+  // While this job runs, the writer finishes the last one and claims the job after this one, so
+  // the worker never waits for a commit. Only for short jobs (the job claimed waits for this one
+  // to end) and while at least one job per worker is queued (none held back from an idle worker).
+  int min_claimable = 0;
+  {
+    std::lock_guard lock(mutex_);
+    running = running_.at(job.id);
+    if (claiming_ && last_run_s < kClaimAheadMaxRunSeconds) {
+      min_claimable = options_.workers;
+      ++claims_in_flight_;
+    }
+  }
+  std::optional<Ended> finishing = std::move(ended);
+  ended.reset();
+  std::optional<Store::PendingFinish> pending;
+  std::exception_ptr write_error;
+  if (finishing || min_claimable > 0) {
+    try {
+      // The job claimed ahead is registered at once: its lease is renewed while this one runs.
+      pending = store_.FinishAndClaimAsync(finishing ? &finishing->finish : nullptr, options_.owner,
+                                           options_.lease_s, min_claimable,
+                                           [this](const JobRecord& claimed) {
+                                             std::lock_guard lock(mutex_);
+                                             Register(claimed);
+                                           });
+    } catch (...) {  // staging a result artifact, or the store closing
+      write_error = std::current_exception();
+    }
+  }
+  ended = RunJob(job, running);
+  last_run_s = ended->seconds;
+  Store::FinishOutcome out;
+  if (pending) {
+    try {
+      out = pending->Get();
+    } catch (...) {
+      write_error = std::current_exception();
+    }
+  }
+  {
+    std::lock_guard lock(mutex_);
+    if (min_claimable > 0) --claims_in_flight_;
+    if (finishing && !write_error) running_.erase(finishing->finish.id);
+    // A claim registered before its commit failed is not ours.
+    if (write_error && pending && pending->claimed()) running_.erase(pending->claimed()->id);
+    idle_.notify_all();
+  }
+  ahead = std::move(out.next);
+  if (!finishing) return;
+  if (!write_error) {
+    metrics_.ObserveJob(finishing->kind, out.finished ? finishing->label : "lost",
+                        finishing->seconds);
+    return;
+  }
+  // The last job's finish was not written: write it now (retrying as the loop does), before
+  // the one that just ran.
+  for (;;) {
+    try {
+      std::rethrow_exception(write_error);
+    } catch (const std::exception& e) {
+      if (!KeepForRetry(*finishing, e)) {
+        std::lock_guard lock(mutex_);
+        running_.erase(finishing->finish.id);  // its lease expires and recovery requeues it
+        return;
+      }
+      if (!WaitToRetry(*finishing)) return;
+    }
+    try {
+      const auto done =
+          store_.FinishAndClaim(&finishing->finish, options_.owner, options_.lease_s, false);
+      std::lock_guard lock(mutex_);
+      running_.erase(finishing->finish.id);
+      idle_.notify_all();
+      metrics_.ObserveJob(finishing->kind, done.finished ? finishing->label : "lost",
+                          finishing->seconds);
+      return;
+    } catch (...) {
+      write_error = std::current_exception();
+    }
   }
 }
 

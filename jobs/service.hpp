@@ -155,6 +155,16 @@ class JobService {
     bool retrying = false;  // its write failed for want of space and is being retried
   };
   Ended RunJob(const JobRecord& job, const std::shared_ptr<Running>& running);
+  // Registers a claimed job as running here (its lease renewed, its cancel seen). Under mutex_.
+  std::shared_ptr<Running> Register(const JobRecord& job);
+  // Runs `ahead` while the writer finishes `ended` and, for short jobs, claims the next one
+  // into `ahead` (the worker never waits for a commit).
+  void RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>& ahead, double& last_run_s);
+  // After a failed finish write: waits store_retry_s; false (and the job given up, its lease left
+  // to expire) when the service is aborting meanwhile.
+  bool WaitToRetry(Ended& ended);
+  // A worker claims ahead only after a job shorter than this.
+  static constexpr double kClaimAheadMaxRunSeconds = 0.5;
   // After a failed finish write: whether to keep `ended` and retry (false: give it up).
   bool KeepForRetry(Ended& ended, const std::exception& error);
 

@@ -545,6 +545,10 @@ void Store::SetBatchDurability(bool durable) {
 }
 
 void Store::Write(WriteOp op, Durability durability) {
+  WriteAsync(std::move(op), durability).get();  // rethrows the op's exception
+}
+
+std::future<void> Store::WriteAsync(WriteOp op, Durability durability) {
   std::future<void> done;
   {
     std::lock_guard lock(write_mutex_);
@@ -553,7 +557,7 @@ void Store::Write(WriteOp op, Durability durability) {
     done = pending_.back().done.get_future();
   }
   write_cv_.notify_one();
-  done.get();  // rethrows the op's exception
+  return done;
 }
 
 void Store::WriterLoop() {
@@ -734,16 +738,25 @@ constexpr const char* kSaturatedSweeps =
     "WHERE q.sweep_id = s.id AND q.state = 'queued') AND s.max_parallel <= (SELECT COUNT(*) FROM "
     "jobs c WHERE c.sweep_id = s.id AND c.state = 'running')";
 
-std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s) {
+std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s,
+                                 int min_claimable) {
   std::optional<JobRecord> claimed;
+  const std::string claimable =
+      "state = 'queued' AND executor = 'local' AND (sweep_id IS NULL OR sweep_id NOT IN (" +
+      std::string(kSaturatedSweeps) + "))";
+  // A claim ahead takes a job only while at least `min_claimable` wait, so it never holds one
+  // back from an idle worker (the count stops at that many: no scan of a long queue).
+  const std::string enough = min_claimable > 1
+                                 ? " AND (SELECT count(*) FROM (SELECT 1 FROM jobs WHERE " +
+                                       claimable + " LIMIT ?4)) >= ?4"
+                                 : "";
   auto s = db.Prepare(
-      std::string("UPDATE jobs SET state = 'running', attempt = attempt + 1, "
-                  "started_at = ?1, lease_owner = ?2, lease_expires_at = ?3, "
-                  "version = version + 1 WHERE seq = (SELECT seq FROM jobs WHERE state = "
-                  "'queued' AND executor = 'local' AND (sweep_id IS NULL OR sweep_id NOT IN (" +
-                  std::string(kSaturatedSweeps) + ")) ORDER BY seq LIMIT 1) RETURNING ") +
-      kJobColumns);
+      "UPDATE jobs SET state = 'running', attempt = attempt + 1, "
+      "started_at = ?1, lease_owner = ?2, lease_expires_at = ?3, "
+      "version = version + 1 WHERE seq = (SELECT seq FROM jobs WHERE " +
+      claimable + " ORDER BY seq LIMIT 1)" + enough + " RETURNING " + kJobColumns);
   s.Bind(1, Rfc3339Now()).Bind(2, owner).Bind(3, UnixNow() + lease_s);
+  if (min_claimable > 1) s.Bind(4, min_claimable);
   if (s.Step()) claimed = ReadJob(s);
   s.Run();
   return claimed;
@@ -753,7 +766,8 @@ std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, doubl
 
 std::optional<JobRecord> Store::ClaimNext(const std::string& owner, double lease_s) {
   std::optional<JobRecord> claimed;
-  Write([&](Connection& db) { claimed = ClaimIn(db, owner, lease_s); }, Durability::kRecoverable);
+  Write([&](Connection& db) { claimed = ClaimIn(db, owner, lease_s, 1); },
+        Durability::kRecoverable);
   return claimed;
 }
 
@@ -826,14 +840,13 @@ void CollectNumbers(const nlohmann::json& v, const std::string& pointer,
   }
 }
 
-void IndexResultNumbers(Connection& db, std::int64_t rowid, const Store::ResultNumbers& numbers) {
+// `job_seq`: the results row's rowid (its INTEGER PRIMARY KEY), so no lookup per number.
+void IndexResultNumbers(Connection& db, std::int64_t job_seq, const Store::ResultNumbers& numbers) {
   for (const auto& [pointer, value] : numbers) {
-    db.Prepare(
-          "INSERT OR IGNORE INTO result_numbers (pointer, value, job_seq) SELECT ?1, ?2, job_seq "
-          "FROM results WHERE rowid = ?3")
+    db.Prepare("INSERT OR IGNORE INTO result_numbers (pointer, value, job_seq) VALUES (?1, ?2, ?3)")
         .Bind(1, pointer)
         .Bind(2, value)
-        .Bind(3, rowid)
+        .Bind(3, job_seq)
         .Run();
   }
 }
@@ -866,16 +879,32 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
 
 Store::FinishOutcome Store::FinishAndClaim(Finish* finish, const std::string& owner, double lease_s,
                                            bool claim) {
+  return FinishAndClaimAsync(finish, owner, lease_s, claim ? 1 : 0).Get();
+}
+
+Store::PendingFinish Store::FinishAndClaimAsync(Finish* finish, const std::string& owner,
+                                                double lease_s, int min_claimable,
+                                                std::function<void(const JobRecord&)> on_claim) {
   if (finish) StageResult(*finish);
-  FinishOutcome out;
-  Write(
-      [&](Connection& db) {
-        if (finish) out.finished = FinishIn(db, *finish, owner);
-        if (claim) out.next = ClaimIn(db, owner, lease_s);
+  PendingFinish pending;
+  pending.store_ = this;
+  pending.finish_ = finish;
+  pending.out_ = std::make_shared<FinishOutcome>();
+  pending.done_ = WriteAsync(
+      [finish, owner, lease_s, min_claimable, on_claim = std::move(on_claim),
+       out = pending.out_](Connection& db) {
+        if (finish) out->finished = FinishIn(db, *finish, owner);
+        if (min_claimable > 0) out->next = ClaimIn(db, owner, lease_s, min_claimable);
+        if (out->next && on_claim) on_claim(*out->next);
       },
       Durability::kRecoverable);
-  if (finish && !out.finished) DiscardStaged(*finish);
-  return out;
+  return pending;
+}
+
+Store::FinishOutcome Store::PendingFinish::Get() {
+  done_.get();  // rethrows the write's error (the staged artifact stays for the retry)
+  if (finish_ && !out_->finished) store_->DiscardStaged(*finish_);
+  return std::move(*out_);
 }
 
 void Store::StageResult(Finish& f) {

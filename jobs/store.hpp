@@ -299,6 +299,27 @@ class Store {
   // finish retried after a failed write does not write its artifact again.
   FinishOutcome FinishAndClaim(Finish* finish, const std::string& owner, double lease_s,
                                bool claim);
+  // The same without waiting: the write is queued and Get() waits for it. `finish` must live until
+  // then. min_claimable: 0 claims nothing, 1 claims a job if any is queued, n > 1 only while at
+  // least n are (a worker claiming ahead leaves enough for the idle ones). `on_claim` runs on the
+  // writer's thread as soon as a job is claimed (before the commit), so the caller can renew its
+  // lease while it still runs another job; it must not call the store.
+  class PendingFinish {
+   public:
+    FinishOutcome Get();  // rethrows the write's error
+    // After Get() threw: the job on_claim was told of, whose claim did not commit, if any.
+    const std::optional<JobRecord>& claimed() const { return out_->next; }
+
+   private:
+    friend class Store;
+    Store* store_ = nullptr;
+    Finish* finish_ = nullptr;
+    std::shared_ptr<FinishOutcome> out_;
+    std::future<void> done_;
+  };
+  PendingFinish FinishAndClaimAsync(Finish* finish, const std::string& owner, double lease_s,
+                                    int min_claimable,
+                                    std::function<void(const JobRecord&)> on_claim = nullptr);
   // A result over `result_inline_bytes` is written to its artifact file (throws SqliteError as a
   // failed write does: SQLITE_FULL when the disk is full), and `finish` then names the file.
   // Call before FinishIn; FinishAndClaim does.
@@ -357,6 +378,7 @@ class Store {
   // fsync, when its batch holds only such writes. Either is safe across a process crash (WAL).
   enum class Durability { kDurable, kRecoverable };
   void Write(WriteOp op, Durability durability = Durability::kDurable);
+  std::future<void> WriteAsync(WriteOp op, Durability durability);
   // Sets the writer's synchronous mode for the next batch (outside a transaction).
   void SetBatchDurability(bool durable);
   void WriterLoop();

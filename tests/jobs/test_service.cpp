@@ -139,6 +139,74 @@ TEST_F(ServiceTest, GracePeriodLetsRunningJobsFinish) {
   EXPECT_EQ(service->Get(id, Principal::Local())->state, JobState::kSucceeded);
 }
 
+// A worker claims the job after the one it runs while short jobs keep coming (it never waits for
+// a commit): the job claimed ahead keeps its lease while a long job runs before it, a shutdown
+// gives it back with its attempt not counted, and it is never taken from an idle worker.
+TEST_F(ServiceTest, AJobClaimedAheadKeepsItsLeaseWhileALongJobRunsBeforeIt) {
+  auto service = MakeService(1, 0.3);  // leases shorter than the long job
+  auto accept = MakeService(0);
+  // Queued before the worker starts, in this order: short jobs, a long one, the one after it.
+  std::vector<std::string> shorts;
+  for (int i = 0; i < 3; ++i) shorts.push_back(Submit(*accept, 1, 1));
+  const std::string long_job = Submit(*accept, 100, 10);  // 1 s, three leases
+  const std::string after = Submit(*accept, 1, 1);
+  service->Start();
+  ASSERT_EQ(WaitFor(*service, long_job, JobState::kRunning).state, JobState::kRunning);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(service->Get(after, Principal::Local())->state, JobState::kRunning)
+      << "claimed ahead while the long job runs";
+  const auto job = WaitFor(*service, after, JobState::kSucceeded);
+  EXPECT_EQ(job.state, JobState::kSucceeded);
+  EXPECT_EQ(job.attempt, 1) << "its lease never expired: it was not recovered and rerun";
+  EXPECT_EQ(service->Get(long_job, Principal::Local())->attempt, 1);
+}
+
+TEST_F(ServiceTest, ShutdownGivesBackAJobClaimedAheadUncounted) {
+  auto service = MakeService(1);
+  std::vector<std::string> ids;
+  for (int i = 0; i < 200; ++i) ids.push_back(Submit(*service, 1, 1));
+  service->Start();
+  ASSERT_EQ(WaitFor(*service, ids[20], JobState::kSucceeded).state, JobState::kSucceeded);
+  service->Stop(0.0);
+  int queued = 0;
+  for (const auto& id : ids) {
+    const auto job = *service->Get(id, Principal::Local());
+    EXPECT_NE(job.state, JobState::kRunning) << id << ": nothing is left running";
+    if (job.state == JobState::kQueued) {
+      ++queued;
+      EXPECT_EQ(job.attempt, 0) << id;
+    }
+  }
+  EXPECT_GT(queued, 0);
+}
+
+TEST(StoreClaimAhead, TakesAJobOnlyWhileEnoughAreQueued) {
+  testing::TempDir dir;
+  Store store(dir.File("jobs.db"));
+  const auto add = [&](int n) {
+    NewJob job;
+    job.kind = "slow";
+    job.spec = "{\"n\":" + std::to_string(n) + "}";
+    job.spec_hash = job.request_hash = job.spec;
+    job.engine_version = "test";
+    job.timeout_s = 60;
+    return store.Insert(job).job.id;
+  };
+  const std::string a = add(1);
+  EXPECT_FALSE(store.FinishAndClaimAsync(nullptr, "w", 10, 2).Get().next)
+      << "one queued, two wanted: left for an idle worker";
+  const std::string b = add(2);
+  std::string told;
+  auto out =
+      store.FinishAndClaimAsync(nullptr, "w", 10, 2, [&](const JobRecord& j) { told = j.id; })
+          .Get();
+  ASSERT_TRUE(out.next);
+  EXPECT_EQ(out.next->id, a) << "oldest first";
+  EXPECT_EQ(told, a) << "on_claim heard of it";
+  EXPECT_FALSE(store.FinishAndClaimAsync(nullptr, "w", 10, 2).Get().next);
+  EXPECT_EQ(store.FinishAndClaimAsync(nullptr, "w", 10, 1).Get().next->id, b);
+}
+
 TEST_F(ServiceTest, AJobOfALostWorkerIsRetriedAfterItsLease) {
   auto accept_only = MakeService(0);
   const auto id = Submit(*accept_only, 2);
