@@ -844,7 +844,9 @@ struct HttpApi::Impl {
     }
     const std::int64_t size =
         artifact ? artifact->bytes : static_cast<std::int64_t>(stored.text.size());
-    if (!RangesSatisfiable(req.ranges, size)) {
+    auto& ranges = const_cast<httplib::Request&>(req).ranges;  // httplib's own, as BeforeWrite
+    const auto kept = SatisfiableRanges(ranges, size);
+    if (!ranges.empty() && kept.empty()) {
       res.headers.erase("ETag");
       res.headers.erase("Cache-Control");
       res.set_header("Content-Range", "bytes */" + std::to_string(size));
@@ -854,6 +856,9 @@ struct HttpApi::Impl {
       p.errors.push_back({"/headers/Range", "lies outside bytes 0-" + std::to_string(size - 1)});
       return SendProblem(res, p);
     }
+    // httplib 0.11 labels each part of a multipart answer from a streamed body "/0" for its
+    // size, so an artifact answers one range at most (a server may ignore Range: RFC 9110 §14.2).
+    ranges = artifact && kept.size() > 1 ? httplib::Ranges{} : kept;
     if (!artifact) {
       res.status = 200;
       res.set_content(stored.text, kJson);
@@ -875,16 +880,27 @@ struct HttpApi::Impl {
   // a Range header on GET /v1/jobs/{id} cut its JSON (with 200), and cut a 416 problem to nothing.
   static void BeforeWrite(const httplib::Request& req, const httplib::Response& res) {
     LimitCompression(req, res);
-    if (res.status != 206) const_cast<httplib::Request&>(req).ranges.clear();
+    auto& request = const_cast<httplib::Request&>(req);
+    if (res.status != 206) request.ranges.clear();
+    // httplib would gzip each range alone, under a Content-Range that counts unencoded bytes.
+    if (res.status == 206) request.headers.erase("Accept-Encoding");
   }
 
-  // RFC 9110 §14.1.2: each range is first-last (last may be open) or a suffix (-n, httplib: first
-  // -1); unsatisfiable when it starts past the end or is an empty suffix.
-  static bool RangesSatisfiable(const httplib::Ranges& ranges, std::int64_t size) {
-    return std::all_of(ranges.begin(), ranges.end(), [&](const auto& r) {
-      if (r.first < 0) return r.second > 0 && size > 0;
-      return r.first < size && (r.second < 0 || r.second >= r.first);
-    });
+  // RFC 9110 §14.1.2: each range is first-last (last open, or past the end: then the last byte)
+  // or a suffix -n (httplib: first -1, second n). The satisfiable ones, clamped to the body (416
+  // only when none is, §15.5.17).
+  static httplib::Ranges SatisfiableRanges(const httplib::Ranges& ranges, std::int64_t size) {
+    httplib::Ranges kept;
+    for (auto r : ranges) {
+      if (r.first < 0) {
+        if (r.second > 0 && size > 0) kept.push_back(r);
+        continue;
+      }
+      if (r.first >= size || (r.second >= 0 && r.second < r.first)) continue;
+      if (r.second >= size) r.second = size - 1;
+      kept.push_back(r);
+    }
+    return kept;
   }
 
   // GET /v1/jobs/{id}/result?table=<pointer>: that part of the result, as CSV when asked for.

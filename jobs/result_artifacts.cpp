@@ -1,5 +1,6 @@
 #include "jobs/result_artifacts.hpp"
 
+#include <fcntl.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -69,6 +70,10 @@ std::optional<std::string> ResultArtifacts::Read(const ArtifactRef& ref) const {
     return std::nullopt;
   }
   return text;
+}
+
+void ResultArtifacts::Touch(const std::string& file) const {
+  if (enabled() && !file.empty()) utimensat(AT_FDCWD, (folder_ + "/" + file).c_str(), nullptr, 0);
 }
 
 void ResultArtifacts::Remove(const std::string& file) const {

@@ -5,7 +5,8 @@
 // The file is written (write, fsync, rename, fsync the folder) before the commit that names it,
 // so a committed row always has its file; a crash in between leaves an unnamed file, which the
 // store removes when it next opens. Files are immutable; the row that names one holds its size and
-// SHA-256 (the result's ETag, and what a reader checks the file against).
+// SHA-256 (the result's ETag). Read() checks both; a GET streams the file checking its size only
+// (hashing tens of megabytes per GET would cost more than sending them).
 #pragma once
 
 #include <cstdint>
@@ -42,6 +43,9 @@ class ResultArtifacts {
   // The artifact's bytes; nullopt when the file is missing or its size or hash differ from the
   // row's (never a damaged result passed on as if it were the computed one).
   std::optional<std::string> Read(const ArtifactRef& ref) const;
+  // Marks a staged artifact as recent, so no store opening meanwhile takes it for an orphan while
+  // its finish is being retried (a full disk can last longer than the orphans' age limit).
+  void Touch(const std::string& file) const;
   // Removes an artifact (its row is gone or was never committed); a missing file is not an error.
   void Remove(const std::string& file) const;
   // Removes files not in `referenced` that are older than `min_age_s` (a younger one may belong

@@ -413,35 +413,75 @@ void JobService::RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>&
   ended.reset();
   std::optional<Store::PendingFinish> pending;
   std::exception_ptr write_error;
+  // The entry the claim ahead registered: a failed commit unregisters exactly that one (another
+  // worker may hold the same job by then).
+  auto registered = std::make_shared<std::shared_ptr<Running>>();
   if (finishing || min_claimable > 0) {
     try {
       // The job claimed ahead is registered at once: its lease is renewed while this one runs.
       pending = store_.FinishAndClaimAsync(finishing ? &finishing->finish : nullptr, options_.owner,
                                            options_.lease_s, min_claimable,
-                                           [this](const JobRecord& claimed) {
+                                           [this, registered](const JobRecord& claimed) {
                                              std::lock_guard lock(mutex_);
-                                             Register(claimed);
+                                             *registered = Register(claimed);
                                            });
     } catch (...) {  // staging a result artifact, or the store closing
       write_error = std::current_exception();
     }
   }
-  ended = RunJob(job, running);
-  last_run_s = ended->seconds;
   Store::FinishOutcome out;
-  if (pending) {
+  bool collected = false;
+  const auto collect = [&] {
+    if (collected || !pending) return;
+    collected = true;
     try {
       out = pending->Get();
     } catch (...) {
       write_error = std::current_exception();
     }
+  };
+  // Once this job has run past the threshold, the job claimed ahead is not held behind it: it
+  // goes back to the queue (its attempt not counted) for an idle worker.
+  bool checked_hold = false;
+  const auto give_back_held = [&](double elapsed_s) {
+    if (checked_hold || min_claimable == 0 || elapsed_s < kClaimAheadMaxRunSeconds) return;
+    checked_hold = true;
+    collect();
+    if (!out.next) return;
+    bool requeued = false;
+    try {
+      requeued = store_.Requeue(out.next->id, options_.owner);
+    } catch (const std::exception& e) {  // still ours: it runs after this one
+      std::fprintf(stderr, "cablessail: could not give back job %s: %s\n", out.next->id.c_str(),
+                   e.what());
+    }
+    if (!requeued) return;
+    std::lock_guard lock(mutex_);
+    running_.erase(out.next->id);
+    out.next.reset();
+    ++work_signals_;
+    wake_.notify_all();
+  };
+  try {
+    ended = RunJob(job, running, give_back_held);
+  } catch (...) {  // (fatal for the worker; the writer must not keep `finishing` meanwhile)
+    collect();
+    std::lock_guard lock(mutex_);
+    if (min_claimable > 0) --claims_in_flight_;
+    throw;
   }
+  last_run_s = ended->seconds;
+  collect();
   {
     std::lock_guard lock(mutex_);
     if (min_claimable > 0) --claims_in_flight_;
-    if (finishing && !write_error) running_.erase(finishing->finish.id);
-    // A claim registered before its commit failed is not ours.
-    if (write_error && pending && pending->claimed()) running_.erase(pending->claimed()->id);
+    // (unless the claim took the same job again: a requeued finish, then claimed once more)
+    const bool reclaimed = out.next && finishing && out.next->id == finishing->finish.id;
+    if (finishing && !write_error && !reclaimed) running_.erase(finishing->finish.id);
+    if (write_error && pending && pending->claimed()) {
+      const auto it = running_.find(pending->claimed()->id);
+      if (it != running_.end() && it->second == *registered) running_.erase(it);
+    }
     idle_.notify_all();
   }
   ahead = std::move(out.next);
@@ -499,7 +539,11 @@ bool JobService::KeepForRetry(Ended& ended, const std::exception& error) {
     p.reason = "error";
     ended.finish.state = JobState::kFailed;
     ended.label = "failed";
+    store_.DiscardStaged(ended.finish);  // a failed job has no result: no row, no file
     ended.finish.result.reset();
+    ended.finish.artifact.reset();
+    ended.finish.numbers.reset();
+    ended.finish.collected.reset();
     ended.finish.error = p.ToJson().dump();
     return true;
   }
@@ -508,8 +552,8 @@ bool JobService::KeepForRetry(Ended& ended, const std::exception& error) {
   return false;  // the lease expires and recovery requeues the job
 }
 
-JobService::Ended JobService::RunJob(const JobRecord& job,
-                                     const std::shared_ptr<Running>& running) {
+JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr<Running>& running,
+                                     const std::function<void(double)>& while_running) {
   const auto start = std::chrono::steady_clock::now();
   const auto deadline =
       start + std::chrono::duration<double>(std::min(job.timeout_s, options_.max_timeout_s));
@@ -533,6 +577,9 @@ JobService::Ended JobService::RunJob(const JobRecord& job,
     context.mission_memo = &mission_memo_;
     context.progress = [&](double fraction) {
       running->progress = std::clamp(fraction, 0.0, 1.0);
+      if (while_running)
+        while_running(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       if (std::chrono::steady_clock::now() > deadline) timed_out = true;
       return !(running->cancel || abort_running_ || timed_out);
     };
@@ -587,9 +634,11 @@ void JobService::HeartbeatLoop() {
     std::map<std::string, std::string> live;
     {
       std::unique_lock lock(mutex_);
-      wake_.wait_for(lock, std::chrono::duration<double>(options_.heartbeat_s),
-                     [this] { return abort_running_ || (!claiming_ && running_.empty()); });
-      if (!claiming_ && running_.empty()) return;
+      wake_.wait_for(lock, std::chrono::duration<double>(options_.heartbeat_s), [this] {
+        return abort_running_ || (!claiming_ && running_.empty() && claims_in_flight_ == 0);
+      });
+      // (a claim in flight may still register a job whose lease needs renewing)
+      if (!claiming_ && running_.empty() && claims_in_flight_ == 0) return;
       for (const auto& [id, r] : running_) {
         progress[id] = r->progress;
         std::lock_guard live_lock(r->live_mutex);

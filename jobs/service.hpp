@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -154,7 +155,9 @@ class JobService {
     double seconds = 0.0;
     bool retrying = false;  // its write failed for want of space and is being retried
   };
-  Ended RunJob(const JobRecord& job, const std::shared_ptr<Running>& running);
+  // while_running(seconds since start) is called at each progress report.
+  Ended RunJob(const JobRecord& job, const std::shared_ptr<Running>& running,
+               const std::function<void(double)>& while_running = nullptr);
   // Registers a claimed job as running here (its lease renewed, its cancel seen). Under mutex_.
   std::shared_ptr<Running> Register(const JobRecord& job);
   // Runs `ahead` while the writer finishes `ended` and, for short jobs, claims the next one

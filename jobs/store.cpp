@@ -908,8 +908,8 @@ Store::FinishOutcome Store::PendingFinish::Get() {
 }
 
 void Store::StageResult(Finish& f) {
-  if (!f.result || f.artifact || f.result->size() <= options_.result_inline_bytes ||
-      !artifacts_.enabled()) {
+  if (f.artifact) return artifacts_.Touch(f.artifact->file);  // a retry: written already
+  if (!f.result || f.result->size() <= options_.result_inline_bytes || !artifacts_.enabled()) {
     return;
   }
   if (!f.numbers) f.numbers = NumbersOf(nlohmann::json::parse(*f.result));

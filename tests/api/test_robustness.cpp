@@ -435,6 +435,20 @@ TEST_F(RobustTest, LargeResultsAreStreamedFromArtifactFiles) {
     EXPECT_EQ(job->status, 200);
     EXPECT_EQ(Body(job)["id"], a);
     EXPECT_EQ(c.Get(("/v1/jobs/" + a + "/result").c_str(), {{"Range", "bytes=x-y"}})->status, 416);
+    // A last byte past the end means the end; unsatisfiable ranges beside a good one are dropped;
+    // several ranges of a file get the whole result (httplib cannot label streamed parts).
+    auto tail = c.Get(("/v1/jobs/" + a + "/result").c_str(), {{"Range", "bytes=5-99999999"}});
+    EXPECT_EQ(tail->status, 206);
+    EXPECT_EQ(tail->body, body.substr(5));
+    EXPECT_EQ(tail->get_header_value("Content-Range"),
+              "bytes 5-" + std::to_string(body.size() - 1) + "/" + std::to_string(body.size()));
+    auto mixed = c.Get(("/v1/jobs/" + a + "/result").c_str(), {{"Range", "bytes=0-9,99999999-"}});
+    EXPECT_EQ(mixed->status, 206);
+    EXPECT_EQ(mixed->body, body.substr(0, 10));
+    auto several = c.Get(("/v1/jobs/" + a + "/result").c_str(), {{"Range", "bytes=0-1,5-6"}});
+    EXPECT_EQ(several->status, 200);
+    EXPECT_EQ(several->body, body);
+    EXPECT_TRUE(several->get_header_value("Content-Encoding").empty());
     auto table = c.Get(("/v1/jobs/" + a + "/result?table=/summary").c_str());
     EXPECT_EQ(table->status, 200) << table->body;
     EXPECT_EQ(json::parse(table->body), json::parse(body)["summary"]);

@@ -140,24 +140,27 @@ TEST_F(ServiceTest, GracePeriodLetsRunningJobsFinish) {
 }
 
 // A worker claims the job after the one it runs while short jobs keep coming (it never waits for
-// a commit): the job claimed ahead keeps its lease while a long job runs before it, a shutdown
-// gives it back with its attempt not counted, and it is never taken from an idle worker.
-TEST_F(ServiceTest, AJobClaimedAheadKeepsItsLeaseWhileALongJobRunsBeforeIt) {
+// a commit). The job claimed ahead keeps its lease while it waits, and is given back to the queue
+// (attempt not counted) once the job before it has run past 0.5 s; a shutdown gives it back too.
+TEST_F(ServiceTest, AJobClaimedAheadIsGivenBackWhenTheJobBeforeItRunsLong) {
   auto service = MakeService(1, 0.3);  // leases shorter than the long job
   auto accept = MakeService(0);
   // Queued before the worker starts, in this order: short jobs, a long one, the one after it.
-  std::vector<std::string> shorts;
-  for (int i = 0; i < 3; ++i) shorts.push_back(Submit(*accept, 1, 1));
-  const std::string long_job = Submit(*accept, 100, 10);  // 1 s, three leases
+  for (int i = 0; i < 3; ++i) Submit(*accept, 1, 1);
+  const std::string long_job = Submit(*accept, 150, 10);  // 1.5 s, five leases
   const std::string after = Submit(*accept, 1, 1);
   service->Start();
   ASSERT_EQ(WaitFor(*service, long_job, JobState::kRunning).state, JobState::kRunning);
-  std::this_thread::sleep_for(200ms);
-  EXPECT_EQ(service->Get(after, Principal::Local())->state, JobState::kRunning)
-      << "claimed ahead while the long job runs";
+  std::this_thread::sleep_for(150ms);
+  auto held = *service->Get(after, Principal::Local());
+  EXPECT_EQ(held.state, JobState::kRunning) << "claimed ahead while the long job starts";
+  std::this_thread::sleep_for(700ms);  // past the lease (0.3 s) and the 0.5 s hold
+  held = *service->Get(after, Principal::Local());
+  EXPECT_EQ(held.state, JobState::kQueued) << "given back for an idle worker";
+  EXPECT_EQ(held.attempt, 0) << "its claim not counted";
   const auto job = WaitFor(*service, after, JobState::kSucceeded);
   EXPECT_EQ(job.state, JobState::kSucceeded);
-  EXPECT_EQ(job.attempt, 1) << "its lease never expired: it was not recovered and rerun";
+  EXPECT_EQ(job.attempt, 1) << "never recovered from an expired lease and rerun";
   EXPECT_EQ(service->Get(long_job, Principal::Local())->attempt, 1);
 }
 
