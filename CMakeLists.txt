@@ -13,11 +13,12 @@ option(CABLESSAIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSan
 option(CABLESSAIL_BUILD_TESTS "Build the test suite" ON)
 option(CABLESSAIL_BUILD_BENCH "Build the benchmarks" ON)
 option(CABLESSAIL_FUZZ "Build the libFuzzer target tests/fuzz (needs clang)" OFF)
-# Unity build of the three libraries: each compiles its sources in batches of 8, so the JSON,
-# Eigen and HTTP headers and their template instances are compiled once per batch instead of once
-# per file (the server alone: 484 -> 236 s of compiler time). scripts/serve.sh and the Release
-# stage of .ci/run use it (a bare machine serves sooner, and CI tests what serve builds); the
-# sanitizer stage and day-to-day builds keep one object per file for fast incremental rebuilds.
+# Unity build of the three libraries and the server: each compiles its sources in batches of 8,
+# so the JSON, Eigen and HTTP headers and their template instances are compiled once per batch
+# instead of once per file (the server alone: 484 -> 236 s of compiler time). scripts/serve.sh
+# and the Release stage of .ci/run use it (a bare machine serves sooner, and CI tests what serve
+# builds); the sanitizer stage and day-to-day builds keep one object per file for fast
+# incremental rebuilds.
 option(CABLESSAIL_UNITY_BUILD "Compile the libraries in unity batches" OFF)
 # Static libraries do not link: their objects need not wait for the libraries they use.
 set(CMAKE_OPTIMIZE_DEPENDENCIES ON)
@@ -88,9 +89,10 @@ target_link_libraries(cablessail_api PUBLIC cablessail_jobs PkgConfig::HTTPLIB O
 set_target_properties(cablessail_engine cablessail_jobs cablessail_api PROPERTIES
                       UNITY_BUILD ${CABLESSAIL_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 # httplib.h includes <resolv.h>, whose `_res` macro breaks Eigen's headers read after it in the
-# same unity batch: Eigen comes first in every batch.
+# same unity batch: Eigen comes first in every batch that may include both (api and the server).
+set(EIGEN_BEFORE_HTTPLIB "#include <Eigen/Dense>")
 set_target_properties(cablessail_api PROPERTIES UNITY_BUILD_CODE_BEFORE_INCLUDE
-                                               "#include <Eigen/Dense>")
+                                               "${EIGEN_BEFORE_HTTPLIB}")
 # The OpenAPI document is built once at start-up from large JSON initialiser lists: optimising
 # them buys nothing at run time and costs a third of their compile time. (Per-file options also
 # keep them out of the unity batches, so they compile beside them.)
@@ -111,7 +113,7 @@ set_source_files_properties(api/static_assets.cpp PROPERTIES COMPILE_DEFINITIONS
 add_executable(cablessail server/main.cpp server/config.cpp server/client.cpp server/admin.cpp)
 target_link_libraries(cablessail PRIVATE cablessail_api)
 set_target_properties(cablessail PROPERTIES UNITY_BUILD ${CABLESSAIL_UNITY_BUILD}
-                                            UNITY_BUILD_CODE_BEFORE_INCLUDE "#include <Eigen/Dense>")
+                                            UNITY_BUILD_CODE_BEFORE_INCLUDE "${EIGEN_BEFORE_HTTPLIB}")
 if(CABLESSAIL_UNITY_BUILD)
   target_precompile_headers(cablessail REUSE_FROM cablessail_api)
 endif()

@@ -167,7 +167,10 @@ void SlurmExecutor::Tick() {
   if (jobs) {
     last_jobs_ = *jobs;
     bool pending = false;
-    for (const auto& [id, job] : *jobs) pending |= job.state == "PENDING";
+    // (tasks held by the array's %K throttle wait for a sibling to end, not for the scheduler to
+    // place them: they do not keep the fast poll going)
+    for (const auto& [id, job] : *jobs)
+      pending |= job.state == "PENDING" && job.reason != "JobArrayTaskLimit";
     if (!pending) fast_poll_until_ = {};
   }
   const auto start = std::chrono::steady_clock::now();
