@@ -836,9 +836,13 @@ struct HttpApi::Impl {
     const auto& artifact = stored.artifact;
     const std::string etag =
         "\"" + (artifact ? artifact->sha256 : jobs::Sha256Hex(stored.text)) + "\"";
-    res.set_header("ETag", etag);
-    res.set_header("Cache-Control", "private, max-age=31536000, immutable");
+    // (on a result sent or not modified only, never on a problem)
+    const auto cacheable = [&] {
+      res.set_header("ETag", etag);
+      res.set_header("Cache-Control", "private, max-age=31536000, immutable");
+    };
     if (req.get_header_value("If-None-Match") == etag) {
+      cacheable();
       res.status = 304;
       return;
     }
@@ -847,8 +851,6 @@ struct HttpApi::Impl {
     auto& ranges = const_cast<httplib::Request&>(req).ranges;  // httplib's own, as BeforeWrite
     const auto kept = SatisfiableRanges(ranges, size);
     if (!ranges.empty() && kept.empty()) {
-      res.headers.erase("ETag");
-      res.headers.erase("Cache-Control");
       res.set_header("Content-Range", "bytes */" + std::to_string(size));
       Problem p = MakeProblem(Code::kRangeNotSatisfiable,
                               "the result has " + std::to_string(size) +
@@ -863,14 +865,13 @@ struct HttpApi::Impl {
       res.status = 200;
       res.set_content(stored.text, kJson);
     } else if (!StreamArtifact(service.artifacts(), *artifact, res)) {
-      res.headers.erase("ETag");
-      res.headers.erase("Cache-Control");
       SendProblem(res, MakeProblem(Code::kInternal, "the result file " + artifact->file +
                                                         " is missing or damaged on the server"));
       return;
     }
+    cacheable();
     // A Range request (a client resuming a large download): httplib cuts the body to the ranges
-    // when the handler answers 206 (416 when they lie outside it).
+    // when the handler answers 206.
     if (!req.ranges.empty()) res.status = 206;
   }
 

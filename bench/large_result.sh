@@ -38,7 +38,7 @@ run() {  # $1: label, $2: --result-inline-bytes
   files=$(du -sk "$dir"/db* | awk '{s += $1} END {print s}')
   # The finish, as the store saw it: the worker's wall time is in the result, the job's
   # started→finished span in the resource; their difference is dump + store of the result.
-  python3 - "$label_prefix$1" "$job" "$dir/result" "$gets" "$rss" "$files" "$bytes" <<'PY'
+  python3 - "$1" "$job" "$dir/result" "$gets" "$rss" "$files" "$bytes" <<'PY'
 import json, sys, datetime
 label, job, result_path, gets, rss, files, size = sys.argv[1:]
 job = json.loads(job)
@@ -53,6 +53,5 @@ PY
   wait "$pid" 2>/dev/null || true
 }
 
-label_prefix=
 run inline 1000000000
 run artifact 1048576

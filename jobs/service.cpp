@@ -491,30 +491,32 @@ void JobService::RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>&
                         finishing->seconds);
     return;
   }
-  // The last job's finish was not written: write it now (retrying as the loop does), before
-  // the one that just ran.
+  // The last job's finish was not written: write it now, before the one that just ran.
+  FinishWithRetries(*finishing, write_error);
+}
+
+void JobService::FinishWithRetries(Ended& ended, std::exception_ptr error) {
   for (;;) {
     try {
-      std::rethrow_exception(write_error);
+      std::rethrow_exception(error);
     } catch (const std::exception& e) {
-      if (!KeepForRetry(*finishing, e)) {
+      if (!KeepForRetry(ended, e)) {
         std::lock_guard lock(mutex_);
-        running_.erase(finishing->finish.id);  // its lease expires and recovery requeues it
+        running_.erase(ended.finish.id);  // its lease expires and recovery requeues it
         return;
       }
-      if (!WaitToRetry(*finishing)) return;
+      if (!WaitToRetry(ended)) return;
     }
     try {
       const auto done =
-          store_.FinishAndClaim(&finishing->finish, options_.owner, options_.lease_s, false);
+          store_.FinishAndClaim(&ended.finish, options_.owner, options_.lease_s, false);
       std::lock_guard lock(mutex_);
-      running_.erase(finishing->finish.id);
+      running_.erase(ended.finish.id);
       idle_.notify_all();
-      metrics_.ObserveJob(finishing->kind, done.finished ? finishing->label : "lost",
-                          finishing->seconds);
+      metrics_.ObserveJob(ended.kind, done.finished ? ended.label : "lost", ended.seconds);
       return;
     } catch (...) {
-      write_error = std::current_exception();
+      error = std::current_exception();
     }
   }
 }

@@ -163,6 +163,9 @@ class JobService {
   // Runs `ahead` while the writer finishes `ended` and, for short jobs, claims the next one
   // into `ahead` (the worker never waits for a commit).
   void RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>& ahead, double& last_run_s);
+  // Writes `ended` after its finish failed with `error`, retrying as the worker loop does (given
+  // up when the error can never succeed, or when the service aborts meanwhile).
+  void FinishWithRetries(Ended& ended, std::exception_ptr error);
   // After a failed finish write: waits store_retry_s; false (and the job given up, its lease left
   // to expire) when the service is aborting meanwhile.
   bool WaitToRetry(Ended& ended);

@@ -691,9 +691,9 @@ std::optional<StoredResult> Store::GetStoredResult(const std::string& id, const 
     // A reused sweep child links to the job that computed its result.
     Sql sql;
     sql.Add(
-        "SELECT r.result, r.artifact, r.artifact_bytes, r.artifact_sha256 FROM jobs j JOIN "
-        "results r ON r.job_seq = COALESCE((SELECT o.seq FROM jobs o WHERE o.id = j.reused_from), "
-        "j.seq) WHERE j.id = ?",
+        std::string("SELECT ") + kStoredResultColumns +
+            " FROM jobs j JOIN results r ON r.job_seq = COALESCE((SELECT o.seq FROM jobs o WHERE "
+            "o.id = j.reused_from), j.seq) WHERE j.id = ?",
         id);
     AddScope(sql, scope, "j.project");
     auto s = db.Prepare(sql.text());

@@ -18,7 +18,10 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner);
 JobRecord ReadJob(const Statement& s);
 // A state column's text as the enum; throws on a name no version of the schema wrote.
 JobState StoredState(const std::string& text);
-// Four columns from `first`: results.result, artifact, artifact_bytes, artifact_sha256.
+// The results columns StoredResultOf reads, for a results table aliased `r`.
+inline constexpr const char* kStoredResultColumns =
+    "r.result, r.artifact, r.artifact_bytes, r.artifact_sha256";
+// Those four columns, from `first` on.
 StoredResult StoredResultOf(const Statement& s, int first);
 std::optional<JobRecord> SelectJob(Connection& db, const std::string& id, const Scope& scope);
 

@@ -263,11 +263,11 @@ std::optional<ReusableResult> Store::FindReusable(const std::string& spec_hash,
                                                   const std::string& engine_version,
                                                   const std::string& project) {
   auto found = Read([&](Connection& db) -> std::optional<std::pair<std::string, StoredResult>> {
-    auto s = db.Prepare(
-        "SELECT j.id, r.result, r.artifact, r.artifact_bytes, r.artifact_sha256 FROM jobs j "
-        "JOIN results r ON r.job_seq = j.seq "
-        "WHERE j.spec_hash = ?1 AND j.engine_version = ?2 AND j.state = 'succeeded' "
-        "AND j.reused_from IS NULL AND j.project = ?3 ORDER BY j.seq DESC LIMIT 1");
+    auto s =
+        db.Prepare(std::string("SELECT j.id, ") + kStoredResultColumns +
+                   " FROM jobs j JOIN results r ON r.job_seq = j.seq "
+                   "WHERE j.spec_hash = ?1 AND j.engine_version = ?2 AND j.state = 'succeeded' "
+                   "AND j.reused_from IS NULL AND j.project = ?3 ORDER BY j.seq DESC LIMIT 1");
     s.Bind(1, spec_hash).Bind(2, engine_version).Bind(3, project);
     if (!s.Step()) return std::nullopt;
     return std::pair{s.Text(0), StoredResultOf(s, 1)};

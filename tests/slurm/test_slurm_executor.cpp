@@ -71,6 +71,11 @@ std::vector<json> Children(httplib::Client& c, const std::string& sweep) {
   return page.is_null() ? std::vector<json>{} : page["items"].get<std::vector<json>>();
 }
 
+// A child's result (child: an item of Children()).
+json ChildResult(httplib::Client& c, const json& child) {
+  return Get(c, "/v1/jobs/" + child["id"].get<std::string>() + "/result");
+}
+
 // Slurm id → state and node of every task named "cablessail" (squeue keeps ended ones a while).
 std::map<std::string, std::pair<std::string, std::string>> SlurmTasks() {
   std::map<std::string, std::pair<std::string, std::string>> out;
@@ -357,7 +362,7 @@ TEST_F(SlurmExecutorTest, ATruncatedResultFileIsNeverIngested) {
   ASSERT_EQ(WaitForSweep(c, id, {"succeeded", "failed"})["state"], "succeeded");
   for (const auto& j : Children(c, id)) {
     EXPECT_EQ(j["attempt"], 2) << "the truncated first result must not count";
-    const json result = Get(c, "/v1/jobs/" + j["id"].get<std::string>() + "/result");
+    const json result = ChildResult(c, j);
     EXPECT_TRUE(result["outcome"] == "pass" || result["outcome"] == "fail") << result.dump();
   }
   const std::string log = ServerLog();
@@ -393,7 +398,7 @@ TEST_F(SlurmExecutorTest, LargeResultsFromSlurmAreKeptAsArtifactFilesAsLocally) 
   const std::string id = Post(c, "/v1/sweeps", body)["id"];
   ASSERT_EQ(WaitForSweep(c, id, {"succeeded", "failed"})["state"], "succeeded");
   for (const auto& j : Children(c, id)) {
-    const json result = Get(c, "/v1/jobs/" + j["id"].get<std::string>() + "/result");
+    const json result = ChildResult(c, j);
     EXPECT_TRUE(result["outcome"] == "pass" || result["outcome"] == "fail") << result.dump();
   }
   int files = 0;
@@ -510,8 +515,7 @@ TEST_F(SlurmExecutorTest, ASlurmdKilledMidArrayRequeuesItsChildrenAndTheyFinish)
   for (const auto& j : Children(c, id)) {
     EXPECT_EQ(j["attempt"], 2) << "resubmitted once";
     EXPECT_EQ(tasks.count(j["slurm_job_id"]), 0u) << "ran under a new Slurm id";
-    EXPECT_TRUE(
-        Get(c, "/v1/jobs/" + j["id"].get<std::string>() + "/result")["summary"].is_string());
+    EXPECT_TRUE(ChildResult(c, j)["summary"].is_string());
   }
   EXPECT_NE(ServerLog().find("after a node failure"), std::string::npos) << ServerLog();
 }
