@@ -36,6 +36,36 @@ jobs::ProcessResult Cmd(const std::vector<std::string>& argv, double timeout_s =
   return jobs::RunProcess(argv, timeout_s);
 }
 
+// The processes of our Slurm tasks: each task's slurmstepd, everything under it, and any
+// run-chunk on the shared folder (orphaned when its stepd died first).
+std::vector<pid_t> OurTaskProcesses(const std::string& job_ids, const std::string& shared) {
+  std::map<pid_t, pid_t> parent;
+  std::set<pid_t> ours;
+  std::istringstream procs(Cmd({"ps", "-eo", "pid=,ppid=,args="}).out);
+  for (std::string line; std::getline(procs, line);) {
+    std::istringstream fields(line);
+    pid_t pid = 0, ppid = 0;
+    if (!(fields >> pid >> ppid)) continue;
+    parent[pid] = ppid;
+    bool mine = line.find("run-chunk " + shared) != std::string::npos;
+    std::istringstream jobs(job_ids);
+    for (std::string job; jobs >> job;) {
+      mine |= line.find("slurmstepd: [" + job + ".") != std::string::npos;
+    }
+    if (mine) ours.insert(pid);
+  }
+  std::vector<pid_t> out;
+  for (const auto& [pid, ppid] : parent) {
+    for (pid_t up = pid; up > 1; up = parent.count(up) ? parent[up] : 0) {
+      if (ours.count(up)) {
+        out.push_back(pid);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 json Post(httplib::Client& c, const std::string& path, const json& body, int* status = nullptr) {
   auto r = c.Post(path.c_str(), body.dump(), "application/json");
   if (!r) return nullptr;
@@ -494,20 +524,25 @@ TEST_F(SlurmExecutorTest, ASlurmdKilledMidArrayRequeuesItsChildrenAndTheyFinish)
   pid_file >> slurmd;
   ASSERT_GT(slurmd, 0);
   const auto ids = Cmd({"squeue", "-h", "-r", "-n", "cablessail", "-o", "%A"});
-  std::vector<std::string> kill = {"kill", "-9", std::to_string(slurmd)};
-  const auto ps = Cmd({"ps", "-eo", "pid=,args="});
-  std::istringstream procs(ps.out);
-  for (std::string line; std::getline(procs, line);) {
-    // The tasks' slurmstepd and the run-chunk processes (n1 is blocked: all of ours are on n2).
-    bool ours = line.find("run-chunk " + dir.File("shared")) != std::string::npos;
-    std::istringstream jobs(ids.out);
-    for (std::string job; jobs >> job;) {
-      ours |= line.find("slurmstepd: [" + job + ".") != std::string::npos;
+  ASSERT_TRUE(Cmd({"kill", "-9", std::to_string(slurmd)}).ok());
+  // A slurmstepd outlives its slurmd, and the batch shell may not have exec'd run-chunk yet
+  // when we look, so one ps snapshot can miss a task that then finishes. Kill our stepds and
+  // every process below them, and look again until two scans in a row find nothing.
+  int killed = 0;
+  for (int quiet = 0, scan = 0; quiet < 2 && scan < 50; ++scan) {
+    const auto victims = OurTaskProcesses(ids.out, dir.File("shared"));
+    if (victims.empty()) {
+      ++quiet;
+    } else {
+      quiet = 0;
+      std::vector<std::string> kill = {"kill", "-9"};
+      for (const pid_t pid : victims) kill.push_back(std::to_string(pid));
+      Cmd(kill);  // some may have exited meanwhile
+      killed += static_cast<int>(victims.size());
     }
-    if (ours) kill.push_back(std::to_string(std::stol(line)));
+    std::this_thread::sleep_for(200ms);
   }
-  ASSERT_GE(kill.size(), 5u) << ps.out;  // slurmd, two stepd, two run-chunk
-  ASSERT_TRUE(Cmd(kill).ok());
+  ASSERT_GE(killed, 4) << "two stepds and two run-chunks on n2";
   n1_busy.Release();
   const json s = WaitForSweep(c, id, {"succeeded", "failed"}, 150s);
   Cmd({"bash", std::string(CABLESSAIL_SOURCE_DIR) + "/deploy/slurm/up.sh"}, 120);  // n2 back
