@@ -391,6 +391,7 @@ struct CurveSamples {
   std::optional<double> largest_solvable;
   std::string fail_message;  // the statics' message at the first failed point
   double max_torque = 0.0, x_at_max = 0.0;
+  double undeformed_normal_force_n = 0.0;  // the case's Fn0, the loss column's reference
 };
 
 namespace {
@@ -465,9 +466,82 @@ std::string LargestSolvableNote(const Inversion& inv, const CurveSamples& c) {
   return m.str();
 }
 
-// Brent in the first bracket of torque(x) = target on the sampled curve.
+// The Lagrange polynomial through nodes xs[lo, lo + n) in barycentric form (Berrut & Trefethen,
+// SIAM Review 46, 2004): stable for the few unevenly spaced nodes it gets here.
+class LocalInterpolant {
+ public:
+  LocalInterpolant(const std::vector<double>& xs, size_t lo, size_t n)
+      : x_(xs.begin() + lo, xs.begin() + lo + n), w_(n, 1.0), lo_(lo) {
+    for (size_t j = 0; j < n; ++j)
+      for (size_t m = 0; m < n; ++m)
+        if (m != j) w_[j] /= x_[j] - x_[m];
+  }
+  // The polynomial through (xs[lo + j], ys[lo + j]) at z.
+  double operator()(const std::vector<double>& ys, double z) const {
+    double num = 0.0, den = 0.0;
+    for (size_t j = 0; j < x_.size(); ++j) {
+      if (z == x_[j]) return ys[lo_ + j];
+      const double t = w_[j] / (z - x_[j]);
+      num += t * ys[lo_ + j];
+      den += t;
+    }
+    return num / den;
+  }
+
+ private:
+  std::vector<double> x_, w_;
+  size_t lo_;
+};
+
+constexpr size_t kInterpolationNodes = 8;  // degree 7, checked against degree 6
+
+// The first crossing of torque = target in the curve's bracket [xs[k-1], xs[k]], solved on the
+// local interpolants of the curve (no model evaluation). Accepted when the degree-7 and degree-6
+// roots agree to a tenth of x_tol; nullopt otherwise (too few points, a curve that is not smooth
+// there), and the caller runs Brent.
+std::optional<Inversion> InvertOnTheCurve(const CurveSamples& c, size_t k, double target,
+                                          double x_tol) {
+  const size_t n = kInterpolationNodes, count = c.xs.size();
+  if (count < n) return std::nullopt;
+  auto window = [&](size_t nodes) {
+    const size_t centred = k - 1 >= (nodes - 2) / 2 ? k - 1 - (nodes - 2) / 2 : 0;
+    return std::min(centred, count - nodes);
+  };
+  auto root_of = [&](const LocalInterpolant& p) {
+    const double span = c.xs[k] - c.xs[k - 1];
+    return FindRootBrent([&](double x) { return p(c.torques, x) - target; }, c.xs[k - 1], c.xs[k],
+                         c.torques[k - 1] - target, c.torques[k] - target, 1e-13 * span);
+  };
+  const LocalInterpolant fine(c.xs, window(n), n), coarse(c.xs, window(n - 1), n - 1);
+  const auto x_fine = root_of(fine), x_coarse = root_of(coarse);
+  const double estimate = std::abs(x_fine.x - x_coarse.x);
+  if (!x_fine.converged || !x_coarse.converged || !(estimate <= 0.1 * x_tol)) return std::nullopt;
+  Inversion out;
+  out.reachable = true;
+  out.x = x_fine.x;
+  // The row's columns at the root by the same polynomial (the actuation is exact by construction).
+  const size_t columns = c.rows.front().size();
+  std::vector<double> column(count);
+  out.at_x.row.assign(columns, 0.0);
+  out.at_x.row[0] = out.x;
+  for (size_t j = 1; j < columns; ++j) {
+    for (size_t i = 0; i < count; ++i) column[i] = c.rows[i][j];
+    out.at_x.row[j] = fine(column, out.x);
+  }
+  out.at_x.torque_nm = fine(c.torques, out.x);
+  std::ostringstream m;
+  m << "interpolated: degree-" << n - 1 << " polynomial through the " << n
+    << " curve points around the crossing; its root is within " << estimate << " of the degree-"
+    << n - 2 << " one (accepted below " << 0.1 * x_tol << ")";
+  out.verdict = {true, 0, std::abs(fine(c.torques, x_coarse.x) - target), m.str()};
+  return out;
+}
+
+// The first bracket of torque(x) = target on the sampled curve, solved on the curve (auto, when
+// accurate) or by Brent on the model.
 Inversion Invert(const CurveSamples& c, const std::function<Sample(double)>& eval, double target,
-                 double x_tol) {
+                 double x_tol, RootFinding method, bool& interpolated) {
+  interpolated = false;
   Inversion out;
   out.rows = c.rows;
   out.max_torque = c.max_torque;
@@ -495,6 +569,17 @@ Inversion Invert(const CurveSamples& c, const std::function<Sample(double)>& eva
       << " is below the required " << target << " N m" << note;
     out.verdict.message = m.str();
     return out;
+  }
+  if (method == RootFinding::kAuto) {
+    if (auto on_curve = InvertOnTheCurve(c, k, target, x_tol)) {
+      on_curve->rows = std::move(out.rows);
+      on_curve->max_torque = out.max_torque;
+      on_curve->x_at_max = out.x_at_max;
+      on_curve->largest_solvable = out.largest_solvable;
+      on_curve->verdict.message += note;
+      interpolated = true;
+      return *on_curve;
+    }
   }
   Sample last;
   try {
@@ -576,7 +661,8 @@ PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PyCase& c, Sh
   r.required_torque_nm = spec.margin * c.requirement;
   const Vector3d sun = sail::SunDirection(c.sia_deg * kDeg, c.clock_deg * kDeg, 0);
   const Vector3d axis = sail::BoomNormal(0);
-  const double fn0 = sail::ComputeLoads(flat, spec.srp, sun).normal_force_n;
+  const double fn0 = curve ? curve->undeformed_normal_force_n
+                           : sail::ComputeLoads(flat, spec.srp, sun).normal_force_n;
   r.undeformed_normal_force_n = fn0;
   auto eval = [&](double tension) {
     Sample s;
@@ -602,10 +688,13 @@ PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PyCase& c, Sh
     return s;
   };
   if (!curve) {
-    curve = std::make_shared<const CurveSamples>(
-        SampleCurve(eval, spec.max_tension_n, spec.curve_points, spec.tension_tolerance_n));
+    auto sampled =
+        SampleCurve(eval, spec.max_tension_n, spec.curve_points, spec.tension_tolerance_n);
+    sampled.undeformed_normal_force_n = fn0;
+    curve = std::make_shared<const CurveSamples>(std::move(sampled));
   }
-  auto inv = Invert(*curve, eval, r.required_torque_nm, spec.tension_tolerance_n);
+  auto inv = Invert(*curve, eval, r.required_torque_nm, spec.tension_tolerance_n, spec.root_finding,
+                    r.interpolated);
   r.reachable = inv.reachable;
   r.verdict = inv.verdict;
   r.max_torque_found_nm = inv.max_torque;
@@ -646,7 +735,7 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
                : sail::TrapezoidRollLoads(L, spec.spreader_length_m, twist_rad, spec.elements,
                                           spec.srp, sun);
   };
-  const double fn0 = loads_at(0.0).normal_force_n;
+  const double fn0 = curve ? curve->undeformed_normal_force_n : loads_at(0.0).normal_force_n;
   r.undeformed_normal_force_n = fn0;
   const bool tendon = spec.roll_method == RollMethod::kTendon;
   auto eval = [&](double x) {
@@ -674,10 +763,11 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
   const double x_max = tendon ? spec.max_tension_n : spec.max_twist_deg;
   const double x_tol = tendon ? spec.tension_tolerance_n : spec.twist_tolerance_deg;
   if (!curve) {
-    curve =
-        std::make_shared<const CurveSamples>(SampleCurve(eval, x_max, spec.curve_points, x_tol));
+    auto sampled = SampleCurve(eval, x_max, spec.curve_points, x_tol);
+    sampled.undeformed_normal_force_n = fn0;
+    curve = std::make_shared<const CurveSamples>(std::move(sampled));
   }
-  auto inv = Invert(*curve, eval, r.required_torque_nm, x_tol);
+  auto inv = Invert(*curve, eval, r.required_torque_nm, x_tol, spec.root_finding, r.interpolated);
   r.reachable = inv.reachable;
   r.verdict = inv.verdict;
   r.max_torque_found_nm = inv.max_torque;

@@ -16,7 +16,12 @@
 //     twist angle; tendon: twist from a helical tendon's tension through the statics model, the
 //     sail then as in trapezoid), torque = |tau . z|, required = margin x roll requirement.
 // Inversion: the curve (curve_points equally spaced actuations from 0 to the limit) brackets the
-// first crossing of the required torque; Brent's method then finds the actuation to the stated
+// first crossing of the required torque. root_finding "auto" first solves on the curve itself: the
+// degree-7 polynomial through the 8 curve points around the crossing, accepted when its root lies
+// within a tenth of the tolerance of the degree-6 one through 7 of them (an a-posteriori error
+// estimate; the case's other columns come from the same interpolant). The curve depends on
+// neither the margin nor the requirement, so points of a margin sweep then cost no statics solve.
+// Otherwise (and always with "brent") Brent's method finds the actuation to the stated
 // tolerance. Where the statics stops solving below the limit (e.g. past a full circle), the
 // largest solvable actuation is bisected and joins the curve, so a root below it is bracketed
 // however coarse the grid; the verdict reports it. No crossing: "unreachable", with the largest
@@ -76,6 +81,7 @@ double BoomLengthFromArea(double sail_area_m2, bool rounded);
 
 enum class Control { kAttitude, kStabilization };
 enum class RollMethod { kNone, kSimplified, kTrapezoid, kTendon };
+enum class RootFinding { kAuto, kBrent };  // see "Inversion" above
 std::string_view RollMethodName(RollMethod m);
 
 struct MissionCheckSpec {
@@ -96,6 +102,7 @@ struct MissionCheckSpec {
   int curve_points = 21;
   double tension_tolerance_n = 1e-6;
   double twist_tolerance_deg = 1e-6;
+  RootFinding root_finding = RootFinding::kAuto;
 
   // Paths: "/elements", "/margin", "/requirements/cases/0/sia_deg", "/spacecraft/boom/...",
   // "/spacecraft/spreader_length_m", "/srp/..." (the SRP model's own paths under "/srp").
@@ -126,6 +133,7 @@ struct PitchYawResult {
   // between the curve points); the verdict says so. Unset: every tension up to the limit solves.
   std::optional<double> largest_solvable_actuation;
   std::string requirement_source;  // the requirement set(s) the case comes from
+  bool interpolated = false;       // the root (and the columns at it) from the curve's interpolant
   Verdict verdict;
   Curve curve;  // tension_n, torque_nm, cable_displacement_m, boom_displacement_m, normal_force_n,
                 // normal_force_loss_pct
@@ -143,6 +151,7 @@ struct RollResult {
   double max_torque_found_nm = 0.0, actuation_at_max_torque = 0.0;  // deg, or N for tendon
   std::optional<double> largest_solvable_actuation;  // as in PitchYawResult (deg, or N)
   std::string requirement_source;
+  bool interpolated = false;  // as in PitchYawResult
   Verdict verdict;
   Curve curve;  // twist_deg (or tension_n, twist_deg), torque_nm, normal_force_n, loss_pct
 };

@@ -114,6 +114,8 @@ mission::MissionCheckSpec MissionSpecFromJson(const json& spec) {
   s.curve_points = spec["curve_points"];
   s.tension_tolerance_n = spec["tension_tolerance_n"];
   s.twist_tolerance_deg = spec["twist_tolerance_deg"];
+  s.root_finding =
+      spec["root_finding"] == "brent" ? mission::RootFinding::kBrent : mission::RootFinding::kAuto;
   return s;
 }
 
@@ -125,6 +127,12 @@ json CurveToJson(const mission::Curve& c) {
     rows.push_back(row);
   }
   return {{"columns", c.columns}, {"rows", rows}};
+}
+
+// How a case's root was found: on the curve's interpolant, by Brent on the model, or not at all.
+json RootFindingName(bool reachable, bool interpolated) {
+  if (interpolated) return "interpolated";
+  return reachable ? json("brent") : json(nullptr);
 }
 
 class MissionCheckKind final : public JobKind {
@@ -290,6 +298,7 @@ class MissionCheckKind final : public JobKind {
                     {"largest_solvable_tension_n", OptionalNum(c.largest_solvable_actuation)},
                     {"requirement_from", c.requirement_source},
                     {"margin_at_limit", MarginAtLimit(c.max_torque_found_nm, c.requirement_nm)},
+                    {"root_finding", RootFindingName(c.reachable, c.interpolated)},
                     {"verdict", VerdictToJson(c.verdict)},
                     {"curve", CurveToJson(c.curve)}});
     }
@@ -311,6 +320,7 @@ class MissionCheckKind final : public JobKind {
                    {"largest_solvable_actuation", OptionalNum(c.largest_solvable_actuation)},
                    {"requirement_from", c.requirement_source},
                    {"margin_at_limit", MarginAtLimit(c.max_torque_found_nm, c.requirement_nm)},
+                   {"root_finding", RootFindingName(c.reachable, c.interpolated)},
                    {"verdict", VerdictToJson(c.verdict)},
                    {"curve", CurveToJson(c.curve)}};
       if (c.method == mission::RollMethod::kTendon)

@@ -130,6 +130,89 @@ TEST(Mission, InversionHitsTheTargetTorque) {
   }
 }
 
+// Roots found on the curve's interpolant (root_finding auto) against Brent on the model to a
+// tolerance 10^4 times finer: the interpolated ones must be within the tenth of the tolerance they
+// claim, and the columns at the root (stroke, deflection, thrust loss) agree to the same order.
+TEST(Mission, RootsOnTheCurveMatchBrentOnTheModel) {
+  struct Case {
+    const char* craft;
+    Control control;
+    RollMethod roll;
+    double max_tension_n;
+  };
+  int interpolated = 0;
+  for (const Case& k :
+       {Case{"solar_cruiser", Control::kAttitude, RollMethod::kTrapezoid, 100.0},
+        Case{"solar_polar_imager", Control::kAttitude, RollMethod::kSimplified, 100.0},
+        Case{"solar_cruiser", Control::kStabilization, RollMethod::kTrapezoid, 100.0},
+        // past the full-circle limit: the curve ends at the largest solvable tension
+        Case{"solar_polar_imager", Control::kAttitude, RollMethod::kNone, 10000.0}}) {
+    auto spec = Spec(k.craft, true, k.control, k.roll);
+    spec.max_tension_n = k.max_tension_n;
+    spec.margin = 3.0;
+    const auto fast = RunMissionCheck(spec);
+    auto exact_spec = spec;
+    exact_spec.root_finding = RootFinding::kBrent;
+    exact_spec.tension_tolerance_n = exact_spec.twist_tolerance_deg = 1e-10;
+    const auto exact = RunMissionCheck(exact_spec);
+    // Each case's actuation within what it claims, and the columns at the root.
+    auto compare = [&](const auto& fast_cases, const auto& exact_cases, auto actuation, double tol,
+                       auto columns) {
+      ASSERT_EQ(fast_cases.size(), exact_cases.size());
+      for (size_t i = 0; i < fast_cases.size(); ++i) {
+        const auto &a = fast_cases[i], &b = exact_cases[i];
+        ASSERT_EQ(a.reachable, b.reachable) << k.craft << " " << a.name;
+        if (!a.reachable) continue;
+        interpolated += a.interpolated;
+        EXPECT_NEAR(actuation(a), actuation(b), a.interpolated ? 0.1 * tol : tol)
+            << k.craft << " " << a.name;
+        EXPECT_NEAR(*a.normal_force_n, *b.normal_force_n, 1e-8 * *b.normal_force_n);
+        EXPECT_EQ(a.verdict.iterations == 0, a.interpolated) << a.verdict.message;
+        columns(a, b);
+      }
+    };
+    compare(
+        fast.pitch_yaw, exact.pitch_yaw,
+        [](const PitchYawResult& c) { return *c.required_tension_n; }, spec.tension_tolerance_n,
+        [](const PitchYawResult& a, const PitchYawResult& b) {
+          EXPECT_NEAR(*a.cable_displacement_m, *b.cable_displacement_m,
+                      1e-8 * *b.cable_displacement_m);
+          EXPECT_NEAR(*a.boom_displacement_m, *b.boom_displacement_m,
+                      1e-8 * *b.boom_displacement_m);
+        });
+    compare(
+        fast.roll, exact.roll, [](const RollResult& c) { return *c.required_twist_deg; },
+        spec.twist_tolerance_deg, [](const RollResult&, const RollResult&) {});
+    EXPECT_LE(fast.statics_solves, exact.statics_solves);
+    EXPECT_EQ(fast.pass, exact.pass);
+  }
+  EXPECT_GE(interpolated, 10) << "most cases are decided on the curve";
+}
+
+TEST(Mission, RootFindingFallsBackToBrentWhereTheCurveCannotSay) {
+  // Five curve points are too few for the degree-7 polynomial.
+  auto coarse = Spec("solar_cruiser", true, Control::kAttitude, RollMethod::kTrapezoid);
+  coarse.curve_points = 5;
+  for (const auto& c : RunMissionCheck(coarse).pitch_yaw) {
+    EXPECT_FALSE(c.interpolated) << c.name;
+    EXPECT_GT(c.verdict.iterations, 0) << c.name;
+    EXPECT_NE(c.verdict.message.find("converged"), std::string::npos) << c.verdict.message;
+  }
+  // A tolerance finer than the two polynomials agree: Brent on the model, to that tolerance.
+  auto fine = Spec("solar_cruiser", true, Control::kAttitude, RollMethod::kTrapezoid);
+  fine.tension_tolerance_n = 1e-12;
+  for (const auto& c : RunMissionCheck(fine).pitch_yaw) {
+    EXPECT_FALSE(c.interpolated) << c.name << ": " << c.verdict.message;
+    EXPECT_TRUE(c.verdict.converged) << c.verdict.message;
+  }
+  // Asked for: Brent always.
+  auto brent = Spec("solar_cruiser", true, Control::kAttitude, RollMethod::kTrapezoid);
+  brent.root_finding = RootFinding::kBrent;
+  const auto r = RunMissionCheck(brent);
+  for (const auto& c : r.pitch_yaw) EXPECT_FALSE(c.interpolated) << c.name;
+  for (const auto& c : r.roll) EXPECT_FALSE(c.interpolated) << c.name;
+}
+
 TEST(Mission, UnreachableReportsTheLargestTorque) {
   auto spec = Spec("solar_cruiser", true, Control::kAttitude, RollMethod::kTrapezoid);
   spec.max_tension_n = 40.0;
