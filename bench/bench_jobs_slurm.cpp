@@ -5,6 +5,7 @@
 //   submit → first child running via Slurm (≤ 3 s)
 //   the service's bookkeeping per child: ingest + tracking time / children (≤ 1 ms)
 // Run: eval "$(deploy/slurm/up.sh)"; build/bench_jobs_slurm build/cablessail [K] [points]
+// [margin|grid]
 #include <unistd.h>
 
 #include <chrono>
@@ -23,14 +24,31 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-json MarginSweep(int points, const char* executor) {
-  return {
-      {"kind", "mission_check"},
-      {"executor", executor},
-      {"base", {{"spacecraft", "solar_cruiser"}, {"control", "attitude"}, {"roll_method", "none"}}},
-      {"axes", {{{"path", "/margin"}, {"range", {{"from", 1}, {"to", 3}, {"points", points}}}}}},
-      {"collect", {{"outcome", "/outcome"}, {"tension_n", "/required_tension_n"}}},
-      {"reuse", "never"}};
+// "margin": margins 1-3 of one spacecraft; its points share one set of curves through the memo
+// (each process's own), so a child is mostly queue, JSON and store.
+// "grid": cable radius x boom length (points / 40 x 40), a full check per child with the kind's
+// defaults (attitude, trapezoid roll), as a design study over the hardware is; "grid_no_roll":
+// the same without the roll cases (a child ~1/3 of the CPU).
+json MissionSweep(const std::string& workload, int points, const char* executor) {
+  json body = {{"kind", "mission_check"},
+               {"executor", executor},
+               {"collect", {{"outcome", "/outcome"}, {"tension_n", "/required_tension_n"}}},
+               {"reuse", "never"}};
+  if (workload == "grid" || workload == "grid_no_roll") {
+    const int lengths = 40, radii = std::max(1, points / lengths);
+    body["base"] = {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},
+                    {"boom_length", "given"}};
+    if (workload == "grid_no_roll") body["base"]["roll_method"] = "none";
+    body["axes"] = {{{"path", "/spacecraft/boom/cable_radius_m"},
+                     {"range", {{"from", 0.01}, {"to", 0.04}, {"points", radii}}}},
+                    {{"path", "/spacecraft/boom/length_m"},
+                     {"range", {{"from", 25}, {"to", 60}, {"points", lengths}}}}};
+  } else {
+    body["base"] = {
+        {"spacecraft", "solar_cruiser"}, {"control", "attitude"}, {"roll_method", "none"}};
+    body["axes"] = {{{"path", "/margin"}, {"range", {{"from", 1}, {"to", 3}, {"points", points}}}}};
+  }
+  return body;
 }
 
 struct Timing {
@@ -74,10 +92,13 @@ double IngestPerChildMs(const std::string& dir, const std::string& binary, int p
   s.partition = "debug";
   s.shared_dir = dir + "/ingest";
   s.binary = binary;
-  service.SubmitSweep(MarginSweep(points, "local"), std::nullopt, Principal::Local());
+  service.SubmitSweep(MissionSweep("margin", points, "local"), std::nullopt, Principal::Local());
   store.WriteWith([](Connection& db) { db.Exec("UPDATE jobs SET executor = 'slurm'"); });
   std::vector<std::pair<std::string, std::string>> ids;
-  for (const auto& claim : ClaimForSlurm(store, points)) {
+  const auto claim_start = Clock::now();
+  const auto claims = ClaimForSlurm(store, points);
+  const double claim_s = std::chrono::duration<double>(Clock::now() - claim_start).count();
+  for (const auto& claim : claims) {
     const std::string sub = s.shared_dir + "/" + claim.submission;
     std::filesystem::create_directories(sub);
     for (size_t t = 0; t * k < claim.children.size(); ++t) {
@@ -89,7 +110,11 @@ double IngestPerChildMs(const std::string& dir, const std::string& binary, int p
       for (auto c = first; c != last; ++c) ids.emplace_back(c->id, "bench_" + std::to_string(t));
     }
   }
+  const auto record_start = Clock::now();
   RecordSlurmIds(store, ids);
+  const double record_s = std::chrono::duration<double>(Clock::now() - record_start).count();
+  std::printf("claiming %d children for Slurm %.1f ms, recording their Slurm ids %.1f ms\n", points,
+              1e3 * claim_s, 1e3 * record_s);
   SlurmExecutor executor(store, s);
   const auto start = Clock::now();
   executor.Tick();
@@ -108,11 +133,14 @@ double IngestPerChildMs(const std::string& dir, const std::string& binary, int p
 
 int Main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s CABLESSAIL_BINARY [K=50] [POINTS=1000]\n", argv[0]);
+    std::fprintf(stderr,
+                 "usage: %s CABLESSAIL_BINARY [K=50] [POINTS=1000] [margin|grid|grid_no_roll]\n",
+                 argv[0]);
     return 2;
   }
   const int k = argc > 2 ? std::atoi(argv[2]) : 50;
   const int points = argc > 3 ? std::atoi(argv[3]) : 1000;
+  const std::string workload = argc > 4 ? argv[4] : "margin";
   char tmpl[] = "/tmp/cablessail-bench-slurm-XXXXXX";
   const std::string dir = mkdtemp(tmpl);
   Timing local, slurm;
@@ -122,7 +150,7 @@ int Main(int argc, char** argv) {
     o.workers = 2;
     JobService service(store, BuiltinKinds(), o);
     service.Start();
-    local = RunSweep(service, MarginSweep(points, "local"));
+    local = RunSweep(service, MissionSweep(workload, points, "local"));
     service.Stop(1);
   }
   const SlurmExecutor* executor = nullptr;
@@ -142,7 +170,7 @@ int Main(int argc, char** argv) {
     executor = owned.get();
     service.AttachExecutor(std::move(owned), ExecutorRouting{});
     service.Start();
-    slurm = RunSweep(service, MarginSweep(points, "slurm"));
+    slurm = RunSweep(service, MissionSweep(workload, points, "slurm"));
     bookkeeping_s = executor->stats().bookkeeping_s;
     files_s = executor->stats().files_s;
     store_s = executor->stats().store_s;
@@ -154,7 +182,8 @@ int Main(int argc, char** argv) {
   std::filesystem::remove_all(dir);
   const double local_rate = local.succeeded / local.total_s;
   const double slurm_rate = slurm.succeeded / slurm.total_s;
-  std::printf("points %d, chunk K=%d, 2 cores, 2 slurmd nodes\n", points, k);
+  std::printf("%s sweep, %lld points, chunk K=%d, 2 cores, 2 slurmd nodes\n", workload.c_str(),
+              static_cast<long long>(local.succeeded), k);
   std::printf("local executor (2 workers): %.2f s, %.0f children/s (%lld succeeded)\n",
               local.total_s, local_rate, static_cast<long long>(local.succeeded));
   std::printf("slurm executor:             %.2f s, %.0f children/s (%lld succeeded)\n",

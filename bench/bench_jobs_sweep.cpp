@@ -126,7 +126,26 @@ void BM_Cancel10k(benchmark::State& state) {
 BENCHMARK(BM_Cancel10k)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // Children per second: a 200-point mission_check sweep through the queue on 2 workers, against
-// the same 200 specs run by RunSweepLocally on 2 threads (the kind's raw throughput).
+// the same 200 specs run by RunSweepLocally on 2 threads (the kind's raw throughput). Two sweeps:
+// /0 margins of one spacecraft, whose points share one set of curves through the memo (a child is
+// ~1 ms of engine, the queue's own cost shows); /1 cable radius x boom length, a full check per
+// child (~20 ms, as a design study over the hardware).
+json MissionGeometry(int n) {
+  const int lengths = 20;
+  return {{"kind", "mission_check"},
+          {"base",
+           {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},
+            {"boom_length", "given"},
+            {"roll_method", "trapezoid"}}},
+          {"axes",
+           {{{"path", "/spacecraft/boom/cable_radius_m"},
+             {"range", {{"from", 0.01}, {"to", 0.04}, {"points", n / lengths}}}},
+            {{"path", "/spacecraft/boom/length_m"},
+             {"range", {{"from", 25}, {"to", 60}, {"points", lengths}}}}}},
+          {"collect", {{"tension_n", "/required_tension_n"}}},
+          {"reuse", "never"}};
+}
+
 json MissionMargins(int n) {
   json m = json::array();
   for (int i = 0; i < n; ++i) m.push_back(1.0 + 0.01 * i);
@@ -150,7 +169,8 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
     service.Start();
     state.ResumeTiming();
     const auto t0 = std::chrono::steady_clock::now();
-    const auto out = service.SubmitSweep(MissionMargins(n), std::nullopt, Principal::Local());
+    const auto out = service.SubmitSweep(state.range(0) ? MissionGeometry(n) : MissionMargins(n),
+                                         std::nullopt, Principal::Local());
     const std::string id = std::get<SweepSubmitResult>(out).sweep.id;
     submit_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto t1 = std::chrono::steady_clock::now();
@@ -175,11 +195,17 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
   // with (it, too, starts from parsed specs).
   state.counters["queued_children_per_s"] = n * static_cast<double>(state.iterations()) / run_s;
 }
-BENCHMARK(BM_ChildrenThroughQueue)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_ChildrenThroughQueue)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 void BM_ChildrenRawOnTwoThreads(benchmark::State& state) {
   const int n = 200;
-  auto parsed = ParseSweepRequest(MissionMargins(n), BuiltinKinds(), {});
+  auto parsed = ParseSweepRequest(state.range(0) ? MissionGeometry(n) : MissionMargins(n),
+                                  BuiltinKinds(), {});
   const auto& prepared = std::get<PreparedSweep>(parsed);
   for (auto _ : state) {
     auto rows = RunSweepLocally(prepared, BuiltinKinds(), 2);
@@ -188,7 +214,12 @@ void BM_ChildrenRawOnTwoThreads(benchmark::State& state) {
   state.counters["children_per_s"] =
       benchmark::Counter(n * state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_ChildrenRawOnTwoThreads)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_ChildrenRawOnTwoThreads)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 // One mission_check (attitude + trapezoid roll) against a 100-point margin sweep of the same
 // spacecraft on one thread, whose points share curves through the memo (target: ≤ 5× one).
