@@ -116,6 +116,41 @@ TEST(MissionCheckKind, RunsAndMatchesItsResultSchema) {
   EXPECT_TRUE(result_errors.empty()) << result_errors[0].path << " " << result_errors[0].message;
 }
 
+// Each case says how its root was found; "brent" asks for the model every time, and an unknown
+// method is a 422 naming the field.
+TEST(MissionCheckKind, EachCaseSaysHowItsRootWasFound) {
+  auto run = [](const std::string& spec) {
+    engine::FieldErrors errors;
+    auto n = Kind().Normalize(json::parse(spec), errors);
+    EXPECT_TRUE(n);
+    const auto outcome = Kind().Run(*n, RunContext{});
+    EXPECT_TRUE(outcome.result) << outcome.error.detail;
+    engine::FieldErrors result_errors;
+    Kind().result_schema().Validate(*outcome.result, result_errors);
+    EXPECT_TRUE(result_errors.empty()) << result_errors[0].path << " " << result_errors[0].message;
+    return *outcome.result;
+  };
+  const json fast = run(R"({"spacecraft": "solar_cruiser", "roll_method": "trapezoid"})");
+  const json exact = run(
+      R"({"spacecraft": "solar_cruiser", "roll_method": "trapezoid", "root_finding": "brent"})");
+  for (const char* group : {"pitch_yaw", "roll"}) {
+    for (size_t i = 0; i < fast[group].size(); ++i) {
+      EXPECT_EQ(fast[group][i]["root_finding"], "interpolated") << group << i;
+      EXPECT_EQ(fast[group][i]["verdict"]["iterations"], 0);
+      EXPECT_EQ(exact[group][i]["root_finding"], "brent") << group << i;
+      EXPECT_GT(exact[group][i]["verdict"]["iterations"].get<int>(), 0);
+    }
+  }
+  EXPECT_NEAR(fast["required_tension_n"].get<double>(), exact["required_tension_n"].get<double>(),
+              1e-6);
+  EXPECT_LT(fast["statics_solves"].get<int>(), exact["statics_solves"].get<int>());
+  // Unreachable cases have no root, and say so with null.
+  const json unreachable =
+      run(R"({"spacecraft": "solar_cruiser", "max_tension_n": 20, "roll_method": "none"})");
+  EXPECT_TRUE(unreachable["pitch_yaw"][1]["root_finding"].is_null());
+  EXPECT_EQ(ErrorsOf(R"({"root_finding": "newton"})").count("/spec/root_finding"), 1u);
+}
+
 TEST(MissionCheckKind, UnreachableIsAFailOutcomeWithNulls) {
   engine::FieldErrors errors;
   auto n = Kind().Normalize(
