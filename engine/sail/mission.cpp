@@ -404,6 +404,7 @@ struct Inversion {
   double max_torque = 0.0, x_at_max = 0.0;
   std::optional<double> largest_solvable;  // set when the statics fails below the limit
   std::vector<std::vector<double>> rows;
+  bool interpolated = false;  // the root from the curve's interpolant, not the model
 };
 
 // Bisects between the last solvable curve point and the first failed one for the largest
@@ -459,6 +460,15 @@ CurveSamples SampleCurve(const std::function<Sample(double)>& eval, double x_max
   return c;
 }
 
+// A case's curve for the memo, with its undeformed normal force (the loss column's reference).
+std::shared_ptr<const CurveSamples> SharedCurve(const std::function<Sample(double)>& eval,
+                                                double x_max, int points, double x_tol,
+                                                double fn0) {
+  auto sampled = SampleCurve(eval, x_max, points, x_tol);
+  sampled.undeformed_normal_force_n = fn0;
+  return std::make_shared<const CurveSamples>(std::move(sampled));
+}
+
 std::string LargestSolvableNote(const Inversion& inv, const CurveSamples& c) {
   std::ostringstream m;
   m << "largest solvable actuation " << *inv.largest_solvable
@@ -497,12 +507,12 @@ constexpr size_t kInterpolationNodes = 8;  // degree 7, checked against degree 6
 
 // The first crossing of torque = target in the curve's bracket [xs[k-1], xs[k]], solved on the
 // local interpolants of the curve (no model evaluation). Accepted when the degree-7 and degree-6
-// roots agree to a tenth of x_tol; nullopt otherwise (too few points, a curve that is not smooth
-// there), and the caller runs Brent.
-std::optional<Inversion> InvertOnTheCurve(const CurveSamples& c, size_t k, double target,
-                                          double x_tol) {
+// roots agree to a tenth of x_tol: the root, the row at it and the verdict go into `out`. False
+// otherwise (too few points, a curve that is not smooth there), and the caller runs Brent.
+bool InvertOnTheCurve(const CurveSamples& c, size_t k, double target, double x_tol,
+                      Inversion& out) {
   const size_t n = kInterpolationNodes, count = c.xs.size();
-  if (count < n) return std::nullopt;
+  if (count < n) return false;
   auto window = [&](size_t nodes) {
     const size_t centred = k - 1 >= (nodes - 2) / 2 ? k - 1 - (nodes - 2) / 2 : 0;
     return std::min(centred, count - nodes);
@@ -515,9 +525,8 @@ std::optional<Inversion> InvertOnTheCurve(const CurveSamples& c, size_t k, doubl
   const LocalInterpolant fine(c.xs, window(n), n), coarse(c.xs, window(n - 1), n - 1);
   const auto x_fine = root_of(fine), x_coarse = root_of(coarse);
   const double estimate = std::abs(x_fine.x - x_coarse.x);
-  if (!x_fine.converged || !x_coarse.converged || !(estimate <= 0.1 * x_tol)) return std::nullopt;
-  Inversion out;
-  out.reachable = true;
+  if (!x_fine.converged || !x_coarse.converged || !(estimate <= 0.1 * x_tol)) return false;
+  out.reachable = out.interpolated = true;
   out.x = x_fine.x;
   // The row's columns at the root by the same polynomial (the actuation is exact by construction).
   const size_t columns = c.rows.front().size();
@@ -534,14 +543,13 @@ std::optional<Inversion> InvertOnTheCurve(const CurveSamples& c, size_t k, doubl
     << " curve points around the crossing; its root is within " << estimate << " of the degree-"
     << n - 2 << " one (accepted below " << 0.1 * x_tol << ")";
   out.verdict = {true, 0, std::abs(fine(c.torques, x_coarse.x) - target), m.str()};
-  return out;
+  return true;
 }
 
 // The first bracket of torque(x) = target on the sampled curve, solved on the curve (auto, when
 // accurate) or by Brent on the model.
 Inversion Invert(const CurveSamples& c, const std::function<Sample(double)>& eval, double target,
-                 double x_tol, RootFinding method, bool& interpolated) {
-  interpolated = false;
+                 double x_tol, RootFinding method) {
   Inversion out;
   out.rows = c.rows;
   out.max_torque = c.max_torque;
@@ -570,16 +578,9 @@ Inversion Invert(const CurveSamples& c, const std::function<Sample(double)>& eva
     out.verdict.message = m.str();
     return out;
   }
-  if (method == RootFinding::kAuto) {
-    if (auto on_curve = InvertOnTheCurve(c, k, target, x_tol)) {
-      on_curve->rows = std::move(out.rows);
-      on_curve->max_torque = out.max_torque;
-      on_curve->x_at_max = out.x_at_max;
-      on_curve->largest_solvable = out.largest_solvable;
-      on_curve->verdict.message += note;
-      interpolated = true;
-      return *on_curve;
-    }
+  if (method == RootFinding::kAuto && InvertOnTheCurve(c, k, target, x_tol, out)) {
+    out.verdict.message += note;
+    return out;
   }
   Sample last;
   try {
@@ -688,13 +689,11 @@ PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PyCase& c, Sh
     return s;
   };
   if (!curve) {
-    auto sampled =
-        SampleCurve(eval, spec.max_tension_n, spec.curve_points, spec.tension_tolerance_n);
-    sampled.undeformed_normal_force_n = fn0;
-    curve = std::make_shared<const CurveSamples>(std::move(sampled));
+    curve = SharedCurve(eval, spec.max_tension_n, spec.curve_points, spec.tension_tolerance_n, fn0);
   }
-  auto inv = Invert(*curve, eval, r.required_torque_nm, spec.tension_tolerance_n, spec.root_finding,
-                    r.interpolated);
+  auto inv =
+      Invert(*curve, eval, r.required_torque_nm, spec.tension_tolerance_n, spec.root_finding);
+  r.interpolated = inv.interpolated;
   r.reachable = inv.reachable;
   r.verdict = inv.verdict;
   r.max_torque_found_nm = inv.max_torque;
@@ -763,11 +762,10 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
   const double x_max = tendon ? spec.max_tension_n : spec.max_twist_deg;
   const double x_tol = tendon ? spec.tension_tolerance_n : spec.twist_tolerance_deg;
   if (!curve) {
-    auto sampled = SampleCurve(eval, x_max, spec.curve_points, x_tol);
-    sampled.undeformed_normal_force_n = fn0;
-    curve = std::make_shared<const CurveSamples>(std::move(sampled));
+    curve = SharedCurve(eval, x_max, spec.curve_points, x_tol, fn0);
   }
-  auto inv = Invert(*curve, eval, r.required_torque_nm, x_tol, spec.root_finding, r.interpolated);
+  auto inv = Invert(*curve, eval, r.required_torque_nm, x_tol, spec.root_finding);
+  r.interpolated = inv.interpolated;
   r.reachable = inv.reachable;
   r.verdict = inv.verdict;
   r.max_torque_found_nm = inv.max_torque;
