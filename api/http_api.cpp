@@ -17,11 +17,11 @@
 #include "api/result_stream.hpp"
 #include "api/static_assets.hpp"
 #include "api/sweep_json.hpp"
-#include "jobs/canonical.hpp"
-#include "jobs/compare.hpp"
-#include "jobs/presets.hpp"
-#include "jobs/request.hpp"
-#include "jobs/schema.hpp"
+#include "jobs/core/canonical.hpp"
+#include "jobs/results/compare.hpp"
+#include "jobs/kinds/presets.hpp"
+#include "jobs/core/request.hpp"
+#include "jobs/core/schema.hpp"
 
 namespace cablessail::api {
 

@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "jobs/service.hpp"
+#include "jobs/queue/service.hpp"
 
 namespace cablessail::api {
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "jobs/store.hpp"
+#include "jobs/store/store.hpp"
 
 namespace cablessail::api {
 

@@ -6,7 +6,7 @@
 #include <set>
 #include <string_view>
 
-#include "jobs/auth.hpp"
+#include "jobs/auth/auth.hpp"
 
 namespace cablessail::api {
 namespace {

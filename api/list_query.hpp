@@ -5,8 +5,8 @@
 #include <map>
 #include <string>
 
-#include "jobs/kind.hpp"
-#include "jobs/store.hpp"
+#include "jobs/core/kind.hpp"
+#include "jobs/store/store.hpp"
 
 namespace cablessail::api {
 

@@ -6,7 +6,7 @@
 
 #include "api/http_api.hpp"
 #include "api/openapi_parts.hpp"
-#include "jobs/kind.hpp"
+#include "jobs/core/kind.hpp"
 
 namespace cablessail::api {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "jobs/kind.hpp"
+#include "jobs/core/kind.hpp"
 
 namespace cablessail::api::openapi {
 

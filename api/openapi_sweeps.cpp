@@ -1,9 +1,9 @@
 // The OpenAPI description of the sweep routes (api/http_api.cpp AddSweepRoutes, shapes from
-// api/sweep_json.cpp and jobs/sweep.cpp) and the team routes (AddTeamRoutes). The bounds are the
-// ones jobs/sweep.cpp enforces; tests/contract/test_openapi_routes.py checks that every route
+// api/sweep_json.cpp and jobs/sweep/sweep.cpp) and the team routes (AddTeamRoutes). The bounds are the
+// ones jobs/sweep/sweep.cpp enforces; tests/contract/test_openapi_routes.py checks that every route
 // the router answers is here.
 #include "api/openapi_parts.hpp"
-#include "jobs/sweep.hpp"
+#include "jobs/sweep/sweep.hpp"
 
 namespace cablessail::api::openapi {
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "jobs/result_artifacts.hpp"
+#include "jobs/store/result_artifacts.hpp"
 
 namespace httplib {
 struct Response;

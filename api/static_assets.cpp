@@ -7,8 +7,8 @@
 #include <sstream>
 #include <system_error>
 
-#include "jobs/canonical.hpp"
-#include "jobs/problem.hpp"
+#include "jobs/core/canonical.hpp"
+#include "jobs/core/problem.hpp"
 
 namespace cablessail::api {
 namespace fs = std::filesystem;

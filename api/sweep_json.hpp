@@ -3,8 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "jobs/store.hpp"
-#include "jobs/sweep.hpp"
+#include "jobs/store/store.hpp"
+#include "jobs/sweep/sweep.hpp"
 
 namespace cablessail::api {
 

@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "jobs/store.hpp"
+#include "jobs/store/store.hpp"
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;

@@ -14,10 +14,10 @@
 #include <string>
 #include <thread>
 
-#include "jobs/service.hpp"
-#include "jobs/slurm_executor.hpp"
-#include "jobs/slurm_files.hpp"
-#include "jobs/slurm_store.hpp"
+#include "jobs/queue/service.hpp"
+#include "jobs/slurm/slurm_executor.hpp"
+#include "jobs/slurm/slurm_files.hpp"
+#include "jobs/store/slurm_store.hpp"
 
 namespace cablessail::jobs {
 namespace {

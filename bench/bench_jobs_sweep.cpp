@@ -12,8 +12,8 @@
 #include <filesystem>
 #include <thread>
 
-#include "jobs/service.hpp"
-#include "jobs/sweep.hpp"
+#include "jobs/queue/service.hpp"
+#include "jobs/sweep/sweep.hpp"
 
 namespace cablessail::jobs {
 namespace {

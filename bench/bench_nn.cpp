@@ -1,6 +1,6 @@
 // Neural-network forward kinematics (thesis §3.4, issue 6 target: 3×100 ReLU network, 100,000
 // samples, 50 epochs <= 60 s on 2 cores). Data generation and training are timed separately;
-// the threads come from jobs/thread_team.hpp as in the nn_fk kind. Run:
+// the threads come from jobs/core/thread_team.hpp as in the nn_fk kind. Run:
 //   build/bench_nn --benchmark_filter=Target
 //   build/bench_nn --benchmark_filter=Epoch    (one epoch, 1 and 2 threads)
 #include <benchmark/benchmark.h>
@@ -10,7 +10,7 @@
 #include "engine/boom/boom.hpp"
 #include "engine/nn/fk_dataset.hpp"
 #include "engine/nn/mlp.hpp"
-#include "jobs/thread_team.hpp"
+#include "jobs/core/thread_team.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <map>
 #include <set>
 
-#include "jobs/store.hpp"
+#include "jobs/store/store.hpp"
 
 namespace cablessail::server {
 namespace {

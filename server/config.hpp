@@ -5,9 +5,9 @@
 #include <vector>
 
 #include "api/http_api.hpp"
-#include "jobs/service.hpp"
-#include "jobs/slurm_executor.hpp"
-#include "jobs/store.hpp"
+#include "jobs/queue/service.hpp"
+#include "jobs/slurm/slurm_executor.hpp"
+#include "jobs/store/store.hpp"
 
 namespace cablessail::server {
 

@@ -14,11 +14,11 @@
 
 #include "api/http_api.hpp"
 #include "api/static_assets.hpp"
-#include "jobs/request.hpp"
-#include "jobs/service.hpp"
-#include "jobs/slurm_executor.hpp"
-#include "jobs/slurm_files.hpp"
-#include "jobs/sweep.hpp"
+#include "jobs/core/request.hpp"
+#include "jobs/queue/service.hpp"
+#include "jobs/slurm/slurm_executor.hpp"
+#include "jobs/slurm/slurm_files.hpp"
+#include "jobs/sweep/sweep.hpp"
 #include "server/admin.hpp"
 #include "server/client.hpp"
 #include "server/config.hpp"
@@ -228,7 +228,7 @@ int Run(std::vector<std::string> args) {
   return 0;
 }
 
-// What a Slurm array task runs (jobs/slurm_executor.hpp): exit 0 when every child has a result
+// What a Slurm array task runs (jobs/slurm/slurm_executor.hpp): exit 0 when every child has a result
 // file, 1 when one could not be written, 2 on a usage error.
 int RunChunkCommand(const std::vector<std::string>& args) {
   if (args.size() != 2 || args[1].empty() ||

@@ -3,7 +3,7 @@
 
 #include <memory>
 
-#include "jobs/kind.hpp"
+#include "jobs/core/kind.hpp"
 
 namespace cablessail::jobs {
 

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "engine/sail/mission.hpp"
-#include "jobs/canonical.hpp"
+#include "jobs/core/canonical.hpp"
 #include "jobs/kinds/boom_json.hpp"
 #include "jobs/kinds/kinds.hpp"
 

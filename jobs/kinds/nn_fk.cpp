@@ -1,6 +1,6 @@
 // Kind nn_fk (thesis §3.4): neural-network forward kinematics of a boom with two opposing direct
 // tendons. JSON <-> engine::nn::FkTrainingSpec; data sets, training and RMSE are
-// engine/nn/fk_training.hpp (TrainFkNetwork). The job owns its threads (jobs/thread_team.hpp)
+// engine/nn/fk_training.hpp (TrainFkNetwork). The job owns its threads (jobs/core/thread_team.hpp)
 // and hands them to the engine as a ParallelFor: statics solves in fixed warm-start chains, each
 // mini-batch in `threads` shards summed in shard order.
 #include <chrono>
@@ -11,7 +11,7 @@
 #include "jobs/kinds/boom_json.hpp"
 #include "jobs/kinds/kinds.hpp"
 #include "jobs/kinds/nn_json.hpp"
-#include "jobs/thread_team.hpp"
+#include "jobs/core/thread_team.hpp"
 
 namespace cablessail::jobs {
 namespace {

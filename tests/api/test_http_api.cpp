@@ -9,8 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include "jobs/canonical.hpp"
-#include "jobs/store.hpp"
+#include "jobs/core/canonical.hpp"
+#include "jobs/store/store.hpp"
 #include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"

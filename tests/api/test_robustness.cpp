@@ -20,7 +20,7 @@
 #include <set>
 #include <thread>
 
-#include "jobs/canonical.hpp"
+#include "jobs/core/canonical.hpp"
 #include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"

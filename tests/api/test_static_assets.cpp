@@ -9,7 +9,7 @@
 
 #include "api/compression.hpp"
 #include "api/static_assets.hpp"
-#include "jobs/canonical.hpp"
+#include "jobs/core/canonical.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
 

@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "api/http_api.hpp"
-#include "jobs/request.hpp"
+#include "jobs/core/request.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "jobs/kind.hpp"
-#include "jobs/request.hpp"
+#include "jobs/core/kind.hpp"
+#include "jobs/core/request.hpp"
 #include "tests/support/kind_requests.hpp"
 
 namespace cablessail::jobs {

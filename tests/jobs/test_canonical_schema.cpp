@@ -2,8 +2,8 @@
 
 #include <limits>
 
-#include "jobs/canonical.hpp"
-#include "jobs/schema.hpp"
+#include "jobs/core/canonical.hpp"
+#include "jobs/core/schema.hpp"
 
 namespace cablessail::jobs {
 namespace {

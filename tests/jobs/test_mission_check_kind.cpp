@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include "jobs/canonical.hpp"
-#include "jobs/kind.hpp"
-#include "jobs/request.hpp"
+#include "jobs/core/canonical.hpp"
+#include "jobs/core/kind.hpp"
+#include "jobs/core/request.hpp"
 
 namespace cablessail::jobs {
 namespace {

@@ -8,10 +8,10 @@
 
 #include "engine/boom/boom.hpp"
 #include "engine/boom/statics.hpp"
-#include "jobs/kind.hpp"
+#include "jobs/core/kind.hpp"
 #include "jobs/kinds/nn_json.hpp"
-#include "jobs/request.hpp"
-#include "jobs/thread_team.hpp"
+#include "jobs/core/request.hpp"
+#include "jobs/core/thread_team.hpp"
 
 namespace cablessail::jobs {
 namespace {

@@ -1,4 +1,4 @@
-// Results over the inline limit live in files beside the database (jobs/result_artifacts.hpp):
+// Results over the inline limit live in files beside the database (jobs/store/result_artifacts.hpp):
 // written before the commit that names them, read back checked, removed with their rows, and
 // never left behind by a finish that did not commit.
 #include <gtest/gtest.h>
@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "jobs/canonical.hpp"
-#include "jobs/store.hpp"
+#include "jobs/core/canonical.hpp"
+#include "jobs/store/store.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace cablessail::jobs {

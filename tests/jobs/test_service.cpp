@@ -3,7 +3,7 @@
 
 #include <thread>
 
-#include "jobs/service.hpp"
+#include "jobs/queue/service.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace cablessail::jobs {

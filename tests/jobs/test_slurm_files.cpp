@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "jobs/canonical.hpp"
-#include "jobs/executor.hpp"
-#include "jobs/request.hpp"
-#include "jobs/slurm_files.hpp"
-#include "jobs/slurm_process.hpp"
+#include "jobs/core/canonical.hpp"
+#include "jobs/queue/executor.hpp"
+#include "jobs/core/request.hpp"
+#include "jobs/slurm/slurm_files.hpp"
+#include "jobs/slurm/slurm_process.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace cablessail::jobs {

@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <functional>
 
-#include "jobs/kind.hpp"
-#include "jobs/request.hpp"
+#include "jobs/core/kind.hpp"
+#include "jobs/core/request.hpp"
 
 namespace cablessail::jobs {
 namespace {

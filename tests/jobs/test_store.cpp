@@ -3,7 +3,7 @@
 #include <set>
 #include <thread>
 
-#include "jobs/store.hpp"
+#include "jobs/store/store.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace cablessail::jobs {

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <set>
 
-#include "jobs/canonical.hpp"
-#include "jobs/sweep.hpp"
+#include "jobs/core/canonical.hpp"
+#include "jobs/sweep/sweep.hpp"
 
 namespace cablessail::jobs {
 namespace {

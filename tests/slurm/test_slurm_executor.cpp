@@ -17,7 +17,7 @@
 #include <sstream>
 #include <thread>
 
-#include "jobs/slurm_process.hpp"
+#include "jobs/slurm/slurm_process.hpp"
 #include "tests/support/sanitizer_scale.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -381,7 +381,7 @@ TEST_F(SlurmExecutorTest, CancelOfARunningSweepScancelsItsRunningTasks) {
 }
 
 TEST_F(SlurmExecutorTest, ATruncatedResultFileIsNeverIngested) {
-  // Each child's first attempt leaves half a result file (jobs/slurm_files.cpp failpoint).
+  // Each child's first attempt leaves half a result file (jobs/slurm/slurm_files.cpp failpoint).
   setenv("CABLESSAIL_FAILPOINT", "truncate_result_attempt_1", 1);
   auto server = Serve(dir.File("slurm.db"), {"--slurm-chunk", "2"});
   unsetenv("CABLESSAIL_FAILPOINT");

@@ -6,8 +6,8 @@
 #include <map>
 #include <string>
 
-#include "jobs/kind.hpp"
-#include "jobs/request.hpp"
+#include "jobs/core/kind.hpp"
+#include "jobs/core/request.hpp"
 
 namespace cablessail::testing {
 
