@@ -39,6 +39,12 @@ struct Principal {
   }
 };
 
+// A stored API token: its SHA-256 (never the secret), whose it is and its role by name.
+struct TokenRecord {
+  std::string id, hash, user, project, role, created_at;
+  std::optional<std::string> revoked_at;
+};
+
 // Names of users and projects: 1–64 of [A-Za-z0-9_.-].
 bool IsValidName(std::string_view name);
 

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "jobs/queue/executor.hpp"
+#include "jobs/slurm/slurm_files.hpp"
 #include "jobs/store/slurm_store.hpp"
 #include "jobs/store/store.hpp"
 

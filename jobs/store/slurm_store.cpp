@@ -2,6 +2,7 @@
 
 #include <map>
 
+#include "jobs/core/problem.hpp"
 #include "jobs/store/store_rows.hpp"
 
 namespace cablessail::jobs {
