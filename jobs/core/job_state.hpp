@@ -10,13 +10,23 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/common/named_enum.hpp"
+
 namespace cablessail::jobs {
 
 enum class JobState { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
 
-inline constexpr std::array<JobState, 5> kJobStates = {JobState::kQueued, JobState::kRunning,
-                                                       JobState::kSucceeded, JobState::kFailed,
-                                                       JobState::kCancelled};
+// The names the API, the database (see the CHECK of the jobs table) and the CLI use.
+inline constexpr engine::NamedEnum<JobState, 5> kJobStateNames({{
+    {JobState::kQueued, "queued"},
+    {JobState::kRunning, "running"},
+    {JobState::kSucceeded, "succeeded"},
+    {JobState::kFailed, "failed"},
+    {JobState::kCancelled, "cancelled"},
+}});
+static_assert(kJobStateNames.IsDense(), "every JobState named, in declaration order");
+
+inline constexpr std::array<JobState, 5> kJobStates = kJobStateNames.Values();
 
 // "queued", "running", "succeeded", "failed", "cancelled".
 std::string_view StateName(JobState state);

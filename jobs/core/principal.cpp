@@ -5,24 +5,9 @@
 
 namespace cablessail::jobs {
 
-std::optional<Role> RoleFromString(std::string_view name) {
-  if (name == "reader") return Role::kReader;
-  if (name == "writer") return Role::kWriter;
-  if (name == "admin") return Role::kAdmin;
-  return std::nullopt;
-}
+std::optional<Role> RoleFromString(std::string_view name) { return kRoleNames.Parse(name); }
 
-const char* RoleName(Role role) {
-  switch (role) {
-    case Role::kReader:
-      return "reader";
-    case Role::kWriter:
-      return "writer";
-    case Role::kAdmin:
-      return "admin";
-  }
-  return "reader";
-}
+const char* RoleName(Role role) { return kRoleNames.Name(role); }
 
 Principal Principal::Local() { return {"local", std::nullopt, Role::kAdmin, ""}; }
 

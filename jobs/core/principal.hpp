@@ -7,9 +7,18 @@
 #include <string>
 #include <string_view>
 
+#include "engine/common/named_enum.hpp"
+
 namespace cablessail::jobs {
 
 enum class Role { kReader = 1, kWriter = 2, kAdmin = 3 };
+// As tokens store them (the CHECK of the tokens table) and `--role` takes them.
+inline constexpr engine::NamedEnum<Role, 3> kRoleNames({{
+    {Role::kReader, "reader"},
+    {Role::kWriter, "writer"},
+    {Role::kAdmin, "admin"},
+}});
+static_assert(kRoleNames.IsDense(1), "every Role named, in declaration order");
 std::optional<Role> RoleFromString(std::string_view name);
 const char* RoleName(Role role);
 
