@@ -228,13 +228,14 @@ void SlurmExecutor::Ingest(const std::vector<SlurmLiveRow>& rows, std::set<std::
         }
         continue;
       }
-      if (result->state == "succeeded" && result->payload.size() > options_.max_result_bytes) {
+      if (result->state == JobState::kSucceeded &&
+          result->payload.size() > options_.max_result_bytes) {
         *result = {
-            "failed",
+            JobState::kFailed,
             ResultTooLarge(result->payload.size(), options_.max_result_bytes).ToJson().dump()};
       }
       batch.push_back({r->id, *r->slurm_job_id, *result, std::nullopt, std::nullopt});
-      if (result->state == "succeeded") {
+      if (result->state == JobState::kSucceeded) {
         try {  // one parse for the collected columns and the result-number index
           const json doc = json::parse(result->payload);
           batch.back().numbers = Store::NumbersOf(doc);
@@ -266,13 +267,13 @@ void SlurmExecutor::Track(const std::vector<SlurmLiveRow>& rows,
       lost.emplace_back(r.id, *r.slurm_job_id);
     } else if (it->second.state == "TIMEOUT") {
       timed_out.emplace_back(r.id, *r.slurm_job_id);
-    } else if (r.state == "running" && it->second.state == "PENDING" &&
+    } else if (r.state == JobState::kRunning && it->second.state == "PENDING" &&
                it->second.reason == "BeginTime") {
       // Slurm requeued a task that was running (its node failed) and holds it back ~2 min
       // (we never pass --begin): resubmit its children now, to the nodes that are up.
       lost.emplace_back(r.id, *r.slurm_job_id);
       requeued_by_slurm.insert(*r.slurm_job_id);
-    } else if (Running(it->second.state) && r.state == "queued") {
+    } else if (Running(it->second.state) && r.state == JobState::kQueued) {
       running.insert(*r.slurm_job_id);
     }
   }

@@ -8,8 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "jobs/store/atomic_file.hpp"
 #include "jobs/core/canonical.hpp"
+#include "jobs/store/atomic_file.hpp"
 
 namespace cablessail::jobs {
 namespace {
@@ -17,8 +17,8 @@ namespace {
 constexpr const char* kMagic = "cablessail-result 1 ";
 
 std::string ResultBytes(const ChildResult& r) {
-  return kMagic + r.state + " " + std::to_string(r.payload.size()) + " " + Sha256Hex(r.payload) +
-         "\n" + r.payload;
+  return kMagic + std::string(StateName(r.state)) + " " + std::to_string(r.payload.size()) + " " +
+         Sha256Hex(r.payload) + "\n" + r.payload;
 }
 
 // Test-only fault injection (CABLESSAIL_FAILPOINT=truncate_result_attempt_1): a child's first
@@ -75,12 +75,13 @@ std::optional<ChildResult> ReadResultFile(const std::string& path, std::string* 
   if (eol == std::string::npos || bytes.compare(0, std::char_traits<char>::length(kMagic), kMagic))
     return reject("no complete header line");
   std::istringstream header(bytes.substr(0, eol));
-  std::string magic, version, state, sha;
+  std::string magic, version, state_name, sha;
   size_t length = 0;
-  if (!(header >> magic >> version >> state >> length >> sha) ||
-      (state != "succeeded" && state != "failed"))
+  const bool parsed = static_cast<bool>(header >> magic >> version >> state_name >> length >> sha);
+  const auto state = ParseState(state_name);
+  if (!parsed || (state != JobState::kSucceeded && state != JobState::kFailed))
     return reject("malformed header");
-  ChildResult r{state, bytes.substr(eol + 1)};
+  ChildResult r{*state, bytes.substr(eol + 1)};
   if (r.payload.size() != length) {
     return reject("payload is " + std::to_string(r.payload.size()) + " bytes, header says " +
                   std::to_string(length));
@@ -103,13 +104,13 @@ int RunChunk(const std::string& dir, int task, const KindRegistry& kinds) {
     if (kind == nullptr) {
       Problem p = MakeProblem(Code::kInternal, "this binary has no kind '" + c.kind + "'");
       p.reason = "error";
-      r = {"failed", p.ToJson().dump()};
+      r = {JobState::kFailed, p.ToJson().dump()};
     } else {
       RunContext context;
       context.mission_memo = &memo;
       RunOutcome outcome = kind->Run(json::parse(c.spec), context);
-      r = outcome.result ? ChildResult{"succeeded", outcome.result->dump()}
-                         : ChildResult{"failed", outcome.error.ToJson().dump()};
+      r = outcome.result ? ChildResult{JobState::kSucceeded, outcome.result->dump()}
+                         : ChildResult{JobState::kFailed, outcome.error.ToJson().dump()};
     }
     try {
       if (TruncateFailpoint(c.attempt)) {

@@ -2,10 +2,15 @@
 
 #include <map>
 
+#include <nlohmann/json.hpp>
+
+#include "jobs/store/queue.hpp"
 #include "jobs/store/store_rows.hpp"
 
 namespace cablessail::jobs {
 namespace {
+
+using nlohmann::json;
 
 constexpr double kNeverExpires = 9e15;  // seconds since 1970: Slurm tracks these rows, not leases
 
@@ -27,8 +32,9 @@ std::vector<SlurmClaim> ClaimForSlurm(Store& store, int limit) {
   store.WriteWith([&](Connection& db) {
     claims.clear();
     auto s = db.Prepare(
-        "SELECT id, kind, spec, attempt, sweep_id FROM jobs WHERE executor = 'slurm' AND state = "
-        "'queued' AND slurm_submission IS NULL ORDER BY seq LIMIT ?1");
+        "SELECT id, kind, spec, attempt, sweep_id FROM jobs WHERE executor = 'slurm' AND state "
+        "= " +
+        SqlState(JobState::kQueued) + " AND slurm_submission IS NULL ORDER BY seq LIMIT ?1");
     s.Bind(1, static_cast<std::int64_t>(limit));
     std::map<std::string, size_t> by_sweep;
     while (s.Step()) {
@@ -72,7 +78,8 @@ void ReleaseSubmission(Store& store, const std::string& submission) {
   store.WriteWith([&](Connection& db) {
     db.Prepare(
           "UPDATE jobs SET slurm_submission = NULL, slurm_job_id = NULL, attempt = attempt - 1, "
-          "version = version + 1 WHERE slurm_submission = ?1 AND state = 'queued'")
+          "version = version + 1 WHERE slurm_submission = ?1 AND state = " +
+          SqlState(JobState::kQueued))
         .Bind(1, submission)
         .Run();
   });
@@ -82,11 +89,13 @@ std::vector<SlurmLiveRow> LiveSlurmRows(Store& store) {
   return store.ReadWith([](Connection& db) {
     auto s = db.Prepare(
         "SELECT id, state, slurm_submission, slurm_job_id, sweep_id, attempt, cancel_requested "
-        "FROM jobs WHERE executor = 'slurm' AND state IN ('queued', 'running') AND "
+        "FROM jobs WHERE executor = 'slurm' AND state IN " +
+        SqlStates({JobState::kQueued, JobState::kRunning}) +
+        " AND "
         "slurm_submission IS NOT NULL");
     std::vector<SlurmLiveRow> rows;
     while (s.Step()) {
-      rows.push_back({s.Text(0), s.Text(1), s.Text(2), s.OptText(3), s.OptText(4),
+      rows.push_back({s.Text(0), StoredState(s.Text(1)), s.Text(2), s.OptText(3), s.OptText(4),
                       static_cast<int>(s.Int(5)), s.Int(6) != 0});
     }
     return rows;
@@ -98,10 +107,11 @@ void MarkSlurmRunning(Store& store, const std::vector<std::string>& slurm_job_id
   store.WriteWith([&](Connection& db) {
     const std::string now = Rfc3339Now();
     for (const auto& sid : slurm_job_ids) {
-      db.Prepare(
-            "UPDATE jobs SET state = 'running', started_at = ?1, lease_owner = ?2, "
-            "lease_expires_at = ?3, version = version + 1 WHERE slurm_job_id = ?4 AND state = "
-            "'queued' AND executor = 'slurm'")
+      db.Prepare("UPDATE jobs SET state = " + SqlState(JobState::kRunning) +
+                 ", started_at = ?1, lease_owner = ?2, "
+                 "lease_expires_at = ?3, version = version + 1 WHERE slurm_job_id = ?4 AND state "
+                 "= " +
+                 SqlState(JobState::kQueued) + " AND executor = 'slurm'")
           .Bind(1, now)
           .Bind(2, std::string(kSlurmOwner))
           .Bind(3, kNeverExpires)
@@ -124,10 +134,11 @@ int FinishSlurmChildren(Store& store, const std::vector<SlurmIngest>& results,
     for (size_t i = 0; i < results.size(); ++i) {
       const SlurmIngest& r = results[i];
       // A child whose task ended before a poll saw it running was never marked running.
-      db.Prepare(
-            "UPDATE jobs SET state = 'running', started_at = COALESCE(started_at, ?1), "
-            "lease_owner = ?2, lease_expires_at = ?3 WHERE id = ?4 AND slurm_job_id = ?5 AND "
-            "state IN ('queued', 'running') AND executor = 'slurm'")
+      db.Prepare("UPDATE jobs SET state = " + SqlState(JobState::kRunning) +
+                 ", started_at = COALESCE(started_at, ?1), "
+                 "lease_owner = ?2, lease_expires_at = ?3 WHERE id = ?4 AND slurm_job_id = ?5 AND "
+                 "state IN " +
+                 SqlStates({JobState::kQueued, JobState::kRunning}) + " AND executor = 'slurm'")
           .Bind(1, now)
           .Bind(2, std::string(kSlurmOwner))
           .Bind(3, kNeverExpires)
@@ -152,7 +163,7 @@ int IngestSlurmResults(Store& store, const std::vector<SlurmIngest>& results) {
   int done = 0;
   try {
     for (const auto& r : results) {
-      const bool succeeded = r.result.state == "succeeded";  // the result file says which
+      const bool succeeded = r.result.state == JobState::kSucceeded;  // as the result file says
       Store::Finish& f = finishes.emplace_back(
           Store::Finish{r.id, succeeded ? JobState::kSucceeded : JobState::kFailed, std::nullopt,
                         std::nullopt, r.collected, r.numbers, std::nullopt});
@@ -185,13 +196,16 @@ void EndSlurmChildren(Store& store, const std::vector<std::pair<std::string, std
     for (const auto& [id, slurm_id] : ids) {
       if (how == SlurmEnd::kLost) {
         db.Prepare(
-              "UPDATE jobs SET state = CASE WHEN attempt >= ?1 THEN 'failed' ELSE 'queued' END, "
+              "UPDATE jobs SET state = CASE WHEN attempt >= ?1 THEN " +
+              SqlState(JobState::kFailed) + " ELSE " + SqlState(JobState::kQueued) +
+              " END, "
               "error = CASE WHEN attempt >= ?1 THEN ?2 END, finished_at = CASE WHEN attempt >= "
               "?1 THEN ?3 END, started_at = CASE WHEN attempt >= ?1 THEN started_at END, "
               "slurm_submission = CASE WHEN attempt >= ?1 THEN slurm_submission END, "
               "slurm_job_id = CASE WHEN attempt >= ?1 THEN slurm_job_id END, lease_owner = NULL, "
               "progress = 0, version = version + 1 WHERE id = ?4 AND slurm_job_id = ?5 AND state "
-              "IN ('queued', 'running')")
+              "IN " +
+              SqlStates({JobState::kQueued, JobState::kRunning}))
             .Bind(1, max_attempts)
             .Bind(2, lost)
             .Bind(3, now)
@@ -201,9 +215,10 @@ void EndSlurmChildren(Store& store, const std::vector<std::pair<std::string, std
       } else {
         db.Prepare(
               "UPDATE jobs SET state = ?1, error = ?2, finished_at = ?3, lease_owner = NULL, "
-              "version = version + 1 WHERE id = ?4 AND slurm_job_id = ?5 AND state IN "
-              "('queued', 'running')")
-            .Bind(1, std::string(how == SlurmEnd::kTimeout ? "failed" : "cancelled"))
+              "version = version + 1 WHERE id = ?4 AND slurm_job_id = ?5 AND state IN " +
+              SqlStates({JobState::kQueued, JobState::kRunning}))
+            .Bind(1, std::string(StateName(how == SlurmEnd::kTimeout ? JobState::kFailed
+                                                                     : JobState::kCancelled)))
             .Bind(2, how == SlurmEnd::kTimeout ? std::optional<std::string>(timeout) : std::nullopt)
             .Bind(3, now)
             .Bind(4, id)
@@ -218,8 +233,12 @@ std::vector<std::string> TasksToCancel(Store& store, const std::string& submissi
   return store.ReadWith([&](Connection& db) {
     auto s = db.Prepare(
         "SELECT slurm_job_id FROM jobs WHERE slurm_submission = ?1 AND slurm_job_id IS NOT NULL "
-        "AND executor = 'slurm' GROUP BY slurm_job_id HAVING SUM(state = 'cancelled' OR "
-        "cancel_requested) > 0 AND SUM(state IN ('queued', 'running') AND NOT "
+        "AND executor = 'slurm' GROUP BY slurm_job_id HAVING SUM(state = " +
+        SqlState(JobState::kCancelled) +
+        " OR "
+        "cancel_requested) > 0 AND SUM(state IN " +
+        SqlStates({JobState::kQueued, JobState::kRunning}) +
+        " AND NOT "
         "cancel_requested) = 0");
     s.Bind(1, submission);
     std::vector<std::string> out;

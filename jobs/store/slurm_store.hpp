@@ -18,8 +18,8 @@ struct ChunkChild {
 };
 
 struct ChildResult {
-  std::string state;    // succeeded | failed
-  std::string payload;  // result JSON text (succeeded) or problem JSON text (failed)
+  JobState state = JobState::kFailed;  // succeeded | failed
+  std::string payload;                 // result JSON text (succeeded) or problem JSON text (failed)
 };
 
 // The lease owner of Slurm-run rows. Their lease never expires (Slurm, not a heartbeat, says
@@ -27,7 +27,9 @@ struct ChildResult {
 inline constexpr const char* kSlurmOwner = "slurm";
 
 struct SlurmLiveRow {
-  std::string id, state, submission;
+  std::string id;
+  JobState state = JobState::kQueued;  // queued | running
+  std::string submission;
   std::optional<std::string> slurm_job_id, sweep_id;
   int attempt = 0;
   bool cancel_requested = false;

@@ -3,34 +3,39 @@
 // every accepted job is durable before the caller hears 202, yet a burst of submissions costs one
 // sync, not one each. Reads use a pool of read-only connections and never wait for the writer.
 // No transaction is held while a job computes: claim, heartbeat and finish are short writes.
+//
+// `Store` is a facade: each method picks a connection (a reader, or a write of the right
+// durability) and calls the part that holds the SQL — migrations.cpp, writer.cpp (group commit)
+// with checkpointer.cpp, queue.cpp (submit, claim, heartbeat, finish, cancel, lease reaping),
+// search.cpp, edits.cpp (PATCH, purge), tokens.cpp (tokens and audit), sweep_store.cpp. Their
+// headers are internal to jobs/store/.
 #pragma once
 
-#include <atomic>
-#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <future>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
-#include <thread>
 #include <variant>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "jobs/core/principal.hpp"
 #include "jobs/core/job_state.hpp"
+#include "jobs/core/principal.hpp"
 #include "jobs/store/result_artifacts.hpp"
 #include "jobs/store/sqlite.hpp"
 #include "jobs/store/sweep_progress.hpp"
 
 namespace cablessail::jobs {
+
+class Writer;
+class Checkpointer;
+class ReaderPool;
 
 struct JobRecord {
   std::int64_t seq = 0;
@@ -190,7 +195,8 @@ struct ReusableResult {
   std::string job_id, result;
 };
 
-// A stored result: inline text, or the artifact file that holds it (jobs/store/result_artifacts.hpp).
+// A stored result: inline text, or the artifact file that holds it
+// (jobs/store/result_artifacts.hpp).
 struct StoredResult {
   std::string text;  // the result (empty when `artifact` holds it)
   std::optional<ArtifactRef> artifact;
@@ -234,7 +240,7 @@ class Store {
   // The version this build migrates every database to (the number of migrations).
   static int LatestSchemaVersion();
   StoreStats Stats() const;
-  bool disk_full() const { return disk_full_; }
+  bool disk_full() const;
 
   InsertOutcome Insert(const NewJob& job);
   std::optional<JobRecord> Get(const std::string& id, const Scope& scope);
@@ -337,7 +343,8 @@ class Store {
   CancelOutcome RequestCancel(const std::string& id, const Scope& scope,
                               const std::optional<std::string>& owner, const std::string& actor);
 
-  // Sweeps (jobs/store/sweep_store.cpp). A sweep row holds its definition; its points are ordinary jobs.
+  // Sweeps (jobs/store/sweep_store.cpp). A sweep row holds its definition; its points are ordinary
+  // jobs.
   SweepInsertOutcome InsertSweep(const NewSweep& sweep);
   // Appends `more.children` to a sweep whose point count is still `expected_points` (false: it
   // changed meanwhile), storing its new definition and point count.
@@ -361,8 +368,8 @@ class Store {
   // Returns how many were requeued and failed.
   std::pair<int, int> RecoverExpired(int max_attempts);
 
-  // For an executor that keeps its bookkeeping in this database (jobs/store/slurm_store.cpp): a write
-  // through the group-committing writer, a read on a WAL snapshot.
+  // For an executor that keeps its bookkeeping in this database (jobs/store/slurm_store.cpp): a
+  // write through the group-committing writer, a read on a WAL snapshot.
   void WriteWith(const std::function<void(Connection&)>& op) { Write(op); }
   template <typename F>
   auto ReadWith(F&& f) {
@@ -370,42 +377,26 @@ class Store {
   }
 
  private:
-  using WriteOp = std::function<void(Connection&)>;
-  // kDurable: committed with the configured synchronous mode (FULL by default: on disk before
-  // Write returns). kRecoverable: a worker's claim, heartbeat or finish, which a power loss may
-  // undo without losing anything (an unclaimed job is claimed again; a lost finish leaves the job
-  // running until its lease expires and it is rerun): committed with synchronous=NORMAL, no
-  // fsync, when its batch holds only such writes. Either is safe across a process crash (WAL).
-  enum class Durability { kDurable, kRecoverable };
-  void Write(WriteOp op, Durability durability = Durability::kDurable);
-  std::future<void> WriteAsync(WriteOp op, Durability durability);
-  // Sets the writer's synchronous mode for the next batch (outside a transaction).
-  void SetBatchDurability(bool durable);
-  void WriterLoop();
+  // A connection borrowed from the reader pool for the length of one read.
+  class Reader {
+   public:
+    explicit Reader(ReaderPool& pool);
+    ~Reader();
+    Reader(const Reader&) = delete;
+    Reader& operator=(const Reader&) = delete;
+    Connection& db() { return *db_; }
+
+   private:
+    ReaderPool& pool_;
+    std::unique_ptr<Connection> db_;
+  };
   template <typename F>
   auto Read(F&& f) {
-    std::unique_ptr<Connection> db;
-    {
-      std::unique_lock lock(read_mutex_);
-      read_cv_.wait(lock, [this] { return !idle_readers_.empty(); });
-      db = std::move(idle_readers_.back());
-      idle_readers_.pop_back();
-    }
-    struct Return {
-      Store* store;
-      std::unique_ptr<Connection>& db;
-      ~Return() {
-        {
-          std::lock_guard lock(store->read_mutex_);
-          store->idle_readers_.push_back(std::move(db));
-        }
-        store->read_cv_.notify_one();
-      }
-    } give_back{this, db};
-    // A read is one implicit transaction: a consistent snapshot of the WAL.
-    return f(*db);
+    Reader reader(*readers_);
+    return f(reader.db());
   }
-  void Migrate(Connection& db);
+  // A durable write (the queue's own writes, in store.cpp, choose their durability).
+  void Write(const std::function<void(Connection&)>& op);
   // At open: artifact files no results row names (a crash between writing one and committing).
   void RemoveOrphanArtifacts();
 
@@ -413,39 +404,11 @@ class Store {
   StoreOptions options_;
   ResultArtifacts artifacts_;
   int schema_version_ = 0;
-
-  std::unique_ptr<Connection> writer_db_;
-  std::mutex write_mutex_;
-  std::condition_variable write_cv_;
-  struct PendingWrite {
-    WriteOp op;
-    Durability durability;
-    std::promise<void> done;
-  };
-  std::optional<bool> writer_synchronous_full_;  // the writer connection's synchronous mode
-  std::deque<PendingWrite> pending_;
-  bool stopping_ = false;
-  std::thread writer_;
-
-  // Checkpoints run here, not in the writer's commits (wal_autocheckpoint is off), so a burst of
-  // submissions never waits for the WAL to be copied back into the database.
-  void CheckpointLoop();
-  // PASSIVE past half the frame threshold (the writer finishes the job at the threshold);
-  // TRUNCATE (true when done) once writes have paused.
-  void CheckpointPassive();
-  bool CheckpointTruncate();
-  std::atomic<int> wal_frames_{0};
-  std::unique_ptr<Connection> checkpoint_db_;
-  std::atomic<std::uint64_t> commits_{0};  // commits that wrote WAL frames
-  std::atomic<std::uint64_t> passive_checkpoints_{0}, truncate_checkpoints_{0};
-  std::atomic<std::uint64_t> full_commits_{0}, normal_commits_{0};
-  std::atomic<bool> disk_full_{false};
-  std::condition_variable checkpoint_cv_;
-  std::thread checkpointer_;
-
-  std::mutex read_mutex_;
-  std::condition_variable read_cv_;
-  std::vector<std::unique_ptr<Connection>> idle_readers_;
+  // The parts (jobs/store/writer.hpp, checkpointer.hpp, reader_pool.hpp); their SQL is in
+  // migrations, queue, search, edits, tokens and sweep_store.cpp.
+  std::unique_ptr<Writer> writer_;
+  std::unique_ptr<Checkpointer> checkpointer_;
+  std::unique_ptr<ReaderPool> readers_;
 };
 
 // SQLite's online backup of the database at `db_path` into `to_path` (a consistent snapshot, taken

@@ -40,18 +40,28 @@ SweepCounts CountChildren(Connection& db, const std::string& id) {
   double weighted_s = 0.0;
   std::int64_t timed = 0;
   while (s.Step()) {
-    const std::string state = s.Text(0);
+    const JobState state = StoredState(s.Text(0));
     const std::int64_t n = s.Int(1);
-    if (state == "queued") c.queued = n;
-    if (state == "running") {
-      c.running = n;
-      c.running_progress = s.Real(2);
+    switch (state) {
+      case JobState::kQueued:
+        c.queued = n;
+        break;
+      case JobState::kRunning:
+        c.running = n;
+        c.running_progress = s.Real(2);
+        break;
+      case JobState::kSucceeded:
+        c.succeeded = n;
+        break;
+      case JobState::kFailed:
+        c.failed = n;
+        break;
+      case JobState::kCancelled:
+        c.cancelled = n;
+        break;
     }
-    if (state == "succeeded") c.succeeded = n;
-    if (state == "failed") c.failed = n;
-    if (state == "cancelled") c.cancelled = n;
     c.reused += s.Int(3);
-    if (!s.IsNull(4) && state != "running") {
+    if (!s.IsNull(4) && state != JobState::kRunning) {
       const std::int64_t ran = n - s.Int(3);
       weighted_s += s.Real(4) * static_cast<double>(ran);
       timed += ran;
@@ -77,13 +87,15 @@ std::optional<SweepRecord> SelectSweep(Connection& db, const std::string& id, co
 void InsertChildren(Connection& db, const std::string& sweep_id, const NewSweep& sweep,
                     const std::string& kind) {
   const auto& children = sweep.children;
-  static constexpr const char* kInsert =
+  // A reused child is succeeded at once (it links to its source's result).
+  static const std::string kInsert =
       "INSERT INTO jobs (id, kind, state, spec, spec_hash, engine_version, created_at, timeout_s, "
       "sweep_id, sweep_index, sweep_point, reused_from, collected, progress, started_at, "
-      "finished_at, project, created_by, executor) VALUES (?1, ?2, CASE WHEN ?11 IS NULL THEN "
-      "'queued' ELSE 'succeeded' END, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, CASE WHEN ?11 IS "
-      "NULL THEN 0 ELSE 1 END, CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END, CASE WHEN ?11 IS NULL "
-      "THEN NULL ELSE ?6 END, ?13, ?14, ?15)";
+      "finished_at, project, created_by, executor) VALUES (?1, ?2, CASE WHEN ?11 IS NULL THEN " +
+      SqlState(JobState::kQueued) + " ELSE " + SqlState(JobState::kSucceeded) +
+      " END, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, CASE WHEN ?11 IS NULL THEN 0 ELSE 1 END, "
+      "CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END, CASE WHEN ?11 IS NULL THEN NULL ELSE ?6 END, "
+      "?13, ?14, ?15)";
   const std::string now = Rfc3339Now();
   for (const auto& c : children) {
     auto s = db.Prepare(kInsert);  // cached: reset and cleared for each row
@@ -231,13 +243,16 @@ std::vector<std::string> Store::CancelSweep(const std::string& id) {
   std::vector<std::string> running;
   Write([&](Connection& db) {
     MarkCancelRequested(db, id, true);
-    auto queued = db.Prepare(
-        "UPDATE jobs SET state = 'cancelled', finished_at = ?1, version = version + 1 "
-        "WHERE sweep_id = ?2 AND state = 'queued'");
-    queued.Bind(1, Rfc3339Now()).Bind(2, id).Run();
-    auto live = db.Prepare(
+    static const std::string kCancelQueued =
+        "UPDATE jobs SET state = " + SqlState(JobState::kCancelled) +
+        ", finished_at = ?1, version = version + 1 WHERE sweep_id = ?2 AND state = " +
+        SqlState(JobState::kQueued);
+    db.Prepare(kCancelQueued).Bind(1, Rfc3339Now()).Bind(2, id).Run();
+    static const std::string kStopRunning =
         "UPDATE jobs SET cancel_requested = 1, version = version + 1 WHERE sweep_id = ?1 AND "
-        "state = 'running' AND cancel_requested = 0 RETURNING id");
+        "state = " +
+        SqlState(JobState::kRunning) + " AND cancel_requested = 0 RETURNING id";
+    auto live = db.Prepare(kStopRunning);
     live.Bind(1, id);
     while (live.Step()) running.push_back(live.Text(0));
   });
@@ -248,11 +263,13 @@ int Store::RetrySweep(const std::string& id) {
   int requeued = 0;
   Write([&](Connection& db) {
     MarkCancelRequested(db, id, false);
-    auto s = db.Prepare(
-        "UPDATE jobs SET state = 'queued', attempt = 0, error = NULL, started_at = NULL, "
-        "finished_at = NULL, progress = 0, cancel_requested = 0, collected = NULL, "
-        "lease_owner = NULL, version = version + 1 "
-        "WHERE sweep_id = ?1 AND state IN ('failed', 'cancelled')");
+    static const std::string kRetry =
+        "UPDATE jobs SET state = " + SqlState(JobState::kQueued) +
+        ", attempt = 0, error = NULL, started_at = NULL, finished_at = NULL, progress = 0, "
+        "cancel_requested = 0, collected = NULL, lease_owner = NULL, version = version + 1 "
+        "WHERE sweep_id = ?1 AND state IN " +
+        SqlStates({JobState::kFailed, JobState::kCancelled});
+    auto s = db.Prepare(kRetry);
     s.Bind(1, id).Run();
     requeued = static_cast<int>(db.Changes());
   });
@@ -263,11 +280,14 @@ std::optional<ReusableResult> Store::FindReusable(const std::string& spec_hash,
                                                   const std::string& engine_version,
                                                   const std::string& project) {
   auto found = Read([&](Connection& db) -> std::optional<std::pair<std::string, StoredResult>> {
-    auto s =
-        db.Prepare(std::string("SELECT j.id, ") + kStoredResultColumns +
-                   " FROM jobs j JOIN results r ON r.job_seq = j.seq "
-                   "WHERE j.spec_hash = ?1 AND j.engine_version = ?2 AND j.state = 'succeeded' "
-                   "AND j.reused_from IS NULL AND j.project = ?3 ORDER BY j.seq DESC LIMIT 1");
+    // (the state a literal: the partial index jobs_succeeded_by_hash serves this query)
+    static const std::string kReusable =
+        std::string("SELECT j.id, ") + kStoredResultColumns +
+        " FROM jobs j JOIN results r ON r.job_seq = j.seq WHERE j.spec_hash = ?1 AND "
+        "j.engine_version = ?2 AND j.state = " +
+        SqlState(JobState::kSucceeded) +
+        " AND j.reused_from IS NULL AND j.project = ?3 ORDER BY j.seq DESC LIMIT 1";
+    auto s = db.Prepare(kReusable);
     s.Bind(1, spec_hash).Bind(2, engine_version).Bind(3, project);
     if (!s.Step()) return std::nullopt;
     return std::pair{s.Text(0), StoredResultOf(s, 1)};

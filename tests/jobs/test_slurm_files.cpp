@@ -6,8 +6,8 @@
 #include <fstream>
 
 #include "jobs/core/canonical.hpp"
-#include "jobs/queue/executor.hpp"
 #include "jobs/core/request.hpp"
+#include "jobs/queue/executor.hpp"
 #include "jobs/slurm/slurm_files.hpp"
 #include "jobs/slurm/slurm_process.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -23,11 +23,11 @@ std::string ReadAll(const std::string& path) {
 TEST(SlurmResultFile, RoundTripsAndRejectsEveryCutAndFlippedByte) {
   testing::TempDir dir;
   const std::string path = dir.File("j1.res");
-  const ChildResult written{"succeeded", R"({"a":1.5,"summary":"ok"})"};
+  const ChildResult written{JobState::kSucceeded, R"({"a":1.5,"summary":"ok"})"};
   WriteResultFile(path, written);
   const auto back = ReadResultFile(path);
   ASSERT_TRUE(back);
-  EXPECT_EQ(back->state, "succeeded");
+  EXPECT_EQ(back->state, JobState::kSucceeded);
   EXPECT_EQ(back->payload, written.payload);
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp." + std::to_string(getpid())));
   const std::string bytes = ReadAll(path);
@@ -59,8 +59,8 @@ TEST(SlurmRunChunk, RunsEachChildOnceAndKeepsFinishedOnes) {
   const auto j1 = ReadResultFile(dir.File("results/j1.res"));
   const auto j2 = ReadResultFile(dir.File("results/j2.res"));
   ASSERT_TRUE(j1 && j2);
-  EXPECT_EQ(j1->state, "succeeded") << j1->payload;
-  EXPECT_EQ(j2->state, "failed");
+  EXPECT_EQ(j1->state, JobState::kSucceeded) << j1->payload;
+  EXPECT_EQ(j2->state, JobState::kFailed);
   EXPECT_NE(j2->payload.find("no_such_kind"), std::string::npos);
   // A requeued task does not redo a child whose result file is whole.
   const auto before = std::filesystem::last_write_time(dir.File("results/j1.res"));
