@@ -15,6 +15,7 @@
 #include <variant>
 #include <vector>
 
+#include "engine/common/named_enum.hpp"
 #include "jobs/core/job_state.hpp"
 #include "jobs/core/kind.hpp"
 #include "jobs/core/problem.hpp"
@@ -28,7 +29,19 @@ constexpr int kDefaultMaxSweepPoints = 100000;
 constexpr int kMaxReportedPointErrors = 20;
 
 enum class SweepMode { kGrid, kZip, kSample };
+inline constexpr engine::NamedEnum<SweepMode, 3> kSweepModeNames({{
+    {SweepMode::kGrid, "grid"},
+    {SweepMode::kZip, "zip"},
+    {SweepMode::kSample, "sample"},
+}});
+static_assert(kSweepModeNames.IsDense(), "every SweepMode named, in declaration order");
+
 enum class Sampling { kLatinHypercube, kUniformRandom };
+inline constexpr engine::NamedEnum<Sampling, 2> kSamplingNames({{
+    {Sampling::kLatinHypercube, "latin_hypercube"},
+    {Sampling::kUniformRandom, "uniform_random"},
+}});
+static_assert(kSamplingNames.IsDense(), "every Sampling named, in declaration order");
 
 struct AxisRange {
   double from = 0.0, to = 0.0;
@@ -123,8 +136,9 @@ bool SchemaHasPath(const json& schema, const std::string& pointer);
 
 std::string_view SweepModeName(SweepMode mode);
 
-// A sweep's state from its children: queued (none started), running, cancelled (cancel asked and
-// nothing live), failed (finished with failed or cancelled children), succeeded (all succeeded).
+// A sweep's state from its children, named as job states are: queued (none started), running,
+// cancelled (cancel asked and nothing live), failed (finished with failed or cancelled children),
+// succeeded (all succeeded).
 std::string SweepState(const SweepProgress& p, bool cancel_requested);
 // Fraction done (running children count by their progress).
 double SweepFraction(const SweepProgress& p);
@@ -136,8 +150,8 @@ std::optional<double> SweepEtaSeconds(const SweepProgress& p, int parallel);
 
 namespace cablessail::jobs {
 
-// Runs every child of `prepared` in this process on `threads` threads (jobs/sweep/sweep_local.cpp), as
-// `cablessail run` does for a sweep request: the same kind Run() as a worker, the same table.
+// Runs every child of `prepared` in this process on `threads` threads (jobs/sweep/sweep_local.cpp),
+// as `cablessail run` does for a sweep request: the same kind Run() as a worker, the same table.
 // `progress` gets (done, total) after each child.
 std::vector<SweepRow> RunSweepLocally(const PreparedSweep& prepared, const KindRegistry& kinds,
                                       int threads,
