@@ -1,5 +1,7 @@
 #include "jobs/core/kind.hpp"
 
+#include "jobs/core/job_state.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -133,7 +135,7 @@ RunOutcome JobKind::Run(const json& normalized_spec, const RunContext& context) 
   } catch (const engine::Cancelled&) {
     outcome.cancelled = true;
     outcome.error = MakeProblem(Code::kConflict, "the job was stopped before it finished");
-    outcome.error.reason = "cancelled";
+    outcome.error.reason = StateName(JobState::kCancelled);  // the state it ends in
   } catch (const JobFailure& failure) {
     outcome.error = MakeProblem(Code::kUnprocessable, failure.detail);
     outcome.error.title = "Job failed";

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <vector>
 
+#include "jobs/core/job_state.hpp"
 #include "jobs/core/kind.hpp"
 
 namespace cablessail::jobs {
@@ -137,7 +138,7 @@ std::string Metrics::Render(const std::map<std::string, std::int64_t>& jobs_by_s
   for (const auto& [state, count] : jobs_by_state) {
     out << "cablessail_jobs{state=\"" << state << "\"} " << count << "\n";
   }
-  const auto queued = jobs_by_state.find("queued");
+  const auto queued = jobs_by_state.find(std::string(StateName(JobState::kQueued)));
   out << "# HELP cablessail_queue_depth Jobs waiting for a worker.\n"
          "# TYPE cablessail_queue_depth gauge\ncablessail_queue_depth "
       << (queued == jobs_by_state.end() ? 0 : queued->second) << "\n";

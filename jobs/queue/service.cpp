@@ -447,20 +447,7 @@ void JobService::RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>&
     if (checked_hold || min_claimable == 0 || elapsed_s < kClaimAheadMaxRunSeconds) return;
     checked_hold = true;
     collect();
-    if (!out.next) return;
-    bool requeued = false;
-    try {
-      requeued = store_.Requeue(out.next->id, options_.owner);
-    } catch (const std::exception& e) {  // still ours: it runs after this one
-      std::fprintf(stderr, "cablessail: could not give back job %s: %s\n", out.next->id.c_str(),
-                   e.what());
-    }
-    if (!requeued) return;
-    std::lock_guard lock(mutex_);
-    running_.erase(out.next->id);
-    out.next.reset();
-    ++work_signals_;
-    wake_.notify_all();
+    GiveBack(out.next);
   };
   try {
     ended = RunJob(job, running, give_back_held);
@@ -493,6 +480,23 @@ void JobService::RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>&
   }
   // The last job's finish was not written: write it now, before the one that just ran.
   FinishWithRetries(*finishing, write_error);
+}
+
+void JobService::GiveBack(std::optional<JobRecord>& held) {
+  if (!held) return;
+  bool requeued = false;
+  try {
+    requeued = store_.Requeue(held->id, options_.owner);
+  } catch (const std::exception& e) {  // still ours: it runs after the job before it
+    std::fprintf(stderr, "cablessail: could not give back job %s: %s\n", held->id.c_str(),
+                 e.what());
+  }
+  if (!requeued) return;
+  std::lock_guard lock(mutex_);
+  running_.erase(held->id);
+  held.reset();
+  ++work_signals_;
+  wake_.notify_all();
 }
 
 void JobService::FinishWithRetries(Ended& ended, std::exception_ptr error) {
@@ -540,7 +544,7 @@ bool JobService::KeepForRetry(Ended& ended, const std::exception& error) {
     p.title = "Job failed";
     p.reason = "error";
     ended.finish.state = JobState::kFailed;
-    ended.label = "failed";
+    ended.label = StateName(JobState::kFailed);
     store_.DiscardStaged(ended.finish);  // a failed job has no result: no row, no file
     ended.finish.result.reset();
     ended.finish.artifact.reset();
@@ -567,7 +571,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr
   const auto fail = [&](Problem p) {
     ended.finish.state = JobState::kFailed;
     ended.finish.error = p.ToJson().dump();
-    ended.label = "failed";
+    ended.label = StateName(JobState::kFailed);
   };
   const JobKind* kind = kinds_.Find(job.kind);
   if (kind == nullptr) {
@@ -594,7 +598,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr
     RunOutcome outcome = kind->Run(json::parse(job.spec), context);
     if (outcome.result) {
       ended.finish.state = JobState::kSucceeded;
-      ended.label = "succeeded";
+      ended.label = StateName(JobState::kSucceeded);
       ended.finish.result = outcome.result->dump();
       if (ended.finish.result->size() > options_.max_result_bytes) {
         const Problem p = ResultTooLarge(ended.finish.result->size(), options_.max_result_bytes);
@@ -610,7 +614,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr
       }
     } else if (outcome.cancelled && running->cancel) {
       ended.finish.state = JobState::kCancelled;
-      ended.label = "cancelled";
+      ended.label = StateName(JobState::kCancelled);
     } else if (outcome.cancelled && timed_out) {
       Problem p = MakeProblem(Code::kUnprocessable, "the job ran longer than its timeout of " +
                                                         std::to_string(job.timeout_s) + " s");

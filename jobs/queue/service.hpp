@@ -15,8 +15,8 @@
 #include <variant>
 #include <vector>
 
-#include "jobs/queue/executor.hpp"
 #include "jobs/core/kind.hpp"
+#include "jobs/queue/executor.hpp"
 #include "jobs/queue/metrics.hpp"
 #include "jobs/store/store.hpp"
 #include "jobs/sweep/sweep.hpp"
@@ -163,6 +163,9 @@ class JobService {
   // Runs `ahead` while the writer finishes `ended` and, for short jobs, claims the next one
   // into `ahead` (the worker never waits for a commit).
   void RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>& ahead, double& last_run_s);
+  // A job claimed ahead, held behind one that ran past kClaimAheadMaxRunSeconds: back to the
+  // queue (its attempt not counted) for an idle worker; `held` is reset once it is.
+  void GiveBack(std::optional<JobRecord>& held);
   // Writes `ended` after its finish failed with `error`, retrying as the worker loop does (given
   // up when the error can never succeed, or when the service aborts meanwhile).
   void FinishWithRetries(Ended& ended, std::exception_ptr error);
