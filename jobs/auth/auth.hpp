@@ -20,11 +20,6 @@ namespace cablessail::jobs {
 
 class Store;
 
-struct TokenRecord {
-  std::string id, hash, user, project, role, created_at;
-  std::optional<std::string> revoked_at;
-};
-
 // A fresh token: the secret (shown once) and its record (hash only) for the store.
 struct NewToken {
   std::string secret;

@@ -39,6 +39,12 @@ struct Principal {
   }
 };
 
+// An API token as the store keeps it (the hash, never the secret); auth/ makes and checks them.
+struct TokenRecord {
+  std::string id, hash, user, project, role, created_at;
+  std::optional<std::string> revoked_at;
+};
+
 // Names of users and projects: 1–64 of [A-Za-z0-9_.-].
 bool IsValidName(std::string_view name);
 
