@@ -78,6 +78,9 @@ const SpacecraftPreset* FindSpacecraft(std::string_view name);
 
 // Eq 2.3: L = sqrt(A / 2), rounded to whole metres as the thesis does when `rounded`.
 double BoomLengthFromArea(double sail_area_m2, bool rounded);
+// Eq 2.3 inverted, A = 2 L^2: the area of the square sail whose four booms of length L are its
+// half-diagonals (the sail the check loads, whatever the mission's nominal area).
+double SailAreaFromBoomLength(double boom_length_m);
 
 enum class Control { kAttitude, kStabilization };
 enum class RollMethod { kNone, kSimplified, kTrapezoid, kTendon };
