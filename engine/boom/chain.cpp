@@ -503,6 +503,41 @@ double SmallestStiffnessEigenvalue(ChainProblem& P, const VectorXd& x, double mo
   return smallest;
 }
 
+// The backbone sampled between the disks (ccsub: `backbone_samples_per_segment` points along
+// each subsegment's screw motion; prb: its joints) and the tip twist into `result`; returns the
+// total turning of the backbone (rad), which the full-turn check reads.
+double FillBackbone(const BoomSpec& boom, ChainProblem& P, bool prb, const StaticsOptions& options,
+                    const VectorXd& x, StaticsResult& result) {
+  const std::vector<Frame>& disks = P.disks();
+  const int n = boom.disk_count;
+  const int per = options.backbone_samples_per_segment;
+  result.backbone_m.push_back(Vec3::Zero());
+  double twist = 0.0, turning = 0.0;
+  if (!prb) {
+    const double seg = P.segment_length();
+    for (int j = 1; j <= n; ++j) {
+      const Vec3 u = x.segment<3>(3 * (j - 1));
+      for (int k = 1; k <= per; ++k)
+        result.backbone_m.push_back(disks[j - 1].Then(ScrewExp(u, seg * k / per)).p);
+      twist += u.z() * seg;
+      turning += std::hypot(u.x(), u.y()) * seg;
+    }
+  } else {
+    const int m = options.prb_joints_per_subsegment;
+    const auto& joints = P.element_frames();
+    for (int d = 1; d <= n; ++d) {
+      for (int i = 0; i < m; ++i) result.backbone_m.push_back(joints[(d - 1) * m + i].p);
+      result.backbone_m.push_back(disks[d].p);
+    }
+    for (int e = 0; e < P.elements(); ++e) {
+      twist += x(3 * e + 2);
+      turning += std::hypot(x(3 * e), x(3 * e + 1));
+    }
+  }
+  result.tip_twist_rad = twist;
+  return turning;
+}
+
 }  // namespace
 
 StaticsResult SolveChain(const BoomSpec& boom, const StaticsLoad& load, bool prb,
@@ -590,32 +625,7 @@ StaticsResult SolveChain(const BoomSpec& boom, const StaticsLoad& load, bool prb
   const std::vector<Frame>& disks = P.disks();
   FillFromDiskFrames(boom, P.tendons(), disks, result);
 
-  const int n = boom.disk_count;
-  const int per = options.backbone_samples_per_segment;
-  result.backbone_m.push_back(Vec3::Zero());
-  double twist = 0.0, turning = 0.0;
-  if (!prb) {
-    const double seg = P.segment_length();
-    for (int j = 1; j <= n; ++j) {
-      const Vec3 u = x.segment<3>(3 * (j - 1));
-      for (int k = 1; k <= per; ++k)
-        result.backbone_m.push_back(disks[j - 1].Then(ScrewExp(u, seg * k / per)).p);
-      twist += u.z() * seg;
-      turning += std::hypot(u.x(), u.y()) * seg;
-    }
-  } else {
-    const int m = options.prb_joints_per_subsegment;
-    const auto& joints = P.element_frames();
-    for (int d = 1; d <= n; ++d) {
-      for (int i = 0; i < m; ++i) result.backbone_m.push_back(joints[(d - 1) * m + i].p);
-      result.backbone_m.push_back(disks[d].p);
-    }
-    for (int e = 0; e < P.elements(); ++e) {
-      twist += x(3 * e + 2);
-      turning += std::hypot(x(3 * e), x(3 * e + 1));
-    }
-  }
-  result.tip_twist_rad = twist;
+  const double turning = FillBackbone(boom, P, prb, options, x, result);
   result.solver_state = x;
   result.verdict.converged = ok;
   result.verdict.iterations = iterations;

@@ -183,6 +183,50 @@ double MaxUnitNormError(const std::vector<std::vector<double>>& polys, double fr
   return worst;
 }
 
+namespace {
+
+// Unit quaternion: the chosen qw fit fixes abscissa, nodes and order; the other quaternion
+// components fitted are taken with the same abscissa, nodes and order.
+void CheckUnitNorm(const FkPolySpec& spec, FkPolyResult& result) {
+  auto& check = result.unit_norm;
+  const FkChoice* qw = nullptr;
+  for (const auto& c : result.chosen)
+    if (c.component == 3) qw = &c;
+  if (!qw) {
+    check.note = "qw not fitted: unit-norm check skipped";
+  } else {
+    const FkFit& base = result.fits[qw->fit_index];
+    std::vector<std::vector<double>> polys;
+    std::string used = "qw";
+    for (const auto& f : result.fits) {
+      if (f.component >= 3 && f.x == base.x && f.nodes == base.nodes && f.order == base.order) {
+        polys.push_back(f.coefficients);
+        if (f.component != 3) used += std::string(", ") + kComponentNames[f.component];
+      }
+    }
+    size_t node_set = 0;
+    for (size_t n = 0; n < spec.nodes.size(); ++n)
+      if (spec.nodes[n] == base.nodes) node_set = n;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& s : result.node_samples[node_set]) {
+      lo = std::min(lo, Abscissa(s, base.x));
+      hi = std::max(hi, Abscissa(s, base.x));
+    }
+    check.checked = true;
+    check.x = base.x;
+    check.nodes = base.nodes;
+    check.max_abs_error = MaxUnitNormError(polys, lo, hi, spec.unit_norm_check_points, &check.at_x);
+    check.within_tolerance = check.max_abs_error <= spec.unit_norm_tolerance;
+    std::ostringstream note;
+    note << "order-" << base.order << " fits of " << used << " vs " << AbscissaName(base.x) << " ("
+         << SpacingName(base.nodes) << " nodes) on [" << lo << ", " << hi << "], "
+         << spec.unit_norm_check_points << " points; components not fitted count as 0";
+    check.note = note.str();
+  }
+}
+
+}  // namespace
+
 FkPolyResult RunFkPoly(const FkPolySpec& spec, const ProgressCallback& progress) {
   FkPolyResult result;
   const double total_solves =
@@ -248,43 +292,7 @@ FkPolyResult RunFkPoly(const FkPolySpec& spec, const ProgressCallback& progress)
   for (int component : spec.components)
     result.chosen.push_back(Choose(spec, result.fits, component));
 
-  // Unit quaternion: the chosen qw fit fixes abscissa, nodes and order; the other quaternion
-  // components fitted are taken with the same abscissa, nodes and order.
-  auto& check = result.unit_norm;
-  const FkChoice* qw = nullptr;
-  for (const auto& c : result.chosen)
-    if (c.component == 3) qw = &c;
-  if (!qw) {
-    check.note = "qw not fitted: unit-norm check skipped";
-  } else {
-    const FkFit& base = result.fits[qw->fit_index];
-    std::vector<std::vector<double>> polys;
-    std::string used = "qw";
-    for (const auto& f : result.fits) {
-      if (f.component >= 3 && f.x == base.x && f.nodes == base.nodes && f.order == base.order) {
-        polys.push_back(f.coefficients);
-        if (f.component != 3) used += std::string(", ") + kComponentNames[f.component];
-      }
-    }
-    size_t node_set = 0;
-    for (size_t n = 0; n < spec.nodes.size(); ++n)
-      if (spec.nodes[n] == base.nodes) node_set = n;
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const auto& s : result.node_samples[node_set]) {
-      lo = std::min(lo, Abscissa(s, base.x));
-      hi = std::max(hi, Abscissa(s, base.x));
-    }
-    check.checked = true;
-    check.x = base.x;
-    check.nodes = base.nodes;
-    check.max_abs_error = MaxUnitNormError(polys, lo, hi, spec.unit_norm_check_points, &check.at_x);
-    check.within_tolerance = check.max_abs_error <= spec.unit_norm_tolerance;
-    std::ostringstream note;
-    note << "order-" << base.order << " fits of " << used << " vs " << AbscissaName(base.x) << " ("
-         << SpacingName(base.nodes) << " nodes) on [" << lo << ", " << hi << "], "
-         << spec.unit_norm_check_points << " points; components not fitted count as 0";
-    check.note = note.str();
-  }
+  CheckUnitNorm(spec, result);
   result.verdict = {true, result.solves, 0.0,
                     std::to_string(result.solves) + " statics solves converged"};
   if (progress && !progress(1.0)) throw Cancelled{};

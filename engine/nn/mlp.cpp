@@ -190,6 +190,27 @@ FieldErrors TrainOptions::Validate() const {
   return errors;
 }
 
+// One optimiser step of the parameters `w` from the mini-batch's mean gradient: SGD (Eq 3.24),
+// or Adam with bias correction (Kingma & Ba 2015; `step` counts its steps, m and v its moments).
+template <typename Scalar, typename Vector>
+void OptimizerStep(Vector& w, const Vector& grad, const TrainOptions& options, Vector& adam_m,
+                   Vector& adam_v, long& step) {
+  if (options.optimizer == Optimizer::kSgd) {
+    w -= Scalar(options.learning_rate) * grad;  // Eq 3.24
+  } else {
+    ++step;
+    const Scalar b1 = Scalar(options.adam_beta1), b2 = Scalar(options.adam_beta2);
+    adam_m = b1 * adam_m + (Scalar(1) - b1) * grad;
+    adam_v = b2 * adam_v + (Scalar(1) - b2) * grad.cwiseProduct(grad);
+    const double c1 = 1.0 - std::pow(options.adam_beta1, static_cast<double>(step));
+    const double c2 = 1.0 - std::pow(options.adam_beta2, static_cast<double>(step));
+    const Scalar lr = Scalar(options.learning_rate / c1);
+    const Scalar inv_c2 = Scalar(1.0 / c2);
+    const Scalar eps = Scalar(options.adam_epsilon);
+    w.array() -= lr * adam_m.array() / ((adam_v.array() * inv_c2).sqrt() + eps);
+  }
+}
+
 template <typename Scalar>
 TrainReport Train(Mlp<Scalar>& net, const typename Mlp<Scalar>::Matrix& x_train,
                   const typename Mlp<Scalar>::Matrix& r_train,
@@ -267,21 +288,7 @@ TrainReport Train(Mlp<Scalar>& net, const typename Mlp<Scalar>::Matrix& x_train,
         return report;
       }
       epoch_loss += loss * size;
-      auto& w = net.parameters();
-      if (options.optimizer == Optimizer::kSgd) {
-        w -= Scalar(options.learning_rate) * grad;  // Eq 3.24
-      } else {
-        ++step;
-        const Scalar b1 = Scalar(options.adam_beta1), b2 = Scalar(options.adam_beta2);
-        adam_m = b1 * adam_m + (Scalar(1) - b1) * grad;
-        adam_v = b2 * adam_v + (Scalar(1) - b2) * grad.cwiseProduct(grad);
-        const double c1 = 1.0 - std::pow(options.adam_beta1, static_cast<double>(step));
-        const double c2 = 1.0 - std::pow(options.adam_beta2, static_cast<double>(step));
-        const Scalar lr = Scalar(options.learning_rate / c1);
-        const Scalar inv_c2 = Scalar(1.0 / c2);
-        const Scalar eps = Scalar(options.adam_epsilon);
-        w.array() -= lr * adam_m.array() / ((adam_v.array() * inv_c2).sqrt() + eps);
-      }
+      OptimizerStep<Scalar>(net.parameters(), grad, options, adam_m, adam_v, step);
       if (progress && ((b + 1) % options.batches_per_progress == 0 || b + 1 == batches)) {
         if (!progress((static_cast<double>(epoch) * batches + b + 1) / total_batches)) {
           throw Cancelled{};
