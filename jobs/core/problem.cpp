@@ -5,27 +5,17 @@ namespace {
 
 struct CodeInfo {
   Code code;
-  int http;
+  int status;
   const char* slug;
   const char* title;
 };
 
-// The single code → HTTP table. Add a row when Code grows.
+// The single table of the core's problem types. Add a row when Code grows.
 constexpr CodeInfo kCodes[] = {
-    {Code::kOk, 200, "ok", "OK"},
     {Code::kBadRequest, 400, "bad-request", "Malformed request"},
-    {Code::kUnauthorized, 401, "unauthorized", "Authentication required"},
     {Code::kForbidden, 403, "forbidden", "Not allowed for this role"},
     {Code::kNotFound, 404, "not-found", "Not found"},
-    {Code::kMethodNotAllowed, 405, "method-not-allowed", "Method not allowed"},
     {Code::kConflict, 409, "conflict", "Conflict with the resource's state"},
-    {Code::kPreconditionFailed, 412, "precondition-failed", "Precondition failed"},
-    {Code::kTooManyRequests, 429, "too-many-requests", "Too many requests"},
-    {Code::kPayloadTooLarge, 413, "payload-too-large", "Request body too large"},
-    {Code::kUriTooLong, 414, "uri-too-long", "Request URI too long"},
-    {Code::kUnsupportedMediaType, 415, "unsupported-media-type", "Unsupported media type"},
-    {Code::kHeadersTooLarge, 431, "headers-too-large", "Request headers too large"},
-    {Code::kRangeNotSatisfiable, 416, "range-not-satisfiable", "Range not satisfiable"},
     {Code::kUnprocessable, 422, "validation-error", "Request failed validation"},
     {Code::kUnavailable, 503, "unavailable", "Service unavailable"},
     {Code::kInsufficientStorage, 507, "insufficient-storage", "Insufficient storage"},
@@ -41,20 +31,15 @@ const CodeInfo& Info(Code code) {
 
 }  // namespace
 
-int HttpStatus(Code code) { return Info(code).http; }
+int StoredStatus(Code code) { return Info(code).status; }
+const char* Slug(Code code) { return Info(code).slug; }
+const char* DefaultTitle(Code code) { return Info(code).title; }
 
-Code CodeForHttpStatus(int status) {
-  for (const auto& info : kCodes) {
-    if (info.http == status) return info.code;
-  }
-  return Code::kInternal;
-}
-
-json Problem::ToJson() const {
-  const auto& info = Info(code);
-  json j = {{"type", std::string("urn:cablessail:problem:") + info.slug},
-            {"title", title.empty() ? info.title : title},
-            {"status", info.http},
+json ProblemJson(const char* slug, const std::string& title, int status, const std::string& detail,
+                 const engine::FieldErrors& errors, const std::string& reason) {
+  json j = {{"type", std::string("urn:cablessail:problem:") + slug},
+            {"title", title},
+            {"status", status},
             {"detail", detail},
             {"errors", json::array()}};
   for (const auto& e : errors) j["errors"].push_back({{"path", e.path}, {"message", e.message}});
@@ -62,9 +47,18 @@ json Problem::ToJson() const {
   return j;
 }
 
+json Problem::ToJson() const {
+  const auto& info = Info(code);
+  return ProblemJson(info.slug, title.empty() ? info.title : title, info.status, detail, errors,
+                     reason);
+}
+
 Problem Problem::FromJson(const json& j) {
   Problem p;
-  p.code = CodeForHttpStatus(j.value("status", 500));
+  const int status = j.value("status", 500);
+  for (const auto& info : kCodes) {
+    if (info.status == status) p.code = info.code;
+  }
   p.title = j.value("title", "");
   p.detail = j.value("detail", "");
   p.reason = j.value("reason", "");

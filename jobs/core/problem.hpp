@@ -1,5 +1,6 @@
-// Status codes of the service core and the RFC 9457 problem object they become at the edge.
-// The core returns Status/Problem values; only api/ and the CLI turn them into HTTP or exit codes.
+// The outcomes the service core can refuse a request or fail a job with, and the RFC 9457 problem
+// object they are stored and reported as. Problems only a transport raises (authentication,
+// routing, media types, ranges, rates, body sizes) live at the edge (api/http_problem.hpp).
 #pragma once
 
 #include <cstddef>
@@ -13,31 +14,24 @@ namespace cablessail::jobs {
 
 using nlohmann::json;
 
-// When a code is added, extend HttpStatus() below (the one code → HTTP table).
+// When a code is added, add its row to the table in problem.cpp.
 enum class Code {
-  kOk,
-  kBadRequest,          // malformed JSON or envelope that is not JSON at all
-  kUnauthorized,        // no valid credentials (401, with WWW-Authenticate)
-  kForbidden,           // the role does not allow it, or a browser could have forged the request
-  kNotFound,            // unknown id, kind or route (also: another project's job)
-  kMethodNotAllowed,    // route exists, method does not
-  kConflict,            // state does not allow the operation
-  kPreconditionFailed,  // If-Match did not match the current ETag
-  kTooManyRequests,     // rate limit (with Retry-After)
-  kPayloadTooLarge,
-  kUriTooLong,
-  kUnsupportedMediaType,
-  kHeadersTooLarge,
-  kRangeNotSatisfiable,  // a Range header outside the result's bytes
+  kBadRequest,           // malformed JSON or envelope that is not JSON at all
+  kForbidden,            // the role does not allow it, or a browser could have forged the request
+  kNotFound,             // unknown id or kind (also: another project's job)
+  kConflict,             // state does not allow the operation
   kUnprocessable,        // well-formed but violates the schema or a rule
   kUnavailable,          // shutting down, or the database cannot be written for now
   kInsufficientStorage,  // the database's disk is full: retry later
   kInternal,
 };
 
-int HttpStatus(Code code);
-// The code whose HTTP status is `status`; kInternal when none is.
-Code CodeForHttpStatus(int status);
+// The problem's RFC 9457 `status` member as a stored job error carries it (the Slurm ingest and
+// the CLI read it back); the edge answers with the same number (api::HttpStatus).
+int StoredStatus(Code code);
+// The problem type's slug ("validation-error": urn:cablessail:problem:<slug>) and default title.
+const char* Slug(Code code);
+const char* DefaultTitle(Code code);
 
 struct Problem {
   Code code = Code::kInternal;
@@ -48,8 +42,13 @@ struct Problem {
 
   // RFC 9457 body: type, title, status, detail, errors[] {path, message}, and reason if set.
   json ToJson() const;
+  // A stored problem back; a status no core code has reads as kInternal.
   static Problem FromJson(const json& j);
 };
+
+// The RFC 9457 body of a problem type: type, title, status, detail, errors[] (and reason if set).
+json ProblemJson(const char* slug, const std::string& title, int status, const std::string& detail,
+                 const engine::FieldErrors& errors, const std::string& reason = "");
 
 Problem MakeProblem(Code code, std::string detail, engine::FieldErrors errors = {});
 

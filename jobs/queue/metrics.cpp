@@ -8,24 +8,12 @@
 #include <sstream>
 #include <vector>
 
+#include "jobs/core/job_state.hpp"
 #include "jobs/core/kind.hpp"
 
 namespace cablessail::jobs {
 
 namespace {
-
-template <size_t N, class H>
-void RenderHistogram(std::ostringstream& out, const std::string& name, const std::string& labels,
-                     const std::array<double, N>& buckets, const H& h) {
-  std::uint64_t cumulative = 0;
-  for (size_t i = 0; i < N; ++i) {
-    cumulative += h.counts[i];
-    out << name << "_bucket{" << labels << ",le=\"" << buckets[i] << "\"} " << cumulative << "\n";
-  }
-  out << name << "_bucket{" << labels << ",le=\"+Inf\"} " << h.total << "\n";
-  out << name << "_sum{" << labels << "} " << h.sum << "\n";
-  out << name << "_count{" << labels << "} " << h.total << "\n";
-}
 
 // One field of /proc/self/status ("VmRSS:   1234 kB" → 1234), or -1.
 long long StatusField(const std::string& field) {
@@ -70,25 +58,6 @@ std::pair<double, double> CpuAndStart() {
 
 }  // namespace
 
-template <size_t N>
-void Metrics::Histogram<N>::Observe(const std::array<double, N>& buckets, double value) {
-  for (size_t i = 0; i < N; ++i) {
-    if (value <= buckets[i]) {
-      ++counts[i];
-      break;
-    }
-  }
-  ++total;
-  sum += value;
-}
-
-void Metrics::ObserveRequest(const std::string& route, const std::string& method, int status,
-                             double seconds) {
-  std::lock_guard lock(mutex_);
-  ++requests_[{route, method, status}];
-  latencies_[{route, method}].Observe(kRequestBuckets, seconds);
-}
-
 void Metrics::ObserveJob(const std::string& kind, const std::string& final_state, double seconds) {
   std::lock_guard lock(mutex_);
   job_durations_[{kind, final_state}].Observe(kJobBuckets, seconds);
@@ -131,38 +100,29 @@ std::string RenderStoreStats(const StoreStats& stats) {
   return out.str();
 }
 
-std::string Metrics::Render(const std::map<std::string, std::int64_t>& jobs_by_state) const {
+std::string Metrics::RenderJobGauges(const std::map<std::string, std::int64_t>& jobs_by_state) {
   std::ostringstream out;
   out << "# HELP cablessail_jobs Jobs in the store by state.\n# TYPE cablessail_jobs gauge\n";
   for (const auto& [state, count] : jobs_by_state) {
     out << "cablessail_jobs{state=\"" << state << "\"} " << count << "\n";
   }
-  const auto queued = jobs_by_state.find("queued");
+  const auto queued = jobs_by_state.find(std::string(StateName(JobState::kQueued)));
   out << "# HELP cablessail_queue_depth Jobs waiting for a worker.\n"
          "# TYPE cablessail_queue_depth gauge\ncablessail_queue_depth "
       << (queued == jobs_by_state.end() ? 0 : queued->second) << "\n";
+  return out.str();
+}
+
+std::string Metrics::RenderJobDurations() const {
+  std::ostringstream out;
   std::lock_guard lock(mutex_);
-  out << "# HELP cablessail_http_requests_total HTTP requests by route template and status.\n"
-         "# TYPE cablessail_http_requests_total counter\n";
-  for (const auto& [key, count] : requests_) {
-    const auto& [route, method, status] = key;
-    out << "cablessail_http_requests_total{route=\"" << EscapeLabel(route) << "\",method=\""
-        << EscapeLabel(method) << "\",status=\"" << status << "\"} " << count << "\n";
-  }
-  out << "# HELP cablessail_http_request_duration_seconds Time to handle a request, by route "
-         "template.\n# TYPE cablessail_http_request_duration_seconds histogram\n";
-  for (const auto& [key, h] : latencies_) {
-    RenderHistogram(out, "cablessail_http_request_duration_seconds",
-                    "route=\"" + key.first + "\",method=\"" + key.second + "\"", kRequestBuckets,
-                    h);
-  }
   out << "# HELP cablessail_job_duration_seconds Run time of jobs finished by this process.\n"
          "# TYPE cablessail_job_duration_seconds histogram\n";
   for (const auto& [key, h] : job_durations_) {
     RenderHistogram(out, "cablessail_job_duration_seconds",
                     "kind=\"" + key.first + "\",state=\"" + key.second + "\"", kJobBuckets, h);
   }
-  return out.str() + RenderProcessMetrics();
+  return out.str();
 }
 
 std::string RenderProcessMetrics() {

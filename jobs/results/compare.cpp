@@ -34,35 +34,6 @@ json At(const json& doc, const std::string& pointer) {
   return doc.contains(p) ? doc.at(p) : json(nullptr);
 }
 
-std::string CsvCell(const json& v) {
-  std::string text;
-  if (v.is_null()) return "";
-  if (v.is_string()) {
-    text = v.get<std::string>();
-    if (!text.empty() && std::string("=+-@\t\r").find(text[0]) != std::string::npos) {
-      text.insert(text.begin(), '\'');
-    }
-  } else {
-    text = v.dump();
-  }
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) {
-    if (c == '"') quoted.push_back('"');
-    quoted.push_back(c);
-  }
-  return quoted + "\"";
-}
-
-std::string CsvLine(const std::vector<json>& cells) {
-  std::string line;
-  for (size_t i = 0; i < cells.size(); ++i) {
-    if (i > 0) line.push_back(',');
-    line += CsvCell(cells[i]);
-  }
-  return line + "\r\n";
-}
-
 }  // namespace
 
 std::vector<std::pair<std::string, json>> KeyResults(const std::string& kind, const json& result) {
@@ -139,69 +110,6 @@ json CompareJobs(const std::vector<JobRecord>& jobs,
           {"same_spec_hash", same_hash},
           {"spec_differences", diffs},
           {"key_results", keys}};
-}
-
-std::variant<std::string, CsvError> TableToCsv(const json& t) {
-  std::string csv;
-  if (t.is_object() && t.contains("columns") && t.contains("rows") && t["columns"].is_array() &&
-      t["rows"].is_array()) {
-    csv = CsvLine(std::vector<json>(t["columns"].begin(), t["columns"].end()));
-    for (const auto& row : t["rows"]) {
-      if (!row.is_array()) return CsvError{"rows must be arrays"};
-      csv += CsvLine(std::vector<json>(row.begin(), row.end()));
-    }
-    return csv;
-  }
-  if (t.is_array() && !t.empty() && t[0].is_object()) {
-    std::vector<std::string> columns;
-    std::set<std::string> seen;
-    for (const auto& row : t) {
-      if (!row.is_object()) return CsvError{"every row must be an object"};
-      for (auto it = row.begin(); it != row.end(); ++it) {
-        if (seen.insert(it.key()).second) columns.push_back(it.key());
-      }
-    }
-    csv = CsvLine(std::vector<json>(columns.begin(), columns.end()));
-    for (const auto& row : t) {
-      std::vector<json> cells;
-      for (const auto& c : columns) cells.push_back(row.value(c, json(nullptr)));
-      csv += CsvLine(cells);
-    }
-    return csv;
-  }
-  if (t.is_array() && !t.empty() && t[0].is_array()) {
-    for (const auto& row : t) {
-      if (!row.is_array()) return CsvError{"every row must be an array"};
-      csv += CsvLine(std::vector<json>(row.begin(), row.end()));
-    }
-    return csv;
-  }
-  if (t.is_object() && !t.empty()) {
-    std::vector<json> header;
-    size_t n = 0;
-    for (auto it = t.begin(); it != t.end(); ++it) {
-      if (!IsScalarArray(it.value()))
-        return CsvError{"is an object whose members are not all arrays"};
-      if (header.empty()) n = it.value().size();
-      if (it.value().size() != n) return CsvError{"has columns of different lengths"};
-      header.push_back(it.key());
-    }
-    csv = CsvLine(header);
-    for (size_t r = 0; r < n; ++r) {
-      std::vector<json> cells;
-      for (auto it = t.begin(); it != t.end(); ++it) cells.push_back(it.value()[r]);
-      csv += CsvLine(cells);
-    }
-    return csv;
-  }
-  if (IsScalarArray(t) && !t.empty()) {
-    csv = "value\r\n";
-    for (const auto& v : t) csv += CsvLine({v});
-    return csv;
-  }
-  return CsvError{
-      "is not a table (expected {columns, rows}, an array of objects or arrays, or an object of "
-      "equal-length arrays)"};
 }
 
 json JobRequestJson(const JobRecord& job) {

@@ -7,6 +7,7 @@
 #include <variant>
 #include <vector>
 
+#include "jobs/core/csv.hpp"  // TableToCsv, for the callers of CompareJobs
 #include "jobs/core/problem.hpp"
 #include "jobs/store/store.hpp"
 
@@ -21,14 +22,6 @@ json CompareJobs(const std::vector<JobRecord>& jobs,
 // The key numbers of a result by kind (mission_check: required tension, stroke, deflection,
 // twist, thrust loss, binding case, outcome; other kinds: the result's top-level scalars).
 std::vector<std::pair<std::string, json>> KeyResults(const std::string& kind, const json& result);
-
-// A table as RFC 4180 CSV. Accepts {columns, rows}, an array of objects, an object of equal-length
-// arrays, or an array of arrays. Strings that a spreadsheet would run as a formula are prefixed
-// with ' (CSV injection). A CsvError says why the value is not a table.
-struct CsvError {
-  std::string message;
-};
-std::variant<std::string, CsvError> TableToCsv(const json& table);
 
 // The request that reproduces a job: {kind, spec, name?, tags?}, accepted by POST /v1/jobs and
 // `cablessail run`.

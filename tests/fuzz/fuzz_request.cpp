@@ -120,7 +120,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!body.is_discarded()) {
       auto parsed = jobs::ParseJobRequest(body, jobs::BuiltinKinds());
       if (auto* p = std::get_if<jobs::Problem>(&parsed)) {
-        if (jobs::HttpStatus(p->code) >= 500) std::abort();
+        if (jobs::StoredStatus(p->code) >= 500) std::abort();
         (void)p->ToJson().dump(-1, ' ', false, jobs::json::error_handler_t::replace);
       }
     }

@@ -227,7 +227,7 @@ TEST_F(ServiceTest, RejectsAnInvalidSpecBeforeQueueing) {
                              Principal::Local());
   ASSERT_TRUE(std::holds_alternative<Problem>(out));
   const auto& p = std::get<Problem>(out);
-  EXPECT_EQ(HttpStatus(p.code), 422);
+  EXPECT_EQ(StoredStatus(p.code), 422);
   ASSERT_EQ(p.errors.size(), 1u);
   EXPECT_EQ(p.errors[0].path, "/spec/steps");
   EXPECT_EQ(store->CountByState()["queued"], 0);

@@ -82,7 +82,7 @@ TEST(ExecutorRouting, RuleAndPerRequestChoice) {
             "local");
   const auto refused = ChooseExecutor({{"executor", "slurm"}}, "poly_fit", 0, none);
   ASSERT_TRUE(std::holds_alternative<Problem>(refused));
-  EXPECT_EQ(HttpStatus(std::get<Problem>(refused).code), 422);
+  EXPECT_EQ(StoredStatus(std::get<Problem>(refused).code), 422);
   EXPECT_EQ(std::get<Problem>(refused).errors.at(0).path, "/executor");
   const auto bad = ChooseExecutor({{"executor", 3}}, "poly_fit", 0, slurm);
   ASSERT_TRUE(std::holds_alternative<Problem>(bad));

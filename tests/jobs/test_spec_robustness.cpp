@@ -69,7 +69,7 @@ TEST(SpecRobustness, HostileValuesAreAcceptedOrNamedNeverThrown) {
         auto out = ParseJobRequest({{"kind", kind}, {"spec", spec}}, BuiltinKinds());
         ++checked;
         if (auto* p = std::get_if<Problem>(&out)) {
-          EXPECT_EQ(HttpStatus(p->code), 422) << kind << path;
+          EXPECT_EQ(StoredStatus(p->code), 422) << kind << path;
           ASSERT_FALSE(p->errors.empty()) << kind << path;
           for (const auto& e : p->errors) {
             EXPECT_EQ(e.message.find("could not be normalised"), std::string::npos)

@@ -146,7 +146,7 @@ TEST(SweepValidation, ABadPointNamesItsIndexAndTheAxisValue) {
   // orders entries must be 0..10: the third value of axis 0 breaks points 4 and 5.
   auto p = Reject(PolySweep({{{"path", "/orders/0"}, {"values", {1, 2, 11}}},
                              {{"path", "/y/a/4"}, {"values", {0.0, 0.2}}}}));
-  EXPECT_EQ(HttpStatus(p.code), 422);
+  EXPECT_EQ(StoredStatus(p.code), 422);
   ASSERT_FALSE(p.errors.empty()) << Errors(p);
   EXPECT_EQ(p.errors[0].path, "/axes/0/values/2") << Errors(p);
   EXPECT_NE(p.errors[0].message.find("point 4 and 1 more"), std::string::npos) << Errors(p);

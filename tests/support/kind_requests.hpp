@@ -16,7 +16,7 @@ inline std::map<std::string, std::string> ErrorsOf(const nlohmann::json& request
   auto parsed = jobs::ParseJobRequest(request, jobs::BuiltinKinds());
   std::map<std::string, std::string> out;
   if (auto* p = std::get_if<jobs::Problem>(&parsed)) {
-    EXPECT_EQ(jobs::HttpStatus(p->code), 422);
+    EXPECT_EQ(jobs::StoredStatus(p->code), 422);
     for (const auto& e : p->errors) out[e.path] = e.message;
   }
   return out;
