@@ -20,9 +20,10 @@ json ParseOrNull(const std::optional<std::string>& text) {
 
 json OptString(const std::optional<std::string>& s) { return s ? json(*s) : json(nullptr); }
 
-// The phase a kind last reported ("queued" before a worker has it); null if it never reported.
+// The phase a kind last reported (the queued state's name before a worker has it); null if it never
+// reported.
 json LivePhase(const JobRecord& job) {
-  if (job.state == JobState::kQueued) return "queued";
+  if (job.state == JobState::kQueued) return jobs::StateName(JobState::kQueued);
   if (!job.live) return nullptr;
   const json live = json::parse(*job.live);
   return live.value("phase", "");
@@ -104,6 +105,30 @@ std::string JobJsonText(const JobRecord& job, bool summary) {
   const auto at = text.find(kPlaceholder);
   text.replace(at, kPlaceholder.size(), "\"spec\":" + job.spec);
   return text;
+}
+
+}  // namespace cablessail::api
+
+namespace cablessail::api {
+
+std::string JobETag(const std::string& id, std::int64_t version) {
+  return "\"" + id + "." + std::to_string(version) + "\"";
+}
+
+std::int64_t VersionInJobETag(const std::string& id, const std::string& tag) {
+  const std::string prefix = "\"" + id + ".";
+  if (tag.rfind(prefix, 0) != 0 || tag.size() < prefix.size() + 2 || tag.back() != '"') return -1;
+  try {
+    return std::stoll(tag.substr(prefix.size(), tag.size() - prefix.size() - 1));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+nlohmann::json StateNamesJson() {
+  nlohmann::json names = nlohmann::json::array();
+  for (const auto state : jobs::kJobStates) names.push_back(jobs::StateName(state));
+  return names;
 }
 
 }  // namespace cablessail::api

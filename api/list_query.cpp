@@ -171,86 +171,110 @@ std::optional<std::string> PointerToJsonPath(const std::string& pointer, std::st
   return path;
 }
 
-engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRegistry& kinds,
-                                   jobs::ListFilter& filter, bool& summary) {
-  static const auto& kSingle = *new const std::set<std::string>{
-      "state",     "kind",          "name",           "created_by",     "project",
-      "spec_hash", "created_after", "created_before", "finished_after", "finished_before",
-      "order_by",  "view",          "limit",          "cursor",         "sweep"};
-  static const auto& kMulti = *new const std::set<std::string>{"tag", "where"};
+namespace {
+
+// One pass over a GET /v1/jobs query: each step fills its part of the filter and adds the errors
+// of its parameters, in the order the steps run (the order the errors are reported in).
+struct ListQuery {
+  const QueryParams& params;
+  jobs::ListFilter& filter;
   engine::FieldErrors errors;
-  const auto bad = [&](const std::string& name, std::string message) {
+  std::map<std::string, std::string> single;  // parameters that may appear once
+
+  void Bad(const std::string& name, std::string message) {
     errors.push_back({"/query/" + name, std::move(message)});
-  };
-  std::map<std::string, std::string> single;
-  for (const auto& [name, value] : params) {
-    if (kMulti.count(name)) continue;
-    if (!kSingle.count(name)) {
-      bad(name, "is not a known parameter");
-    } else if (!single.emplace(name, value).second && single[name] != value) {
-      bad(name, "may be given only once");
-    }
   }
-  const auto get = [&](const char* name) -> std::optional<std::string> {
+  std::optional<std::string> Get(const char* name) const {
     const auto it = single.find(name);
     return it == single.end() ? std::nullopt : std::optional<std::string>(it->second);
-  };
-  if (const auto state = get("state")) {
-    filter.state = jobs::ParseState(*state);
-    if (!filter.state) bad("state", "must be one of " + jobs::StateNames());
   }
-  if ((filter.kind = get("kind")) && !kinds.Find(*filter.kind)) bad("kind", "is not a known kind");
-  if ((filter.name_contains = get("name")) &&
-      (filter.name_contains->empty() || filter.name_contains->size() > 200)) {
-    bad("name", "must be 1 to 200 characters");
-  }
-  for (const char* who : {"created_by", "project"}) {
-    auto v = get(who);
-    if (v && !jobs::IsValidName(*v)) bad(who, "must be 1 to 64 of letters, digits, _ . -");
-    (std::string(who) == "project" ? filter.project : filter.created_by) = v;
-  }
-  if ((filter.sweep = get("sweep")) && !jobs::IsValidName(*filter.sweep)) {
-    bad("sweep", "is not a sweep id");
-  }
-  if ((filter.spec_hash = get("spec_hash")) &&
-      (filter.spec_hash->size() != 64 || !AllOf(*filter.spec_hash, isxdigit))) {
-    bad("spec_hash", "must be 64 hex digits");
-  }
-  const std::pair<const char*, std::optional<std::string>*> times[] = {
-      {"created_after", &filter.created_from},
-      {"created_before", &filter.created_to},
-      {"finished_after", &filter.finished_from},
-      {"finished_before", &filter.finished_to}};
-  for (const auto& [name, slot] : times) {
-    if (auto v = get(name)) {
-      *slot = NormalizeTime(*v, std::strstr(name, "before") != nullptr);
-      if (!*slot) bad(name, "must be an RFC 3339 date or UTC date-time (2026-12-16T15:00:00Z)");
-    }
-  }
-  int n_tags = 0, n_where = 0;
-  for (const auto& [name, value] : params) {
-    if (name == "tag") {
-      if (++n_tags > 32) {
-        bad("tag", "at most 32 tags");
-        break;
-      }
-      if (value.empty() || value.size() > 64) bad("tag", "must be 1 to 64 characters");
-      filter.tags.push_back(value);
-    } else if (name == "where") {
-      if (++n_where > 16) {
-        bad("where", "at most 16 filters");
-        break;
-      }
-      jobs::FieldFilter f;
-      std::string error;
-      if (!ParseWhere(value, f, error)) {
-        bad("where", error);
-      } else {
-        filter.where.push_back(std::move(f));
+
+  void ReadSingles() {
+    static const auto& kSingle = *new const std::set<std::string>{
+        "state",     "kind",          "name",           "created_by",     "project",
+        "spec_hash", "created_after", "created_before", "finished_after", "finished_before",
+        "order_by",  "view",          "limit",          "cursor",         "sweep"};
+    static const auto& kMulti = *new const std::set<std::string>{"tag", "where"};
+    for (const auto& [name, value] : params) {
+      if (kMulti.count(name)) continue;
+      if (!kSingle.count(name)) {
+        Bad(name, "is not a known parameter");
+      } else if (!single.emplace(name, value).second && single[name] != value) {
+        Bad(name, "may be given only once");
       }
     }
   }
-  if (auto order = get("order_by")) {
+
+  // state, kind, name, created_by, project, sweep, spec_hash.
+  void ParseFields(const jobs::KindRegistry& kinds) {
+    if (const auto state = Get("state")) {
+      filter.state = jobs::ParseState(*state);
+      if (!filter.state) Bad("state", "must be one of " + jobs::StateNames());
+    }
+    if ((filter.kind = Get("kind")) && !kinds.Find(*filter.kind))
+      Bad("kind", "is not a known kind");
+    if ((filter.name_contains = Get("name")) &&
+        (filter.name_contains->empty() || filter.name_contains->size() > 200)) {
+      Bad("name", "must be 1 to 200 characters");
+    }
+    for (const char* who : {"created_by", "project"}) {
+      auto v = Get(who);
+      if (v && !jobs::IsValidName(*v)) Bad(who, "must be 1 to 64 of letters, digits, _ . -");
+      (std::string(who) == "project" ? filter.project : filter.created_by) = v;
+    }
+    if ((filter.sweep = Get("sweep")) && !jobs::IsValidName(*filter.sweep)) {
+      Bad("sweep", "is not a sweep id");
+    }
+    if ((filter.spec_hash = Get("spec_hash")) &&
+        (filter.spec_hash->size() != 64 || !AllOf(*filter.spec_hash, isxdigit))) {
+      Bad("spec_hash", "must be 64 hex digits");
+    }
+  }
+
+  void ParseTimes() {
+    const std::pair<const char*, std::optional<std::string>*> times[] = {
+        {"created_after", &filter.created_from},
+        {"created_before", &filter.created_to},
+        {"finished_after", &filter.finished_from},
+        {"finished_before", &filter.finished_to}};
+    for (const auto& [name, slot] : times) {
+      if (auto v = Get(name)) {
+        *slot = NormalizeTime(*v, std::strstr(name, "before") != nullptr);
+        if (!*slot) Bad(name, "must be an RFC 3339 date or UTC date-time (2026-12-16T15:00:00Z)");
+      }
+    }
+  }
+
+  // tag and where, which may repeat.
+  void ParseRepeated() {
+    int n_tags = 0, n_where = 0;
+    for (const auto& [name, value] : params) {
+      if (name == "tag") {
+        if (++n_tags > 32) {
+          Bad("tag", "at most 32 tags");
+          break;
+        }
+        if (value.empty() || value.size() > 64) Bad("tag", "must be 1 to 64 characters");
+        filter.tags.push_back(value);
+      } else if (name == "where") {
+        if (++n_where > 16) {
+          Bad("where", "at most 16 filters");
+          break;
+        }
+        jobs::FieldFilter f;
+        std::string error;
+        if (!ParseWhere(value, f, error)) {
+          Bad("where", error);
+        } else {
+          filter.where.push_back(std::move(f));
+        }
+      }
+    }
+  }
+
+  void ParseOrder() {
+    auto order = Get("order_by");
+    if (!order) return;
     filter.descending = !order->empty() && (*order)[0] == '-';
     const std::string key = filter.descending ? order->substr(1) : *order;
     if (key == "created_at" || key == "started_at" || key == "finished_at") {
@@ -258,43 +282,60 @@ engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRe
     } else if (key.rfind("/result/", 0) == 0) {
       std::string document, error;
       filter.order_result_path = PointerToJsonPath(key, document, error);
-      if (!filter.order_result_path) bad("order_by", error);
+      if (!filter.order_result_path) Bad("order_by", error);
       filter.order_index_pointer = ResultIndexPointer(key);
     } else {
-      bad("order_by",
+      Bad("order_by",
           "must be created_at, started_at, finished_at or a /result/ JSON pointer, with - for "
           "descending");
     }
   }
-  if (auto view = get("view")) {
-    summary = *view == "summary";
-    if (*view != "summary" && *view != "full") bad("view", "must be full or summary");
-  }
-  if (auto text = get("limit")) {
-    const bool digits = !text->empty() && text->size() <= 4 && AllOf(*text, isdigit);
-    const int limit = digits ? std::stoi(*text) : 0;
-    if (limit < 1 || limit > 1000) {
-      bad("limit", "must be an integer from 1 to 1000");
-    } else {
-      filter.limit = limit;
+
+  // view, limit, cursor (whose kind depends on the order).
+  void ParsePage(bool& summary) {
+    if (auto view = Get("view")) {
+      summary = *view == "summary";
+      if (*view != "summary" && *view != "full") Bad("view", "must be full or summary");
+    }
+    if (auto text = Get("limit")) {
+      const bool digits = !text->empty() && text->size() <= 4 && AllOf(*text, isdigit);
+      const int limit = digits ? std::stoi(*text) : 0;
+      if (limit < 1 || limit > 1000) {
+        Bad("limit", "must be an integer from 1 to 1000");
+      } else {
+        filter.limit = limit;
+      }
+    }
+    if (auto cursor = Get("cursor")) {
+      std::int64_t value = 0;
+      const std::string decoded = Base64UrlDecode(*cursor).value_or("");
+      const bool ok = decoded.size() >= 2 && decoded.size() <= 20 &&
+                      AllOf(decoded.substr(1), isdigit) && (decoded[0] == 's' || decoded[0] == 'o');
+      if (ok) value = std::stoll(decoded.substr(1));
+      const bool keyset = filter.order_column.empty() && !filter.order_result_path;
+      if (!ok || (decoded[0] == 's') != keyset) {
+        Bad("cursor", "is not a cursor this server issued for this order");
+      } else if (keyset) {
+        filter.before_seq = value;
+      } else {
+        filter.offset = value;
+      }
     }
   }
-  if (auto cursor = get("cursor")) {
-    std::int64_t value = 0;
-    const std::string decoded = Base64UrlDecode(*cursor).value_or("");
-    const bool ok = decoded.size() >= 2 && decoded.size() <= 20 &&
-                    AllOf(decoded.substr(1), isdigit) && (decoded[0] == 's' || decoded[0] == 'o');
-    if (ok) value = std::stoll(decoded.substr(1));
-    const bool keyset = filter.order_column.empty() && !filter.order_result_path;
-    if (!ok || (decoded[0] == 's') != keyset) {
-      bad("cursor", "is not a cursor this server issued for this order");
-    } else if (keyset) {
-      filter.before_seq = value;
-    } else {
-      filter.offset = value;
-    }
-  }
-  return errors;
+};
+
+}  // namespace
+
+engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRegistry& kinds,
+                                   jobs::ListFilter& filter, bool& summary) {
+  ListQuery q{params, filter, {}, {}};
+  q.ReadSingles();
+  q.ParseFields(kinds);
+  q.ParseTimes();
+  q.ParseRepeated();
+  q.ParseOrder();
+  q.ParsePage(summary);
+  return std::move(q.errors);
 }
 
 std::optional<std::int64_t> DecodeSeqCursor(const std::string& cursor) {

@@ -64,8 +64,8 @@ void Hoist(json schema, const std::string& owner, json& components) {
   components[owner] = RewriteRefs(std::move(schema), owner);
 }
 
-// The envelope and service documents (not kind-specific).
-void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
+// The envelope documents: field errors, problems, states, kind names, tags.
+void AddEnvelopeSchemas(json& s, const std::vector<std::string>& kind_names) {
   s["FieldError"] = {
       {"type", "object"},
       {"additionalProperties", false},
@@ -95,18 +95,124 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
          {{"type", "array"},
           {"items", Ref("FieldError")},
           {"description", "One entry per field that broke a rule (empty if none)"}}}}}};
-  s["JobState"] = {{"enum", {"queued", "running", "succeeded", "failed", "cancelled"}},
+  s["JobState"] = {{"enum", StateNamesJson()},
                    {"description", "queued → running → succeeded | failed | cancelled"}};
   s["KindName"] = {{"enum", kind_names}, {"description", "A job kind (GET /v1/kinds)"}};
   s["Tags"] = {{"type", "array"},
                {"maxItems", 32},
                {"description", "Labels to filter listings by (GET /v1/jobs?tag=)"},
                {"items", {{"type", "string"}, {"pattern", "^[A-Za-z0-9_.:=-]{1,64}$"}}}};
+}
+
+// The job resource's properties about its run: progress, ETA, sweep membership, where it runs,
+// phase and live numbers.
+json JobRunProperties() {
+  return {{"progress",
+           {{"type", "number"},
+            {"minimum", 0},
+            {"maximum", 1},
+            {"x-unit", "1"},
+            {"description", "Fraction of the work done, 0–1 (dimensionless)"}}},
+          {"eta_s",
+           {{"type", {"number", "null"}},
+            {"minimum", 0},
+            {"x-unit", "s"},
+            {"description",
+             "Seconds left while running, from the rate measured so far "
+             "(elapsed time / progress); null otherwise"}}},
+          {"sweep_id",
+           {{"type", {"string", "null"}},
+            {"description", "The sweep this job is a point of; null otherwise"}}},
+          {"sweep_index",
+           {{"type", {"integer", "null"}},
+            {"minimum", 0},
+            {"description", "Index of the point in its sweep; null otherwise"}}},
+          {"reused_from",
+           {{"type", {"string", "null"}},
+            {"description",
+             "The succeeded job whose result this one links to "
+             "(same spec_hash and engine); null otherwise"}}},
+          {"executor",
+           {{"type", "string"},
+            {"enum", {"local", "slurm"}},
+            {"description",
+             "Where it runs: local (the server's workers) or slurm (a Slurm batch job or array "
+             "task); chosen by the server's routing or the request's \"executor\""}}},
+          {"slurm_job_id",
+           {{"type", {"string", "null"}},
+            {"description",
+             "The Slurm job that runs it: \"<array job>_<task>\" for a sweep child, \"<job>\" "
+             "for a single job; null until submitted and for local jobs"}}},
+          {"phase",
+           {{"type", {"string", "null"}},
+            {"description",
+             "What the job is doing: queued, or the phase its kind last reported "
+             "(nn_fk: data_set, validation_data_set, training; tension_sweep: "
+             "sweep); null if the kind reports none"}}},
+          {"live",
+           {{"type", {"object", "null"}},
+            {"description",
+             "The kind's live numbers for the phase, kept after the job ends "
+             "(nn_fk training: epoch, epochs, training_loss and validation_loss, "
+             "standardised half-MSE of Eq 3.17, dimensionless, and curve, the "
+             "{columns, rows} training curve so far, at most 200 evenly spaced "
+             "epochs with the first and the latest; tension_sweep: "
+             "points_done of points, model, cable_radius_m in m); null if none"}}}};
+}
+
+// The job resource's properties about what it is: spec, provenance, times, error, labels, links.
+json JobRecordProperties(const std::vector<std::string>& kind_names) {
   const json nullable_time = {{"type", {"string", "null"}},
                               {"format", "date-time"},
                               {"description", "RFC 3339 UTC; null until it happens"}};
   json spec_refs = json::array();
   for (const auto& k : kind_names) spec_refs.push_back(Ref(k + "_spec"));
+  return {
+      {"spec",
+       {{"anyOf", spec_refs},
+        {"description",
+         "The normalised spec: defaults filled in, presets expanded; "
+         "the schema is the one of `kind` (absent in lists with view=summary)"}}},
+      {"spec_hash",
+       {{"type", "string"},
+        {"pattern", "^[0-9a-f]{64}$"},
+        {"description", "sha256 of kind + canonical spec"}}},
+      {"engine_version", Str("Version of the engine that accepted the job")},
+      {"created_at",
+       {{"type", "string"}, {"format", "date-time"}, {"description", "RFC 3339 UTC"}}},
+      {"started_at", nullable_time},
+      {"finished_at", nullable_time},
+      {"attempt",
+       {{"type", "integer"},
+        {"minimum", 0},
+        {"description", "Runs started so far (a lost worker's job runs again)"}}},
+      {"cancel_requested", {{"type", "boolean"}, {"description", "A cancel was asked for"}}},
+      {"error",
+       {{"oneOf", {Ref("Problem"), {{"type", "null"}}}},
+        {"description", "Why the job failed or was cancelled; null otherwise"}}},
+      {"name", {{"type", {"string", "null"}}, {"description", "Free label from the request"}}},
+      {"tags", Ref("Tags")},
+      {"project", Str("The project the job belongs to (its submitter's token's project)")},
+      {"created_by", Str("The user whose token submitted it (local without auth)")},
+      {"note",
+       {{"type", {"string", "null"}}, {"description", "Free text set with PATCH; null if none"}}},
+      {"links",
+       {{"type", "object"},
+        {"description", "Where to read, cancel and reproduce the job"},
+        {"additionalProperties", false},
+        {"required", {"self", "result", "cancel", "request"}},
+        {"properties",
+         {{"self", Str("This job")},
+          {"result", Str("Its result (409 until it has succeeded)")},
+          {"cancel", Str("POST here to cancel it")},
+          {"request", Str("The job as a request `cablessail run` takes")}}}}}};
+}
+
+void AddJobSchemas(json& s, const std::vector<std::string>& kind_names) {
+  json properties = {
+      {"id", Str("Job id (opaque)")}, {"kind", Ref("KindName")}, {"state", Ref("JobState")}};
+  properties.update(JobRunProperties());
+  properties.update(JobRecordProperties(kind_names));
   s["Job"] = {
       {"type", "object"},
       {"additionalProperties", false},
@@ -116,99 +222,7 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
                     "started_at", "finished_at",  "attempt",   "cancel_requested", "error",
                     "name",       "tags",         "project",   "created_by",       "note",
                     "links"}},
-      {"properties",
-       {{"id", Str("Job id (opaque)")},
-        {"kind", Ref("KindName")},
-        {"state", Ref("JobState")},
-        {"progress",
-         {{"type", "number"},
-          {"minimum", 0},
-          {"maximum", 1},
-          {"x-unit", "1"},
-          {"description", "Fraction of the work done, 0–1 (dimensionless)"}}},
-        {"eta_s",
-         {{"type", {"number", "null"}},
-          {"minimum", 0},
-          {"x-unit", "s"},
-          {"description",
-           "Seconds left while running, from the rate measured so far "
-           "(elapsed time / progress); null otherwise"}}},
-        {"sweep_id",
-         {{"type", {"string", "null"}},
-          {"description", "The sweep this job is a point of; null otherwise"}}},
-        {"sweep_index",
-         {{"type", {"integer", "null"}},
-          {"minimum", 0},
-          {"description", "Index of the point in its sweep; null otherwise"}}},
-        {"reused_from",
-         {{"type", {"string", "null"}},
-          {"description",
-           "The succeeded job whose result this one links to "
-           "(same spec_hash and engine); null otherwise"}}},
-        {"executor",
-         {{"type", "string"},
-          {"enum", {"local", "slurm"}},
-          {"description",
-           "Where it runs: local (the server's workers) or slurm (a Slurm batch job or array "
-           "task); chosen by the server's routing or the request's \"executor\""}}},
-        {"slurm_job_id",
-         {{"type", {"string", "null"}},
-          {"description",
-           "The Slurm job that runs it: \"<array job>_<task>\" for a sweep child, \"<job>\" "
-           "for a single job; null until submitted and for local jobs"}}},
-        {"phase",
-         {{"type", {"string", "null"}},
-          {"description",
-           "What the job is doing: queued, or the phase its kind last reported "
-           "(nn_fk: data_set, validation_data_set, training; tension_sweep: "
-           "sweep); null if the kind reports none"}}},
-        {"live",
-         {{"type", {"object", "null"}},
-          {"description",
-           "The kind's live numbers for the phase, kept after the job ends "
-           "(nn_fk training: epoch, epochs, training_loss and validation_loss, "
-           "standardised half-MSE of Eq 3.17, dimensionless, and curve, the "
-           "{columns, rows} training curve so far, at most 200 evenly spaced "
-           "epochs with the first and the latest; tension_sweep: "
-           "points_done of points, model, cable_radius_m in m); null if none"}}},
-        {"spec",
-         {{"anyOf", spec_refs},
-          {"description",
-           "The normalised spec: defaults filled in, presets expanded; "
-           "the schema is the one of `kind` (absent in lists with view=summary)"}}},
-        {"spec_hash",
-         {{"type", "string"},
-          {"pattern", "^[0-9a-f]{64}$"},
-          {"description", "sha256 of kind + canonical spec"}}},
-        {"engine_version", Str("Version of the engine that accepted the job")},
-        {"created_at",
-         {{"type", "string"}, {"format", "date-time"}, {"description", "RFC 3339 UTC"}}},
-        {"started_at", nullable_time},
-        {"finished_at", nullable_time},
-        {"attempt",
-         {{"type", "integer"},
-          {"minimum", 0},
-          {"description", "Runs started so far (a lost worker's job runs again)"}}},
-        {"cancel_requested", {{"type", "boolean"}, {"description", "A cancel was asked for"}}},
-        {"error",
-         {{"oneOf", {Ref("Problem"), {{"type", "null"}}}},
-          {"description", "Why the job failed or was cancelled; null otherwise"}}},
-        {"name", {{"type", {"string", "null"}}, {"description", "Free label from the request"}}},
-        {"tags", Ref("Tags")},
-        {"project", Str("The project the job belongs to (its submitter's token's project)")},
-        {"created_by", Str("The user whose token submitted it (local without auth)")},
-        {"note",
-         {{"type", {"string", "null"}}, {"description", "Free text set with PATCH; null if none"}}},
-        {"links",
-         {{"type", "object"},
-          {"description", "Where to read, cancel and reproduce the job"},
-          {"additionalProperties", false},
-          {"required", {"self", "result", "cancel", "request"}},
-          {"properties",
-           {{"self", Str("This job")},
-            {"result", Str("Its result (409 until it has succeeded)")},
-            {"cancel", Str("POST here to cancel it")},
-            {"request", Str("The job as a request `cablessail run` takes")}}}}}}}};
+      {"properties", properties}};
   s["JobList"] = {
       {"type", "object"},
       {"additionalProperties", false},
@@ -218,6 +232,10 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
         {"next_cursor",
          {{"type", {"string", "null"}},
           {"description", "Pass as ?cursor= for the next page; null on the last"}}}}}};
+}
+
+// The kinds, presets and health documents.
+void AddKindAndHealthSchemas(json& s) {
   const json kind_common = {{"name", Ref("KindName")},
                             {"summary", Str("What the kind computes")},
                             {"default_timeout_s",
@@ -290,6 +308,13 @@ void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
           {"minimum", 0},
           {"description", "Worker threads in this process (0: accept-only)"}}},
         {"queue_depth", {{"type", "integer"}, {"minimum", 0}, {"description", "Queued jobs"}}}}}};
+}
+
+// The envelope and service documents (not kind-specific).
+void AddServiceSchemas(json& s, const std::vector<std::string>& kind_names) {
+  AddEnvelopeSchemas(s, kind_names);
+  AddJobSchemas(s, kind_names);
+  AddKindAndHealthSchemas(s);
 }
 
 // The filters of GET /v1/jobs (api/list_query.cpp), as the server checks them.

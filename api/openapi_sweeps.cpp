@@ -1,7 +1,7 @@
 // The OpenAPI description of the sweep routes (api/http_api.cpp AddSweepRoutes, shapes from
-// api/sweep_json.cpp and jobs/sweep/sweep.cpp) and the team routes (AddTeamRoutes). The bounds are the
-// ones jobs/sweep/sweep.cpp enforces; tests/contract/test_openapi_routes.py checks that every route
-// the router answers is here.
+// api/sweep_json.cpp and jobs/sweep/sweep.cpp) and the team routes (AddTeamRoutes). The bounds are
+// the ones jobs/sweep/sweep.cpp enforces; tests/contract/test_openapi_routes.py checks that every
+// route the router answers is here.
 #include "api/openapi_parts.hpp"
 #include "jobs/sweep/sweep.hpp"
 
@@ -148,14 +148,14 @@ json DefinitionProperties() {
 
 json SweepCounts() {
   json props = json::object();
-  for (const char* state : {"queued", "running", "succeeded", "failed", "cancelled"}) {
-    props[state] = {{"type", "integer"},
-                    {"minimum", 0},
-                    {"description", std::string("Points (child jobs) now ") + state}};
+  for (const auto state : jobs::kJobStates) {
+    const std::string name(jobs::StateName(state));
+    props[name] = {
+        {"type", "integer"}, {"minimum", 0}, {"description", "Points (child jobs) now " + name}};
   }
   return {{"type", "object"},
           {"additionalProperties", false},
-          {"required", {"queued", "running", "succeeded", "failed", "cancelled"}},
+          {"required", StateNamesJson()},
           {"description", "Points by state"},
           {"properties", props}};
 }

@@ -1,6 +1,29 @@
 #include "api/sweep_json.hpp"
 
+#include "jobs/core/csv.hpp"
+
 namespace cablessail::api {
+
+namespace {
+
+using nlohmann::json;
+
+// Points by state, each under its state's name.
+json CountsJson(const jobs::SweepCounts& c) {
+  using jobs::JobState;
+  json counts = json::object();
+  for (const JobState state : jobs::kJobStates) {
+    const std::int64_t n = state == JobState::kQueued      ? c.queued
+                           : state == JobState::kRunning   ? c.running
+                           : state == JobState::kSucceeded ? c.succeeded
+                           : state == JobState::kFailed    ? c.failed
+                                                           : c.cancelled;
+    counts[std::string(jobs::StateName(state))] = n;
+  }
+  return counts;
+}
+
+}  // namespace
 
 nlohmann::json SweepToJson(const jobs::SweepRecord& sweep, int parallel) {
   using nlohmann::json;
@@ -17,12 +40,7 @@ nlohmann::json SweepToJson(const jobs::SweepRecord& sweep, int parallel) {
       {"tags", json::parse(sweep.tags)},
       {"state", state},
       {"points", sweep.points},
-      {"counts",
-       {{"queued", c.queued},
-        {"running", c.running},
-        {"succeeded", c.succeeded},
-        {"failed", c.failed},
-        {"cancelled", c.cancelled}}},
+      {"counts", CountsJson(c)},
       {"reused", c.reused},
       {"progress", jobs::SweepFraction(c)},
       {"eta_s", eta ? json(*eta) : json(nullptr)},
@@ -43,6 +61,13 @@ nlohmann::json SweepToJson(const jobs::SweepRecord& sweep, int parallel) {
     if (definition.contains(key)) j[key] = definition[key];
   }
   return j;
+}
+
+std::string SweepCsv(const jobs::SweepDefinition& definition,
+                     const std::vector<jobs::SweepRow>& rows) {
+  // {columns, rows} always is a table, so this never is a CsvError.
+  return std::get<std::string>(
+      jobs::TableToCsv(nlohmann::json::parse(jobs::SweepTableJson(definition, rows))));
 }
 
 }  // namespace cablessail::api

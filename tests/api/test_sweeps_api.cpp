@@ -99,7 +99,7 @@ TEST_F(SweepApiTest, GridRunsAsJobsAndComesBackAsOneTable) {
 
   // CSV by Accept and by .csv; one header line and one line per point.
   auto csv = c.Get(("/v1/sweeps/" + id + "/table").c_str(), {{"Accept", "text/csv"}});
-  EXPECT_EQ(csv->get_header_value("Content-Type"), "text/csv");
+  EXPECT_EQ(csv->get_header_value("Content-Type"), "text/csv; charset=utf-8");
   EXPECT_EQ(std::count(csv->body.begin(), csv->body.end(), '\n'), 7);
   EXPECT_EQ(csv->body.rfind("index,/y/a/4,/orders/0,absent,r2,state,reason,job_id\r\n", 0), 0u);
   auto csv2 = c.Get(("/v1/sweeps/" + id + "/table.csv").c_str());
