@@ -18,6 +18,9 @@
 #include <sstream>
 #include <thread>
 
+#include "jobs/core/csv.hpp"
+#include "jobs/core/job_state.hpp"
+
 namespace cablessail::server {
 
 namespace {
@@ -134,17 +137,12 @@ void PrintJson(const std::string& body) {
   }
 }
 
-std::string Text(const json& v) {
-  return v.is_string() ? v.get<std::string>() : v.is_null() ? "" : v.dump();
+std::optional<jobs::JobState> StateOf(const json& job) {
+  return jobs::ParseState(job.value("state", ""));
 }
 
-// RFC 4180: a cell with a comma, quote or line break is quoted, quotes doubled.
-std::string CsvCell(const json& v) {
-  const std::string text = Text(v);
-  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
+std::string Text(const json& v) {
+  return v.is_string() ? v.get<std::string>() : v.is_null() ? "" : v.dump();
 }
 
 // Rows and columns of a JSON table: {"columns": [..], "rows": [[..], ..]} (the kinds' tables), an
@@ -201,11 +199,16 @@ bool ToTable(const json& value, std::vector<std::string>& columns,
 
 void PrintTable(const std::vector<std::string>& columns, const std::vector<std::vector<json>>& rows,
                 bool csv) {
+  if (csv) {  // the server's CSV writer: RFC 4180, CRLF
+    std::cout << jobs::CsvRecord(std::vector<json>(columns.begin(), columns.end()));
+    for (const auto& row : rows) std::cout << jobs::CsvRecord(row);
+    return;
+  }
   std::vector<std::vector<std::string>> text;
   text.push_back(columns);
   for (const auto& row : rows) {
     std::vector<std::string> line;
-    for (const auto& v : row) line.push_back(csv ? CsvCell(v) : Text(v));
+    for (const auto& v : row) line.push_back(Text(v));
     text.push_back(std::move(line));
   }
   std::vector<size_t> width(columns.size(), 0);
@@ -214,12 +217,8 @@ void PrintTable(const std::vector<std::string>& columns, const std::vector<std::
       width[i] = std::max(width[i], line[i].size());
   for (const auto& line : text) {
     for (size_t i = 0; i < line.size(); ++i) {
-      if (csv) {
-        std::cout << (i ? "," : "") << line[i];
-      } else {
-        std::cout << (i ? "  " : "") << line[i]
-                  << std::string(i + 1 < line.size() ? width[i] - line[i].size() : 0, ' ');
-      }
+      std::cout << (i ? "  " : "") << line[i]
+                << std::string(i + 1 < line.size() ? width[i] - line[i].size() : 0, ' ');
     }
     std::cout << "\n";
   }
@@ -242,11 +241,12 @@ std::optional<json> Watch(Http& http, const std::string& id, bool bar, int& code
       job = json::parse(r.body);
       etag = r.Header("ETag");
     }
-    const std::string state = job.value("state", "");
+    const std::string state_name = job.value("state", "");
+    const auto state = jobs::ParseState(state_name);
     const double p = job.value("progress", 0.0);
     const double t =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (state == "running" && p > 0 && !first) first = {t, p};
+    if (state == jobs::JobState::kRunning && p > 0 && !first) first = {t, p};
     if (bar) {
       const int filled = static_cast<int>(p * 30);
       std::string eta;
@@ -258,25 +258,25 @@ std::optional<json> Watch(Http& http, const std::string& id, bool bar, int& code
       }
       const std::string phase = job.contains("phase") && job["phase"].is_string()
                                     ? job["phase"].get<std::string>()
-                                    : state;
+                                    : state_name;
       std::fprintf(stderr, "\r%-20s [%s%s] %3d%%%-14s", phase.c_str(),
                    std::string(filled, '#').c_str(), std::string(30 - filled, ' ').c_str(),
                    static_cast<int>(p * 100), eta.c_str());
     }
-    if (state != "queued" && state != "running") break;
+    if (!state || !jobs::IsLive(*state)) break;
     int wait_ms = 500;
     if (const auto ra = r.Header("Retry-After"); !ra.empty())
       wait_ms = std::atoi(ra.c_str()) * 1000;
     std::this_thread::sleep_for(std::chrono::milliseconds(std::clamp(wait_ms, 100, 10000)));
   }
   if (bar) std::fprintf(stderr, "\n");
-  code = job.value("state", "") == "succeeded" ? kOk : kFailed;
+  code = StateOf(job) == jobs::JobState::kSucceeded ? kOk : kFailed;
   return job;
 }
 
 // After a watch: the result on stdout (succeeded) or the job's problem on stderr.
 int FinishedJob(Http& http, const json& job) {
-  if (job.value("state", "") != "succeeded") {
+  if (StateOf(job) != jobs::JobState::kSucceeded) {
     const json error = job.contains("error") && !job["error"].is_null()
                            ? job["error"]
                            : json{{"state", job.value("state", "")}};

@@ -27,9 +27,11 @@ double ToDouble(const std::string& v) {
   return out;
 }
 
-// One table for flags and config-file keys: "--max-body-bytes" ⇔ "max_body_bytes".
-const std::map<std::string, std::pair<Setter, std::string>>& ConfigOptions() {
-  static const auto& options = *new const std::map<std::string, std::pair<Setter, std::string>>{
+using OptionTable = std::map<std::string, std::pair<Setter, std::string>>;
+
+// The database, the workers and their limits.
+OptionTable ServiceOptions() {
+  return {
       {"db",
        {[](Config& c, const std::string& v) { c.db_path = v; }, "SQLite file (cablessail.db)"}},
       {"host", {[](Config& c, const std::string& v) { c.host = v; }, "bind address (127.0.0.1)"}},
@@ -66,6 +68,21 @@ const std::map<std::string, std::pair<Setter, std::string>>& ConfigOptions() {
         },
         "results larger than this are kept in files in <db>.results/, not in the database "
         "(1048576)"}},
+      {"shutdown-grace-s",
+       {[](Config& c, const std::string& v) { c.shutdown_grace_s = ToDouble(v); },
+        "on SIGTERM, how long running jobs may finish before they are requeued (10)"}},
+      {"synchronous",
+       {[](Config& c, const std::string& v) {
+          if (v != "full" && v != "normal") throw std::invalid_argument(v);
+          c.store.synchronous = v;
+        },
+        "full (survives power loss) or normal (survives a process crash) (full)"}},
+  };
+}
+
+// The HTTP server: connections, authentication, rate, TLS, the dashboard.
+OptionTable HttpOptions() {
+  return {
       {"listen-backlog",
        {[](Config& c, const std::string& v) { c.api.listen_backlog = ToInt(v); },
         "connections queued by the kernel before accept (1024)"}},
@@ -78,9 +95,6 @@ const std::map<std::string, std::pair<Setter, std::string>>& ConfigOptions() {
       {"http-threads",
        {[](Config& c, const std::string& v) { c.api.http_threads = ToInt(v); },
         "connections served at once, a thread each, started on demand (4096)"}},
-      {"shutdown-grace-s",
-       {[](Config& c, const std::string& v) { c.shutdown_grace_s = ToDouble(v); },
-        "on SIGTERM, how long running jobs may finish before they are requeued (10)"}},
       {"auth",
        {[](Config& c, const std::string& v) {
           if (v != "required" && v != "off") throw std::invalid_argument(v);
@@ -108,6 +122,15 @@ const std::map<std::string, std::pair<Setter, std::string>>& ConfigOptions() {
        {[](Config& c, const std::string& v) { c.api.tls_cert = v; },
         "PEM certificate (chain): serve HTTPS in-process (with --tls-key)"}},
       {"tls-key", {[](Config& c, const std::string& v) { c.api.tls_key = v; }, "PEM private key"}},
+      {"web-root",
+       {[](Config& c, const std::string& v) { c.api.web_root = v; },
+        "the dashboard's built files, served at / (web/dist beside the build directory)"}},
+  };
+}
+
+// Where jobs run: the executor and Slurm's settings.
+OptionTable SlurmOptions() {
+  return {
       {"executor",
        {[](Config& c, const std::string& v) {
           if (v != "local" && v != "slurm") throw std::invalid_argument(v);
@@ -153,16 +176,17 @@ const std::map<std::string, std::pair<Setter, std::string>>& ConfigOptions() {
           }
         },
         "comma-separated kinds whose jobs always go to Slurm (nn_fk)"}},
-      {"web-root",
-       {[](Config& c, const std::string& v) { c.api.web_root = v; },
-        "the dashboard's built files, served at / (web/dist beside the build directory)"}},
-      {"synchronous",
-       {[](Config& c, const std::string& v) {
-          if (v != "full" && v != "normal") throw std::invalid_argument(v);
-          c.store.synchronous = v;
-        },
-        "full (survives power loss) or normal (survives a process crash) (full)"}},
   };
+}
+
+// One table for flags and config-file keys: "--max-body-bytes" ⇔ "max_body_bytes".
+const OptionTable& ConfigOptions() {
+  static const auto& options = *[] {
+    auto* all = new OptionTable(ServiceOptions());
+    all->merge(HttpOptions());
+    all->merge(SlurmOptions());
+    return all;
+  }();
   return options;
 }
 

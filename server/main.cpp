@@ -14,6 +14,7 @@
 
 #include "api/http_api.hpp"
 #include "api/static_assets.hpp"
+#include "api/sweep_json.hpp"
 #include "jobs/core/request.hpp"
 #include "jobs/queue/service.hpp"
 #include "jobs/slurm/slurm_executor.hpp"
@@ -150,7 +151,7 @@ int RunSweep(const jobs::json& body, bool csv, int threads) {
   }
   const auto rows = jobs::RunSweepLocally(prepared, jobs::BuiltinKinds(), threads, progress);
   if (progress) std::fprintf(stderr, "\n");
-  std::cout << (csv ? jobs::SweepTableCsv(prepared.definition, rows)
+  std::cout << (csv ? api::SweepCsv(prepared.definition, rows)
                     : jobs::SweepTableJson(prepared.definition, rows) + "\n");
   for (const auto& row : rows) {
     if (row.state != jobs::JobState::kSucceeded) return 1;
@@ -228,8 +229,8 @@ int Run(std::vector<std::string> args) {
   return 0;
 }
 
-// What a Slurm array task runs (jobs/slurm/slurm_executor.hpp): exit 0 when every child has a result
-// file, 1 when one could not be written, 2 on a usage error.
+// What a Slurm array task runs (jobs/slurm/slurm_executor.hpp): exit 0 when every child has a
+// result file, 1 when one could not be written, 2 on a usage error.
 int RunChunkCommand(const std::vector<std::string>& args) {
   if (args.size() != 2 || args[1].empty() ||
       args[1].find_first_not_of("0123456789") != std::string::npos) {
