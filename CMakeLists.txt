@@ -49,6 +49,10 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian builds cpp-httplib as a compiled library; its flags must match the build (SSL layout).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# engine/search: NLopt's COBYLA (libnlopt-cxx-dev) and Boost.Math's normal CDF and quantiles
+# (libboost-dev, header-only) for the design_search kind.
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+find_package(Boost 1.74 REQUIRED)
 # Debian's cpp-httplib is built with CPPHTTPLIB_OPENSSL_SUPPORT: in-process TLS (SSLServer).
 find_package(OpenSSL REQUIRED)
 
@@ -59,7 +63,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(cablessail_engine STATIC ${ENGINE_SOURCES})
 target_include_directories(cablessail_engine PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(cablessail_engine PUBLIC Eigen3::Eigen)
+target_link_libraries(cablessail_engine PUBLIC Eigen3::Eigen PkgConfig::NLOPT Boost::headers)
 
 # jobs: kind registry, JSON adapters, SQLite store, queue, worker pool.
 file(GLOB_RECURSE JOBS_SOURCES CONFIGURE_DEPENDS jobs/*.cpp)

@@ -6,7 +6,8 @@
 #                             Node.js + npm for building the dashboard
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config curl
-          libeigen3-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libsqlite3-dev)
+          libeigen3-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libsqlite3-dev
+          libnlopt-cxx-dev libboost-dev)  # design_search: NLopt's COBYLA, Boost.Math
 # The dashboard (web/, built by serve.sh too) and the contract checks (tools/contract) run on
 # Node.js with npm; a machine that already has both (from any source) keeps them, as Debian's
 # npm would conflict with a bundled one.
