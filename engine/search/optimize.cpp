@@ -53,6 +53,18 @@ class CobylaProblem {
     for (size_t i = 0; i < fresh.size(); ++i) Store(fresh[i], es[i]);
   }
 
+  std::vector<Evaluation> Batch(const std::vector<std::vector<double>>& xs) {
+    AtBatch(xs);
+    std::vector<Evaluation> out;
+    for (const auto& x : xs) out.push_back(cache_.at(x));
+    return out;
+  }
+
+  const Evaluation* Seen(const std::vector<double>& x) const {
+    auto it = cache_.find(x);
+    return it == cache_.end() ? nullptr : &it->second;
+  }
+
   std::vector<double> Scaled(const std::vector<double>& x) const {
     std::vector<double> s(x.size());
     for (size_t i = 0; i < x.size(); ++i)
@@ -193,6 +205,38 @@ std::vector<std::vector<double>> Seeds(const std::vector<Variable>& vars,
   return out;
 }
 
+// COBYLA's last iterate satisfies the constraints only to its own accuracy (e.g. T = 80.000001
+// for T <= 80), so it is often just infeasible while the best feasible point seen is an earlier,
+// worse iterate. The segment from that point to the last iterate is searched for its feasibility
+// flip (FindBoundary on t in [0, 1]: Brent on the margin), which lands on the constraint from the
+// feasible side; every point goes through the problem, so the best is kept as always.
+void PolishTowards(CobylaProblem& problem, const std::vector<double>& last,
+                   const std::vector<Variable>& vars, const Options& options, int& evaluations) {
+  const Evaluation* at_last = problem.Seen(last);
+  if (!problem.best_ || !problem.best_->second.feasible || at_last == nullptr ||
+      at_last->feasible || last == problem.best_->first)
+    return;
+  const std::vector<double> from = problem.best_->first;
+  const BatchEvaluator along = [&](const std::vector<std::vector<double>>& ts) {
+    std::vector<std::vector<double>> xs;
+    for (const auto& t : ts) {
+      std::vector<double> x(from.size());
+      for (size_t i = 0; i < x.size(); ++i) {
+        x[i] = from[i] + t[0] * (last[i] - from[i]);
+        if (vars[i].integer) x[i] = std::round(x[i]);
+      }
+      xs.push_back(x);
+    }
+    return problem.Batch(xs);
+  };
+  Options o = options;
+  o.max_evaluations = options.max_evaluations - evaluations;
+  if (o.max_evaluations < 3) return;
+  int n = 0;
+  const std::vector<Variable> t{{"t", 0.0, 1.0, false, std::nullopt, std::nullopt}};
+  FindBoundary(along, t, {0.0}, 0, false, o, n);
+}
+
 }  // namespace
 
 SearchResult Optimize(const BatchEvaluator& evaluate, const std::vector<Variable>& variables,
@@ -233,6 +277,7 @@ SearchResult Optimize(const BatchEvaluator& evaluate, const std::vector<Variable
     r.message = std::string("NLopt: ") + e.what() + "; ";
   }
   if (problem.error) std::rethrow_exception(problem.error);
+  PolishTowards(problem, problem.Physical(s0.data()), variables, options, evaluations);
   const bool stopped_at_budget = evaluations >= options.max_evaluations;
   r.x = problem.best_->first;
   r.at = problem.best_->second;
