@@ -17,6 +17,7 @@ const KindRegistry& BuiltinKinds() {
     r.Add(MakeAssumedModesKind());
     r.Add(MakePrototypeCompareKind());
     r.Add(MakeMissionCheckKind());
+    r.Add(MakeDesignSearchKind());
     return r;
   }());
   return registry;

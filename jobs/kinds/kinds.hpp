@@ -16,5 +16,6 @@ std::unique_ptr<JobKind> MakeFkPolyKind();
 std::unique_ptr<JobKind> MakeAssumedModesKind();
 std::unique_ptr<JobKind> MakePrototypeCompareKind();
 std::unique_ptr<JobKind> MakeMissionCheckKind();
+std::unique_ptr<JobKind> MakeDesignSearchKind();
 
 }  // namespace cablessail::jobs
