@@ -172,7 +172,8 @@ if(CABLESSAIL_BUILD_TESTS)
     set_tests_properties(slurm_down PROPERTIES FIXTURES_CLEANUP slurm TIMEOUT 120)
   endif()
   # Tests that talk HTTP to a live server from Python (Debian's python3, standard library only):
-  # the README's curl lines run verbatim, and the Python client.
+  # the walk-through's curl lines run verbatim, every sh block of README.md and docs/, and the
+  # Python client.
   find_package(Python3 COMPONENTS Interpreter)
   if(TARGET cablessail AND Python3_Interpreter_FOUND)
     add_test(NAME readme_curl_lines
@@ -190,9 +191,14 @@ if(CABLESSAIL_BUILD_TESTS)
     add_test(NAME openapi_routes
              COMMAND ${Python3_EXECUTABLE} -m unittest -v test_openapi_routes
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
+    add_test(NAME docs_commands
+             COMMAND ${Python3_EXECUTABLE} -m unittest -v test_docs_commands
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
     set_tests_properties(readme_curl_lines python_client metrics_promtool cli_client openapi_routes
+                         docs_commands
                          PROPERTIES TIMEOUT 300
                          ENVIRONMENT "CABLESSAIL_BINARY=$<TARGET_FILE:cablessail>;PYTHONDONTWRITEBYTECODE=1")
+    set_tests_properties(docs_commands PROPERTIES TIMEOUT 900)  # a server per page, nine pages
   endif()
 endif()
 

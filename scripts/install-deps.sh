@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Installs what cablessail needs, from Debian's archive only. Idempotent: installs only the
 # packages that are missing. Run as root on Debian 12.
-#   install-deps.sh           everything: build, test (jq: the docs' commands), benchmark, contract checks, chromium
+#   install-deps.sh           everything: build, test, benchmark, contract checks, chromium
 #   install-deps.sh --serve   only what building and serving need (scripts/serve.sh), with
 #                             Node.js + npm for building the dashboard
 set -euo pipefail
-packages=(build-essential cmake ninja-build pkg-config curl
+packages=(build-essential cmake ninja-build pkg-config curl jq  # jq: the docs' commands
           libeigen3-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libsqlite3-dev)
 # The dashboard (web/, built by serve.sh too) and the contract checks (tools/contract) run on
 # Node.js with npm; a machine that already has both (from any source) keeps them, as Debian's
@@ -13,7 +13,7 @@ packages=(build-essential cmake ninja-build pkg-config curl
 command -v node >/dev/null 2>&1 || packages+=(nodejs)
 command -v npm >/dev/null 2>&1 || packages+=(npm)
 if [ "${1:-}" != "--serve" ]; then
-  packages+=(git python3 jq sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
+  packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
              prometheus  # for promtool (tests/contract/test_metrics.py)
              nginx  # deploy/nginx and its probe test
              clang libclang-rt-14-dev  # the libFuzzer target (the runtimes are only a Recommends)
