@@ -14,7 +14,7 @@ bash scripts/install-deps.sh --serve
 web_build=$!
 launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-# Ninja and unity batches: 254 s -> ~130 s for the server on 2 cores (README, Design).
+# Ninja and unity batches: 254 s -> ~130 s for the server on 2 cores (docs/design.md).
 if [ -f build-serve/CMakeCache.txt ] && ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$' build-serve/CMakeCache.txt; then
   rm -rf build-serve  # configured by an older serve.sh with another generator
 fi

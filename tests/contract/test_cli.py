@@ -53,7 +53,7 @@ class CliTest(unittest.TestCase):
         out = self.cli("submit", self.file(BOOM), "--wait")
         self.assertEqual(out.returncode, 0, out.stderr)
         result = json.loads(out.stdout)
-        self.assertGreater(result["tip_deflection_m"], 8.0)  # README: 8.129 m at 84.5 N
+        self.assertGreater(result["tip_deflection_m"], 8.0)  # docs/kinds/boom_statics.md: 8.129 m at 84.5 N
         self.assertIn("spec_hash", result)
 
     def test_submit_get_result_list(self):

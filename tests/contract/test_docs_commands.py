@@ -227,7 +227,7 @@ class DocsStructureTest(unittest.TestCase):
                     self.assertIn(host, LOCAL_HOSTS, "a URL to a host outside this machine")
             # Paths in the text are read from the repository's root (where the commands run);
             # ../build/cablessail is the binary seen from web/ (`cd web && ...`).
-            for m in re.finditer(r"(?:\.\./)+[\w./-]+", text):
+            for m in re.finditer(r"(?:\.\./)+[\w./-]+", re.sub(r"\[[^\]]*\]\([^)\s]+\)", "", text)):
                 with self.subTest(page=rel, path=m.group(0)):
                     if m.group(0).startswith("../build/"):
                         continue

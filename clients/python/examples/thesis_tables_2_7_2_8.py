@@ -4,7 +4,7 @@ craft needs, with its cable and boom displacement, from `mission_check` jobs on 
 
     python3 clients/python/examples/thesis_tables_2_7_2_8.py [--server URL] [--csv]
 
-With include_transverse_force false (the thesis' apparent model, see README) the tensions come
+With include_transverse_force false (the thesis' apparent model, see docs/kinds/mission_check.md) the tensions come
 within 1.3 % of the thesis; drop that line to see the default model's (higher) numbers."""
 
 import argparse
