@@ -2,11 +2,11 @@
 
     from cablessail_client import Client
     c = Client()                                  # CABLESSAIL_SERVER / CABLESSAIL_TOKEN, or args
-    job = c.submit("boom_statics", {"boom": {"preset": "solar_cruiser"}, "model": "ccsub",
-                   "tendons": [{"routing": "direct", "angle_deg": 0, "tension_n": 84.5198}]})
+    job = c.submit("tension_sweep", {"boom": {"preset": "solar_cruiser"},
+                   "tension_n": {"from": 0, "to": 85, "points": 5}})
     job = c.wait(job)                             # ETag + If-None-Match, honours Retry-After
     result = c.result(job)
-    rows = c.table(result, "/points")             # list of dicts (or c.table_csv(...))
+    rows = c.table(result, "/sweeps/0/table")     # list of dicts (or c.table_csv(...))
 
 Errors are exceptions carrying the server's RFC 9457 problem: ValidationError (422, with
 .errors = [FieldError(path, message)]), NotFound (404), Conflict (409), ApiError (any other
