@@ -13,7 +13,8 @@ the status they expect, e.g. `test "$(curl -s -o /dev/null -w '%{http_code}' ...
 Before running, the text is rewritten only to reach the test's servers:
 `localhost:8080` / `127.0.0.1:8080` → the page's server, `8443` (the TLS server team.md starts)
 → another free port, and `--host 0.0.0.0` → `--host 127.0.0.1`. `CABLESSAIL_SERVER` and
-`CABLESSAIL_DB` are set to the page's server and its database file.
+`CABLESSAIL_DB` are set to the page's server and its database file. With CABLESSAIL_DOCS_OUTPUT=DIR
+each page's output is kept in DIR, to compare with what the page says.
 
 Blocks that need what a test cannot start say so in their fence, ```sh skip-test: REASON, and
 are counted and listed with their reasons. Blocks that show syntax or output are ```text or
@@ -56,6 +57,11 @@ curl() {
 '''
 
 
+def read(path):
+    with open(path, encoding="utf-8") as f:
+        return f.read()
+
+
 def pages():
     found = [os.path.join(ROOT, "README.md")]
     for base, _dirs, files in os.walk(os.path.join(ROOT, "docs")):
@@ -65,7 +71,7 @@ def pages():
 
 def blocks(path):
     """[(line, info, body)] of every fenced block of a page."""
-    text = open(path, encoding="utf-8").read()
+    text = read(path)
     return [(text.count("\n", 0, m.start()) + 1, m.group(1).strip(), m.group(2))
             for m in FENCE.finditer(text)]
 
@@ -161,7 +167,13 @@ class DocsCommandsTest(unittest.TestCase):
                     except ProcessLookupError:
                         pass
                 seconds = time.monotonic() - start
-                calls = open(curl_log).read().splitlines() if os.path.exists(curl_log) else []
+                keep = os.environ.get("CABLESSAIL_DOCS_OUTPUT")  # a folder for each page's output
+                if keep:
+                    os.makedirs(keep, exist_ok=True)
+                    name = os.path.relpath(path, ROOT).replace(os.sep, "_")
+                    with open(os.path.join(keep, name + ".out"), "w") as f:
+                        f.write(out + "\n--- stderr\n" + err)
+                calls = read(curl_log).splitlines() if os.path.exists(curl_log) else []
                 self.assertEqual(proc.returncode, 0, "%s failed:\n--- stdout (end)\n%s\n"
                                  "--- stderr (end)\n%s" % (os.path.relpath(path, ROOT),
                                                            out[-4000:], err[-4000:]))
@@ -203,13 +215,13 @@ LOCAL_HOSTS = ("127.0.0.1", "localhost", "[::1]")
 
 class DocsStructureTest(unittest.TestCase):
     def test_readme_is_short(self):
-        lines = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read().count("\n")
+        lines = read(os.path.join(ROOT, "README.md")).count("\n")
         self.assertLessEqual(lines, 250)
 
     def test_links_stay_inside_the_repository(self):
         root = os.path.realpath(ROOT)
         for path in pages():
-            text = open(path, encoding="utf-8").read()
+            text = read(path)
             rel = os.path.relpath(path, ROOT)
             for m in LINK.finditer(text):
                 target = m.group(1)
