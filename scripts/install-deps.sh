@@ -5,7 +5,7 @@
 #   install-deps.sh --serve   only what building and serving need (scripts/serve.sh), with
 #                             Node.js + npm for building the dashboard
 set -euo pipefail
-packages=(build-essential cmake ninja-build pkg-config curl
+packages=(build-essential cmake ninja-build pkg-config curl jq  # jq: the docs' commands
           libeigen3-dev libcpp-httplib-dev libssl-dev openssl nlohmann-json3-dev libsqlite3-dev
           libnlopt-cxx-dev libboost-dev)  # design_search: NLopt's COBYLA, Boost.Math
 # The dashboard (web/, built by serve.sh too) and the contract checks (tools/contract) run on
