@@ -16,10 +16,10 @@ t0=$(date +%s)
 (cd tools/contract && npm ci --no-audit --no-fund >/dev/null)
 node tools/contract/check.mjs build/cablessail
 echo "contract stage: $(( $(date +%s) - t0 )) s"
-echo "== Dashboard: npm ci, build, Vitest, browser tests in chromium (web/)"
+echo "== Dashboard: npm ci, prettier --check, types + tsc --strict, vite build, Vitest, browser tests in chromium (web/)"
 t0=$(date +%s)
-(cd web && npm ci --no-audit --no-fund >/dev/null && npm run build >/dev/null && npx vitest run \
-   && node tests/browser/run.mjs ../build/cablessail)
+(cd web && npm ci --no-audit --no-fund >/dev/null && npm run format:check && npm run typecheck \
+   && npx vite build >/dev/null && npx vitest run && node tests/browser/run.mjs ../build/cablessail)
 echo "dashboard stage: $(( $(date +%s) - t0 )) s"
 echo "== libFuzzer smoke run of the request path (60 s; corpus tests/fuzz/corpus)"
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \

@@ -9,21 +9,35 @@ export function setToken(t: string | null): void {
   else sessionStorage.removeItem(TOKEN_KEY);
 }
 
+import type { Problem } from './types';
+
 export class ApiError extends Error {
-  constructor(public status: number, public problem: any) {
+  // problem: the response's RFC 9457 body, or null when it had none (or was not JSON).
+  constructor(
+    public status: number,
+    public problem: Partial<Problem> | null,
+  ) {
     super(problem?.detail ?? problem?.title ?? `HTTP ${status}`);
   }
 }
 
 function headers(extra: Record<string, string> = {}): Record<string, string> {
   // X-Requested-With: the server's forgery guard lets a bodiless POST (cancel) through with it.
-  const h: Record<string, string> = { Accept: 'application/json', 'X-Requested-With': 'cablessail-dashboard', ...extra };
+  const h: Record<string, string> = {
+    Accept: 'application/json',
+    'X-Requested-With': 'cablessail-dashboard',
+    ...extra,
+  };
   const t = token();
   if (t) h.Authorization = `Bearer ${t}`;
   return h;
 }
 
-export async function api<T = any>(path: string, init: { method?: string; body?: unknown; headers?: Record<string, string> } = {}): Promise<T> {
+// T: the response schema of the route (types.ts); the server answers with that schema.
+export async function api<T = unknown>(
+  path: string,
+  init: { method?: string; body?: unknown; headers?: Record<string, string> } = {},
+): Promise<T> {
   const body = init.body === undefined ? undefined : JSON.stringify(init.body);
   const res = await fetch(path, {
     method: init.method ?? (body ? 'POST' : 'GET'),
@@ -32,7 +46,7 @@ export async function api<T = any>(path: string, init: { method?: string; body?:
   });
   const text = await res.text();
   const parsed = text ? JSON.parse(text) : null;
-  if (!res.ok) throw new ApiError(res.status, parsed);
+  if (!res.ok) throw new ApiError(res.status, parsed as Partial<Problem> | null);
   return parsed as T;
 }
 

@@ -6,19 +6,29 @@ import { heatmapLayout, heatmapSvg } from './svg';
 
 export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: string, file: string): HTMLElement {
   const { cw, ch, left, top, legendH, W, H } = heatmapLayout(heat);
-  const canvas = h('canvas', { width: W, height: H, class: 'heatmap', role: 'img', 'aria-label': `${vLabel} over ${xLabel} and ${yLabel}` });
+  const canvas = h('canvas', {
+    width: W,
+    height: H,
+    class: 'heatmap',
+    role: 'img',
+    'aria-label': `${vLabel} over ${xLabel} and ${yLabel}`,
+  });
   const ctx = canvas.getContext('2d')!;
   ctx.fillStyle = '#fff';
   ctx.fillRect(0, 0, W, H);
-  const color = (v: number) => (heat.categories ? categoryColor(heat.categories[v], v) : rampColor((v - heat.min) / (heat.max - heat.min || 1)));
+  const color = (v: number) =>
+    heat.categories ? categoryColor(heat.categories[v], v) : rampColor((v - heat.min) / (heat.max - heat.min || 1));
   let cells = 0;
-  heat.ys.forEach((_, yi) => heat.xs.forEach((__, xi) => {
-    const v = heat.values[yi][xi];
-    const x = left + xi * cw, y = top + (heat.ys.length - 1 - yi) * ch;
-    ctx.fillStyle = v === null ? '#d0d7de' : color(v);
-    ctx.fillRect(x, y, cw - 1, ch - 1);
-    if (v !== null) ++cells;
-  }));
+  heat.ys.forEach((_, yi) =>
+    heat.xs.forEach((__, xi) => {
+      const v = heat.values[yi][xi];
+      const x = left + xi * cw,
+        y = top + (heat.ys.length - 1 - yi) * ch;
+      ctx.fillStyle = v === null ? '#d0d7de' : color(v);
+      ctx.fillRect(x, y, cw - 1, ch - 1);
+      if (v !== null) ++cells;
+    }),
+  );
   ctx.fillStyle = '#24292f';
   ctx.font = '11px sans-serif';
   ctx.textAlign = 'center';
@@ -45,7 +55,10 @@ export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: 
       x += ctx.measureText(c).width + 36;
     });
   } else {
-    for (let i = 0; i < 100; ++i) { ctx.fillStyle = rampColor(i / 99); ctx.fillRect(left + 60 + i * 2, ly, 2, 14); }
+    for (let i = 0; i < 100; ++i) {
+      ctx.fillStyle = rampColor(i / 99);
+      ctx.fillRect(left + 60 + i * 2, ly, 2, 14);
+    }
     ctx.fillStyle = '#24292f';
     ctx.textAlign = 'right';
     ctx.fillText(fmt(heat.min), left + 54, ly + 11);
@@ -53,15 +66,35 @@ export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: 
     ctx.fillText(`${fmt(heat.max)}  ${vLabel}`, left + 268, ly + 11);
   }
   const rows: Cell[][] = [];
-  heat.ys.forEach((y, yi) => heat.xs.forEach((x, xi) => {
-    const v = heat.values[yi][xi];
-    rows.push([x, y, v === null ? null : heat.categories ? heat.categories[v] : v]);
-  }));
-  const fig = h('figure', { class: 'plot', 'data-cells': cells, 'data-title': `${vLabel} heatmap` },
-    h('figcaption', {}, h('strong', {}, `${vLabel}`), ` over ${xLabel} × ${yLabel}`), canvas,
-    h('div', { class: 'plot-tools' },
+  heat.ys.forEach((y, yi) =>
+    heat.xs.forEach((x, xi) => {
+      const v = heat.values[yi][xi];
+      rows.push([x, y, v === null ? null : heat.categories ? heat.categories[v] : v]);
+    }),
+  );
+  const fig = h(
+    'figure',
+    { class: 'plot', 'data-cells': cells, 'data-title': `${vLabel} heatmap` },
+    h('figcaption', {}, h('strong', {}, `${vLabel}`), ` over ${xLabel} × ${yLabel}`),
+    canvas,
+    h(
+      'div',
+      { class: 'plot-tools' },
       h('button', { type: 'button', onclick: () => download(`${file}.png`, canvas.toDataURL('image/png')) }, 'PNG'),
-      h('button', { type: 'button', onclick: () => downloadText(`${file}.svg`, heatmapSvg(heat, xLabel, yLabel, vLabel, color), 'image/svg+xml') }, 'SVG'),
-      h('button', { type: 'button', onclick: () => downloadText(`${file}.csv`, toCsv([xLabel, yLabel, vLabel], rows)) }, 'CSV')));
+      h(
+        'button',
+        {
+          type: 'button',
+          onclick: () => downloadText(`${file}.svg`, heatmapSvg(heat, xLabel, yLabel, vLabel, color), 'image/svg+xml'),
+        },
+        'SVG',
+      ),
+      h(
+        'button',
+        { type: 'button', onclick: () => downloadText(`${file}.csv`, toCsv([xLabel, yLabel, vLabel], rows)) },
+        'CSV',
+      ),
+    ),
+  );
   return fig;
 }

@@ -25,17 +25,51 @@ let leave: (() => void)[] = [];
 let generation = 0; // only the latest route renders (an earlier one may still be fetching)
 
 function renderNav(who: Who | null) {
-  const links: [string, string][] = [['#/runs', 'Runs'], ['#/sweeps', 'Sweeps'], ['#/compare', 'Compare']];
+  const links: [string, string][] = [
+    ['#/runs', 'Runs'],
+    ['#/sweeps', 'Sweeps'],
+    ['#/compare', 'Compare'],
+  ];
   if (canWrite(who)) links.push(['#/submit', 'Submit']);
   const page = parseRoute(location.hash).page;
-  nav.replaceChildren(...links.map(([href, text]) => h('a', { href, 'aria-current': href.slice(2) === page ? 'page' : undefined }, text)));
+  nav.replaceChildren(
+    ...links.map(([href, text]) => h('a', { href, 'aria-current': href.slice(2) === page ? 'page' : undefined }, text)),
+  );
 }
 
 function tokenForm() {
-  const input = h('input', { id: 'token', type: 'password', autocomplete: 'off', placeholder: token() ? 'token set for this tab' : 'bearer token (if the server needs one)' });
-  const form = h('form', { class: 'token', onsubmit: (e: Event) => { e.preventDefault(); setToken(input.value.trim() || null); input.value = ''; void route(true); } },
-    h('label', { for: 'token' }, 'Token'), input, h('button', { type: 'submit' }, 'Use'),
-    h('button', { type: 'button', onclick: () => { setToken(null); void route(true); } }, 'Sign out'));
+  const input = h('input', {
+    id: 'token',
+    type: 'password',
+    autocomplete: 'off',
+    placeholder: token() ? 'token set for this tab' : 'bearer token (if the server needs one)',
+  });
+  const form = h(
+    'form',
+    {
+      class: 'token',
+      onsubmit: (e: Event) => {
+        e.preventDefault();
+        setToken(input.value.trim() || null);
+        input.value = '';
+        void route(true);
+      },
+    },
+    h('label', { for: 'token' }, 'Token'),
+    input,
+    h('button', { type: 'submit' }, 'Use'),
+    h(
+      'button',
+      {
+        type: 'button',
+        onclick: () => {
+          setToken(null);
+          void route(true);
+        },
+      },
+      'Sign out',
+    ),
+  );
   document.getElementById('auth')!.replaceChildren(form);
 }
 
@@ -61,14 +95,21 @@ async function route(refreshWho = false) {
   app.replaceChildren(h('p', { class: 'muted' }, 'Loading…'));
   try {
     const pages: Record<string, (c: Ctx) => Promise<HTMLElement>> = {
-      runs: runsPage, run: runPage, sweeps: sweepsPage, sweep: sweepPage, compare: comparePage, submit: submitPage,
+      runs: runsPage,
+      run: runPage,
+      sweeps: sweepsPage,
+      sweep: sweepPage,
+      compare: comparePage,
+      submit: submitPage,
     };
     const page = pages[r.page] ?? runsPage;
     const el = await page(ctx);
     if (mine !== generation) return myLeave.forEach((f) => f()); // superseded: stop its polling
     app.replaceChildren(el);
     // Route change to drawn (fetches, shaping, plots), for the timing script (web/bench).
-    requestAnimationFrame(() => { document.body.dataset.routeMs = (performance.now() - started).toFixed(1); });
+    requestAnimationFrame(() => {
+      document.body.dataset.routeMs = (performance.now() - started).toFixed(1);
+    });
     const heading = app.querySelector('h1');
     if (heading) document.title = `${heading.textContent} · cablessail`;
   } catch (e) {

@@ -39,13 +39,28 @@ function ticks(_u: uPlot, splits: number[]): string[] {
 }
 
 export function plot(spec: PlotSpec): HTMLElement {
-  const fig = h('figure', { class: 'plot', 'data-title': spec.title, 'data-x-label': spec.xLabel, 'data-y-label': spec.yLabel });
-  const caption = h('figcaption', {}, h('strong', {}, spec.title), ` — ${spec.yLabel} vs ${spec.xLabel}`,
-    ...(spec.hlines ?? []).map((l) => h('span', { class: 'hline-note' }, ` · ${l.label}`)));
-  const host = h('div', { class: 'plot-canvas', role: 'img', 'aria-label': `${spec.title}: ${spec.yLabel} against ${spec.xLabel}` });
+  const fig = h('figure', {
+    class: 'plot',
+    'data-title': spec.title,
+    'data-x-label': spec.xLabel,
+    'data-y-label': spec.yLabel,
+  });
+  const caption = h(
+    'figcaption',
+    {},
+    h('strong', {}, spec.title),
+    ` — ${spec.yLabel} vs ${spec.xLabel}`,
+    ...(spec.hlines ?? []).map((l) => h('span', { class: 'hline-note' }, ` · ${l.label}`)),
+  );
+  const host = h('div', {
+    class: 'plot-canvas',
+    role: 'img',
+    'aria-label': `${spec.title}: ${spec.yLabel} against ${spec.xLabel}`,
+  });
   // Render cost of this plot: its synchronous set-up plus its first draw (uPlot draws in a
   // microtask, after the page's other plots are set up, so wall time from here would count them).
-  let setupMs = 0, drawStart = 0;
+  let setupMs = 0,
+    drawStart = 0;
   const opts: uPlot.Options = {
     width: spec.width ?? 640,
     height: spec.height ?? 320,
@@ -58,7 +73,10 @@ export function plot(spec: PlotSpec): HTMLElement {
         range: (_u: uPlot, min: number, max: number): uPlot.Range.MinMax => {
           const span = max - min || Math.abs(max) || 1;
           for (const l of spec.hlines ?? []) {
-            if (l.value >= min - 2 * span && l.value <= max + 2 * span) { min = Math.min(min, l.value); max = Math.max(max, l.value); }
+            if (l.value >= min - 2 * span && l.value <= max + 2 * span) {
+              min = Math.min(min, l.value);
+              max = Math.max(max, l.value);
+            }
           }
           const pad = (max - min || 1) * 0.05;
           return [min - pad, max + pad];
@@ -74,12 +92,30 @@ export function plot(spec: PlotSpec): HTMLElement {
       ...spec.series.map((s, i) => {
         const color = s.color ?? COLORS[i % COLORS.length];
         // width 0: a points-only series (measured set points, the disks along a backbone).
-        if (s.width === 0) return { label: s.label, stroke: color, width: 0, paths: () => null, points: { show: true, size: spec.data[0].length > 200 ? 4 : 7, fill: color, stroke: color } };
-        return { label: s.label, stroke: color, width: s.width ?? 1.5, dash: s.dash, spanGaps: true, points: { show: spec.data[0].length <= 60 } };
+        if (s.width === 0)
+          return {
+            label: s.label,
+            stroke: color,
+            width: 0,
+            paths: () => null,
+            points: { show: true, size: spec.data[0].length > 200 ? 4 : 7, fill: color, stroke: color },
+          };
+        return {
+          label: s.label,
+          stroke: color,
+          width: s.width ?? 1.5,
+          dash: s.dash,
+          spanGaps: true,
+          points: { show: spec.data[0].length <= 60 },
+        };
       }),
     ],
     hooks: {
-      drawClear: [() => { drawStart = performance.now(); }],
+      drawClear: [
+        () => {
+          drawStart = performance.now();
+        },
+      ],
       draw: [
         (u: uPlot) => {
           const ctx = u.ctx;
@@ -103,13 +139,20 @@ export function plot(spec: PlotSpec): HTMLElement {
             ctx.font = `${12 * devicePixelRatio}px sans-serif`;
             // Lines a few pixels apart (an equilibrium next to its statics value) get their
             // labels side by side instead of on top of each other.
-            const x = labelX(labels, y, 14 * devicePixelRatio, u.bbox.left + 6 * devicePixelRatio, 12 * devicePixelRatio);
+            const x = labelX(
+              labels,
+              y,
+              14 * devicePixelRatio,
+              u.bbox.left + 6 * devicePixelRatio,
+              12 * devicePixelRatio,
+            );
             ctx.fillText(l.label, x, y - 4 * devicePixelRatio);
             labels.push({ y, end: x + ctx.measureText(l.label).width });
             drawn.push(y);
           }
           for (const m of spec.markers ?? []) {
-            const x = u.valToPos(m.x, 'x', true), y = u.valToPos(m.y, 'y', true);
+            const x = u.valToPos(m.x, 'x', true),
+              y = u.valToPos(m.y, 'y', true);
             ctx.fillStyle = m.color ?? LINE_RED;
             ctx.beginPath();
             ctx.arc(x, y, 5 * devicePixelRatio, 0, 2 * Math.PI);
@@ -118,7 +161,11 @@ export function plot(spec: PlotSpec): HTMLElement {
               ctx.font = `${12 * devicePixelRatio}px sans-serif`;
               const w = ctx.measureText(m.label).width;
               const right = x + 8 * devicePixelRatio + w > u.bbox.left + u.bbox.width;
-              ctx.fillText(m.label, right ? x - 8 * devicePixelRatio - w : x + 8 * devicePixelRatio, y + 16 * devicePixelRatio);
+              ctx.fillText(
+                m.label,
+                right ? x - 8 * devicePixelRatio - w : x + 8 * devicePixelRatio,
+                y + 16 * devicePixelRatio,
+              );
             }
           }
           ctx.restore();
@@ -133,9 +180,21 @@ export function plot(spec: PlotSpec): HTMLElement {
   const u = new uPlot(opts, spec.data as uPlot.AlignedData, host);
   setupMs = performance.now() - setup;
   const headers = [spec.xLabel, ...spec.series.map((s) => s.label)];
-  const png = h('button', { type: 'button', onclick: () => download(`${spec.file}.png`, exportPng(u, spec.title)) }, 'PNG');
-  const svg = h('button', { type: 'button', onclick: () => downloadText(`${spec.file}.svg`, exportSvg(u, spec), 'image/svg+xml') }, 'SVG');
-  const csv = h('button', { type: 'button', onclick: () => downloadText(`${spec.file}.csv`, alignedCsv(headers, spec.data)) }, 'CSV');
+  const png = h(
+    'button',
+    { type: 'button', onclick: () => download(`${spec.file}.png`, exportPng(u, spec.title)) },
+    'PNG',
+  );
+  const svg = h(
+    'button',
+    { type: 'button', onclick: () => downloadText(`${spec.file}.svg`, exportSvg(u, spec), 'image/svg+xml') },
+    'SVG',
+  );
+  const csv = h(
+    'button',
+    { type: 'button', onclick: () => downloadText(`${spec.file}.csv`, alignedCsv(headers, spec.data)) },
+    'CSV',
+  );
   fig.append(caption, host, h('div', { class: 'plot-tools' }, png, svg, csv));
   return fig;
 }
@@ -143,12 +202,22 @@ export function plot(spec: PlotSpec): HTMLElement {
 // The same plot as vectors, over the axis ranges the canvas shows now (zoom included).
 function exportSvg(u: uPlot, spec: PlotSpec): string {
   return plotSvg({
-    title: spec.title, xLabel: spec.xLabel, yLabel: spec.yLabel, data: spec.data,
-    series: spec.series.map((s, i) => ({ label: s.label, color: s.color ?? COLORS[i % COLORS.length], width: s.width, dash: s.dash })),
-    x: [u.scales.x.min ?? 0, u.scales.x.max ?? 1], y: [u.scales.y.min ?? 0, u.scales.y.max ?? 1],
+    title: spec.title,
+    xLabel: spec.xLabel,
+    yLabel: spec.yLabel,
+    data: spec.data,
+    series: spec.series.map((s, i) => ({
+      label: s.label,
+      color: s.color ?? COLORS[i % COLORS.length],
+      width: s.width,
+      dash: s.dash,
+    })),
+    x: [u.scales.x.min ?? 0, u.scales.x.max ?? 1],
+    y: [u.scales.y.min ?? 0, u.scales.y.max ?? 1],
     hlines: (spec.hlines ?? []).map((l) => ({ ...l, color: l.color ?? LINE_RED })),
     markers: (spec.markers ?? []).map((m) => ({ ...m, color: m.color ?? LINE_RED })),
-    width: spec.width, height: spec.height,
+    width: spec.width,
+    height: spec.height,
   });
 }
 

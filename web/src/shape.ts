@@ -65,61 +65,15 @@ export function alignedCsv(headers: string[], data: (number | null)[][]): string
   return toCsv(headers, rows);
 }
 
-// mission_check: torque vs tension of every pitch/yaw case, the margin x requirement torque of
-// each, the tension found (null when unreachable) and which case binds.
-export interface MissionCase {
-  name: string;
-  tension: (number | null)[];
-  torque: (number | null)[];
-  requiredTorque: number;
-  requiredTension: number | null;
-  binding: boolean;
-}
-export function missionCases(result: any): MissionCase[] {
-  const binding = result?.binding?.pitch_yaw;
-  return (result?.pitch_yaw ?? []).map((c: any) => ({
-    name: String(c.case),
-    tension: column(c.curve, 'tension_n'),
-    torque: column(c.curve, 'torque_nm'),
-    requiredTorque: c.required_torque_nm,
-    requiredTension: isNum(c.required_tension_n) ? c.required_tension_n : null,
-    binding: c.case === binding,
-  }));
-}
-
-// motor_run: which plot a limit belongs on, by its unit.
-export function limitsByUnit(result: any): Record<string, { name: string; limit: number; exceeded: boolean }[]> {
-  const out: Record<string, { name: string; limit: number; exceeded: boolean }[]> = {};
-  for (const l of result?.limits ?? []) {
-    if (!isNum(l.limit)) continue;
-    (out[l.unit] ??= []).push({ name: l.name, limit: l.limit, exceeded: !!l.exceeded });
-  }
-  return out;
-}
-
-// Every {columns, rows} table and every numeric array in a result, by JSON pointer: the generic
-// view of kinds without a dedicated plot.
-export function findTables(value: unknown, path = ''): { path: string; table: Table }[] {
-  if (isTable(value)) return [{ path, table: value }];
-  const out: { path: string; table: Table }[] = [];
-  if (Array.isArray(value)) {
-    if (value.length > 1 && value.every(isNum)) {
-      return [{ path, table: { columns: ['index', 'value'], rows: value.map((v, i) => [i, v]) } }];
-    }
-    value.forEach((v, i) => out.push(...findTables(v, `${path}/${i}`)));
-  } else if (typeof value === 'object' && value !== null) {
-    for (const [k, v] of Object.entries(value)) out.push(...findTables(v, `${path}/${k.replace(/~/g, '~0').replace(/\//g, '~1')}`));
-  }
-  return out;
-}
-
 // Sorted copy of rows by one column: numbers by value, then strings, nulls last either way.
 export function sortRows(rows: Cell[][], col: number, descending: boolean): Cell[][] {
   const rank = (v: Cell) => (v === null ? 2 : typeof v === 'number' ? 0 : 1);
   return [...rows].sort((a, b) => {
-    const ra = rank(a[col]), rb = rank(b[col]);
+    const ra = rank(a[col]),
+      rb = rank(b[col]);
     if (ra !== rb || ra === 2) return ra - rb;
-    const va = a[col] as number | string, vb = b[col] as number | string;
+    const va = a[col] as number | string,
+      vb = b[col] as number | string;
     const c = va < vb ? -1 : va > vb ? 1 : 0;
     return descending ? -c : c;
   });
@@ -140,7 +94,9 @@ export function filterRows(t: Table, fixed: Record<string, Cell>): Cell[][] {
 // Sweep line plot: y over the x axis, one line per value of the group axis.
 export function sweepLines(t: Table, x: string, group: string | null, y: string, fixed: Record<string, Cell> = {}) {
   const rows = filterRows(t, fixed);
-  const xi = t.columns.indexOf(x), yi = t.columns.indexOf(y), gi = group ? t.columns.indexOf(group) : -1;
+  const xi = t.columns.indexOf(x),
+    yi = t.columns.indexOf(y),
+    gi = group ? t.columns.indexOf(group) : -1;
   const groups = gi < 0 ? [null] : distinct(rows.map((r) => r[gi]));
   const series = groups.map((g) => {
     const mine = rows.filter((r) => gi < 0 || JSON.stringify(r[gi]) === JSON.stringify(g));
@@ -162,30 +118,46 @@ export interface Heat {
 }
 export function heatmap(t: Table, x: string, y: string, v: string, fixed: Record<string, Cell> = {}): Heat {
   const rows = filterRows(t, fixed);
-  const xi = t.columns.indexOf(x), yi = t.columns.indexOf(y), vi = t.columns.indexOf(v);
-  const xs = distinct(rows.map((r) => r[xi])), ys = distinct(rows.map((r) => r[yi]));
+  const xi = t.columns.indexOf(x),
+    yi = t.columns.indexOf(y),
+    vi = t.columns.indexOf(v);
+  const xs = distinct(rows.map((r) => r[xi])),
+    ys = distinct(rows.map((r) => r[yi]));
   const categorical = rows.some((r) => typeof r[vi] === 'string' || typeof r[vi] === 'boolean');
-  const categories = categorical ? (distinct(rows.map((r) => r[vi]).filter((c) => c !== null)).map(String)) : null;
+  const categories = categorical ? distinct(rows.map((r) => r[vi]).filter((c) => c !== null)).map(String) : null;
   const key = (c: Cell) => JSON.stringify(c);
-  const xk = new Map(xs.map((c, i) => [key(c), i])), yk = new Map(ys.map((c, i) => [key(c), i]));
+  const xk = new Map(xs.map((c, i) => [key(c), i])),
+    yk = new Map(ys.map((c, i) => [key(c), i]));
   const values = ys.map(() => xs.map(() => null as number | null));
-  let min = Infinity, max = -Infinity;
+  let min = Infinity,
+    max = -Infinity;
   for (const r of rows) {
-    const cx = xk.get(key(r[xi]))!, cy = yk.get(key(r[yi]))!;
+    const cx = xk.get(key(r[xi]))!,
+      cy = yk.get(key(r[yi]))!;
     if (values[cy][cx] !== null) continue;
     const raw = r[vi];
     const val = categories ? (raw === null ? null : categories.indexOf(String(raw))) : isNum(raw) ? raw : null;
     values[cy][cx] = val;
-    if (val !== null) { min = Math.min(min, val); max = Math.max(max, val); }
+    if (val !== null) {
+      min = Math.min(min, val);
+      max = Math.max(max, val);
+    }
   }
   return { xs, ys, values, categories, min: isFinite(min) ? min : 0, max: isFinite(max) ? max : 1 };
 }
 
 // Viridis-like ramp, t in [0, 1].
-const RAMP = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+const RAMP = [
+  [68, 1, 84],
+  [59, 82, 139],
+  [33, 145, 140],
+  [94, 201, 98],
+  [253, 231, 37],
+];
 export function rampColor(t: number): string {
   const u = Math.min(1, Math.max(0, isNum(t) ? t : 0)) * (RAMP.length - 1);
-  const i = Math.min(RAMP.length - 2, Math.floor(u)), f = u - i;
+  const i = Math.min(RAMP.length - 2, Math.floor(u)),
+    f = u - i;
   const c = RAMP[i].map((a, k) => Math.round(a + (RAMP[i + 1][k] - a) * f));
   return `rgb(${c[0]},${c[1]},${c[2]})`;
 }
@@ -197,9 +169,22 @@ export function categoryColor(name: string, i: number): string {
 
 // Unit of a field from its SI suffix (the API's naming rule).
 const UNITS: [RegExp, string][] = [
-  [/_m_s2$/, 'm/s²'], [/_nm$/, 'N·m'], [/_n$/, 'N'], [/_m2$/, 'm²'], [/_mm4$/, 'mm⁴'], [/_m$/, 'm'],
-  [/_deg$/, 'deg'], [/_rad$/, 'rad'], [/_s$/, 's'], [/_au$/, 'AU'], [/_pa$/, 'Pa'], [/_a$/, 'A'], [/_v$/, 'V'],
-  [/_w$/, 'W'], [/_pct$/, '%'], [/_kg$/, 'kg'],
+  [/_m_s2$/, 'm/s²'],
+  [/_nm$/, 'N·m'],
+  [/_n$/, 'N'],
+  [/_m2$/, 'm²'],
+  [/_mm4$/, 'mm⁴'],
+  [/_m$/, 'm'],
+  [/_deg$/, 'deg'],
+  [/_rad$/, 'rad'],
+  [/_s$/, 's'],
+  [/_au$/, 'AU'],
+  [/_pa$/, 'Pa'],
+  [/_a$/, 'A'],
+  [/_v$/, 'V'],
+  [/_w$/, 'W'],
+  [/_pct$/, '%'],
+  [/_kg$/, 'kg'],
 ];
 export function unitOf(name: string): string {
   for (const [re, u] of UNITS) if (re.test(name)) return u;
@@ -222,7 +207,23 @@ export interface Field {
   required: boolean;
   hasPreset: boolean; // an object field that takes {"preset": name, ...overrides}
 }
-function resolve(schema: any, root: any): any {
+// The parts of a JSON Schema (2020-12) the form reads. A kind's spec schema comes from
+// GET /v1/kinds/{kind} as a plain object (the OpenAPI document types it as an open object).
+export interface JsonSchema {
+  $ref?: string;
+  $defs?: Record<string, JsonSchema>;
+  type?: string | string[];
+  enum?: unknown[];
+  default?: unknown;
+  minimum?: number;
+  maximum?: number;
+  exclusiveMinimum?: number;
+  exclusiveMaximum?: number;
+  description?: string;
+  required?: string[];
+  properties?: Record<string, JsonSchema>;
+}
+function resolve(schema: JsonSchema | undefined, root: JsonSchema | undefined): JsonSchema {
   let s = schema;
   for (let guard = 0; s && typeof s.$ref === 'string' && guard < 8; ++guard) {
     const m = /#\/\$defs\/(.+)$/.exec(s.$ref);
@@ -232,21 +233,30 @@ function resolve(schema: any, root: any): any {
   }
   return s ?? {};
 }
-export function schemaFields(schema: any): Field[] {
+export function schemaFields(schema: JsonSchema | null | undefined): Field[] {
   const required = new Set<string>(schema?.required ?? []);
   return Object.entries(schema?.properties ?? {}).map(([name, raw]) => {
-    const p = resolve(raw, schema);
+    const p = resolve(raw, schema ?? undefined);
     const types: string[] = Array.isArray(p.type) ? p.type : p.type ? [p.type] : [];
     let kind: FieldKind = 'json';
-    if (Array.isArray(p.enum) && p.enum.every((e: unknown) => typeof e === 'string')) kind = 'enum';
-    else if (types.length === 1 && ['number', 'integer', 'boolean', 'string'].includes(types[0])) kind = types[0] as FieldKind;
+    const options =
+      Array.isArray(p.enum) && p.enum.every((e): e is string => typeof e === 'string') ? (p.enum as string[]) : null;
+    if (options) kind = 'enum';
+    else if (types.length === 1 && ['number', 'integer', 'boolean', 'string'].includes(types[0]))
+      kind = types[0] as FieldKind;
     else if (types.includes('string') && typeof p.default === 'string') kind = 'string'; // preset name or object
     return {
-      name, kind, options: kind === 'enum' ? p.enum : undefined, def: p.default,
-      min: p.minimum ?? p.exclusiveMinimum, max: p.maximum ?? p.exclusiveMaximum,
+      name,
+      kind,
+      options: kind === 'enum' && options ? options : undefined,
+      def: p.default,
+      min: p.minimum ?? p.exclusiveMinimum,
+      max: p.maximum ?? p.exclusiveMaximum,
       exclusiveMin: p.minimum === undefined && p.exclusiveMinimum !== undefined,
       exclusiveMax: p.maximum === undefined && p.exclusiveMaximum !== undefined,
-      unit: unitOf(name), description: p.description ?? '', required: required.has(name),
+      unit: unitOf(name),
+      description: p.description ?? '',
+      required: required.has(name),
       hasPreset: p.properties?.preset !== undefined,
     };
   });
@@ -254,26 +264,39 @@ export function schemaFields(schema: any): Field[] {
 
 // A spec from the form's raw strings: empty means "leave to the server's default"; JSON fields
 // and strings that look like JSON objects are parsed. Local parse errors come back by field.
-export function specFromForm(fields: Field[], raw: Record<string, string>): { spec: Record<string, unknown>; errors: Record<string, string> } {
-  const spec: Record<string, unknown> = {}, errors: Record<string, string> = {};
+export function specFromForm(
+  fields: Field[],
+  raw: Record<string, string>,
+): { spec: Record<string, unknown>; errors: Record<string, string> } {
+  const spec: Record<string, unknown> = {},
+    errors: Record<string, string> = {};
   for (const f of fields) {
     const text = (raw[f.name] ?? '').trim();
     if (text === '') continue;
     if (f.kind === 'number' || f.kind === 'integer') {
       const v = Number(text);
-      if (!Number.isFinite(v) || (f.kind === 'integer' && !Number.isInteger(v))) errors[f.name] = `must be ${f.kind === 'integer' ? 'an integer' : 'a number'}`;
+      if (!Number.isFinite(v) || (f.kind === 'integer' && !Number.isInteger(v)))
+        errors[f.name] = `must be ${f.kind === 'integer' ? 'an integer' : 'a number'}`;
       else spec[f.name] = v;
     } else if (f.kind === 'boolean') spec[f.name] = text === 'true';
     else if (f.kind === 'json' || (f.kind === 'string' && /^[[{]/.test(text))) {
-      try { spec[f.name] = JSON.parse(text); } catch { errors[f.name] = 'is not valid JSON'; }
+      try {
+        spec[f.name] = JSON.parse(text);
+      } catch {
+        errors[f.name] = 'is not valid JSON';
+      }
     } else spec[f.name] = text;
   }
   return { spec, errors };
 }
 
 // A 422's errors by top-level spec field: "/spec/boom/length_m" → boom: "/length_m: must be > 0".
-export function errorsByField(problem: any): { fields: Record<string, string[]>; other: string[] } {
-  const fields: Record<string, string[]> = {}, other: string[] = [];
+export function errorsByField(problem: { errors?: { path: string; message: string }[] } | null | undefined): {
+  fields: Record<string, string[]>;
+  other: string[];
+} {
+  const fields: Record<string, string[]> = {},
+    other: string[] = [];
   for (const e of problem?.errors ?? []) {
     const m = /^\/spec\/([^/]+)(.*)$/.exec(String(e.path));
     if (m) (fields[m[1]] ??= []).push(m[2] ? `${m[2]}: ${e.message}` : e.message);
@@ -296,94 +319,15 @@ export function parseRoute(hash: string): { page: string; id: string | null; par
   const path = (q < 0 ? h : h.slice(0, q)).split('/').filter(Boolean).map(decodeURIComponent);
   return { page: path[0] ?? 'runs', id: path[1] ?? null, params: new URLSearchParams(q < 0 ? '' : h.slice(q + 1)) };
 }
-export function buildRoute(page: string, id: string | null, params: Record<string, string | undefined | null> = {}): string {
+export function buildRoute(
+  page: string,
+  id: string | null,
+  params: Record<string, string | undefined | null> = {},
+): string {
   const q = new URLSearchParams();
   for (const [k, v] of Object.entries(params)) if (v !== undefined && v !== null && v !== '') q.set(k, v);
   const qs = q.toString();
   return `#/${page}${id ? '/' + encodeURIComponent(id) : ''}${qs ? '?' + qs : ''}`;
-}
-
-// A polynomial with ascending coefficients, c0 + c1 x + c2 x² + … (the API's order), by Horner.
-export function polyval(c: number[], x: number): number {
-  let y = 0;
-  for (let i = c.length - 1; i >= 0; --i) y = y * x + c[i];
-  return y;
-}
-
-// fk_poly: each chosen fit against the samples it was fitted on (the data table of its node
-// set), sorted by x, with the fit evaluated at each sample and the residual data − fit.
-export interface FitView {
-  y: string;
-  x: string;
-  order: number;
-  nodes: string;
-  equation: string;
-  r2: number | null;
-  xs: number[];
-  data: number[];
-  fit: number[];
-  residual: number[];
-}
-export function fkFitViews(result: any): FitView[] {
-  const out: FitView[] = [];
-  for (const c of result?.chosen ?? []) {
-    const f = c.fit;
-    const table: Table | undefined = (result.data ?? []).find((d: any) => d.nodes === f?.nodes)?.table;
-    if (!f || !table || !table.columns.includes(f.x) || !table.columns.includes(f.y)) continue;
-    const xc = column(table, f.x), yc = column(table, f.y);
-    const pts = xc.map((x, i) => [x, yc[i]] as const).filter((p): p is readonly [number, number] => isNum(p[0]) && isNum(p[1])).sort((a, b) => a[0] - b[0]);
-    const fit = pts.map(([x]) => polyval(f.coefficients, x));
-    out.push({
-      y: f.y, x: f.x, order: f.order, nodes: f.nodes, equation: String(c.equation ?? ''), r2: isNum(f.r2) ? f.r2 : null,
-      xs: pts.map((p) => p[0]), data: pts.map((p) => p[1]), fit, residual: pts.map((p, i) => p[1] - fit[i]),
-    });
-  }
-  return out;
-}
-
-// nn_fk: the training curve, from the result once done or from the live report while training.
-export function trainingCurve(job: any, result: any): Aligned | null {
-  const t = result?.training_curve ?? job?.live?.curve;
-  if (!isTable(t) || !t.rows.length) return null;
-  return [column(t, 'epoch') as number[], column(t, 'training_loss'), column(t, 'validation_loss')];
-}
-
-// nn_fk: validation RMSE per output (rows) and validation distribution (columns), units from
-// the output names; the mean over outputs last.
-export function rmseTable(rmse: any): Table {
-  const dists = Object.keys(rmse ?? {});
-  const outputs = dists.length ? Object.keys(rmse[dists[0]]).filter((k) => k !== 'samples' && k !== 'mean') : [];
-  const rows: Cell[][] = [...outputs, 'mean'].map((o) => [o, ...dists.map((d) => (isNum(rmse[d]?.[o]) ? rmse[d][o] : null))]);
-  return { columns: ['output', ...dists.map((d) => `${d} (${rmse[d]?.samples ?? '?'} samples)`)], rows };
-}
-
-// prototype_compare: the model curve (tip deflection and load torque over motor angle, as the
-// server's sweep table gives them) and the set points as measured, as simulated and as the
-// thesis simulated them.
-export interface PrototypeView {
-  curve: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
-  measured: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
-  simulated: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
-  thesis: { motor: number[]; tip: (number | null)[]; torque: (number | null)[] };
-}
-export function prototypeView(result: any): PrototypeView {
-  const t: Table = result?.sweep?.table ?? { columns: ['motor_rad', 'tip_deflection_m', 'torque_nm'], rows: [] };
-  const motor = column(t, 'motor_rad'), tip = column(t, 'tip_deflection_m');
-  // Results stored before the table had its torque column draw no torque curve.
-  const torque = t.columns.includes('torque_nm') ? column(t, 'torque_nm') : motor.map(() => null);
-  const keep = motor.map((_, i) => i).filter((i) => isNum(motor[i]));
-  const points = (key: string) => {
-    const sp = (result?.set_points ?? []).map((p: any) => p[key]).filter((p: any) => p && isNum(p.motor_rad));
-    const num = (v: unknown) => (isNum(v) ? v : null);
-    return { motor: sp.map((p: any) => p.motor_rad as number), tip: sp.map((p: any) => num(p.tip_deflection_m)), torque: sp.map((p: any) => num(p.torque_nm)) };
-  };
-  return {
-    curve: {
-      motor: keep.map((i) => motor[i] as number), tip: keep.map((i) => tip[i]),
-      torque: keep.map((i) => torque[i]),
-    },
-    measured: points('measured'), simulated: points('simulated'), thesis: points('thesis_simulated'),
-  };
 }
 
 // What choosing a preset (GET /v1/presets) writes into a form field: its name where the field

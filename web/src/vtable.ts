@@ -5,9 +5,14 @@ import { Cell, sortRows } from './shape';
 
 const ROW_H = 26;
 
-export function virtualTable(columns: string[], rows: Cell[][], opts: { height?: number; cell?: (col: string, v: Cell) => Node | string } = {}): HTMLElement {
+export function virtualTable(
+  columns: string[],
+  rows: Cell[][],
+  opts: { height?: number; cell?: (col: string, v: Cell) => Node | string } = {},
+): HTMLElement {
   let view = rows;
-  let sortCol = -1, desc = false;
+  let sortCol = -1,
+    desc = false;
   const height = opts.height ?? 420;
   const body = h('div', { class: 'vt-body', tabindex: 0, role: 'rowgroup', 'aria-label': 'table rows (scroll)' });
   body.style.height = `${height}px`;
@@ -17,18 +22,26 @@ export function virtualTable(columns: string[], rows: Cell[][], opts: { height?:
   const template = columns.map(() => 'minmax(7em, 1fr)').join(' ');
   const head = h('div', { class: 'vt-head', role: 'row' });
   head.style.gridTemplateColumns = template;
-  const buttons = columns.map((c, i) => h('button', { type: 'button', role: 'columnheader', onclick: () => sortBy(i) }, c));
+  const buttons = columns.map((c, i) =>
+    h('button', { type: 'button', role: 'columnheader', onclick: () => sortBy(i) }, c),
+  );
   head.append(...buttons);
   const render = () => {
     spacer.style.height = `${view.length * ROW_H}px`;
     const first = Math.max(0, Math.floor(body.scrollTop / ROW_H) - 10);
     const last = Math.min(view.length, first + Math.ceil(height / ROW_H) + 20);
     win.style.transform = `translateY(${first * ROW_H}px)`;
-    win.replaceChildren(...view.slice(first, last).map((r) => {
-      const row = h('div', { class: 'vt-row', role: 'row' }, ...r.map((v, i) => h('span', { role: 'cell' }, opts.cell ? opts.cell(columns[i], v) : fmt(v))));
-      row.style.gridTemplateColumns = template;
-      return row;
-    }));
+    win.replaceChildren(
+      ...view.slice(first, last).map((r) => {
+        const row = h(
+          'div',
+          { class: 'vt-row', role: 'row' },
+          ...r.map((v, i) => h('span', { role: 'cell' }, opts.cell ? opts.cell(columns[i], v) : fmt(v))),
+        );
+        row.style.gridTemplateColumns = template;
+        return row;
+      }),
+    );
   };
   const sortBy = (i: number) => {
     desc = sortCol === i ? !desc : false;
@@ -41,9 +54,17 @@ export function virtualTable(columns: string[], rows: Cell[][], opts: { height?:
   body.addEventListener('scroll', () => {
     if (pending) return;
     pending = true;
-    requestAnimationFrame(() => { pending = false; render(); });
+    requestAnimationFrame(() => {
+      pending = false;
+      render();
+    });
   });
-  const wrap = h('div', { class: 'vt', role: 'table', 'aria-rowcount': rows.length, 'data-rows': rows.length }, head, body);
+  const wrap = h(
+    'div',
+    { class: 'vt', role: 'table', 'aria-rowcount': rows.length, 'data-rows': rows.length },
+    head,
+    body,
+  );
   render();
   return wrap;
 }

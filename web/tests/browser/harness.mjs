@@ -24,10 +24,31 @@ export async function startServer() {
   const dir = mkdtempSync(join(tmpdir(), 'cablessail-web-'));
   const db = join(dir, 'web.db');
   const token = (user, role) =>
-    execFileSync(bin, ['token', 'create', '--db', db, '--user', user, '--project', 'sails', '--role', role], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] }).trim().split('\n')[0];
+    execFileSync(bin, ['token', 'create', '--db', db, '--user', user, '--project', 'sails', '--role', role], {
+      encoding: 'utf8',
+      stdio: ['ignore', 'pipe', 'ignore'],
+    })
+      .trim()
+      .split('\n')[0];
   const writer = token('alice', 'writer');
   const reader = token('rita', 'reader');
-  const proc = spawn(bin, ['serve', '--db', db, '--port', '0', '--auth', 'required', '--web-root', join(webDir, 'dist'), '--submit-rate-per-s', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+  const proc = spawn(
+    bin,
+    [
+      'serve',
+      '--db',
+      db,
+      '--port',
+      '0',
+      '--auth',
+      'required',
+      '--web-root',
+      join(webDir, 'dist'),
+      '--submit-rate-per-s',
+      '0',
+    ],
+    { stdio: ['ignore', 'pipe', 'pipe'] },
+  );
   const log = [];
   proc.stderr.on('data', (d) => log.push(String(d)));
   const line = await new Promise((ok, fail) => {
@@ -36,14 +57,18 @@ export async function startServer() {
     proc.once('exit', (code) => fail(new Error(`server exited ${code}: ${log.join('')}`)));
   });
   const base = /(https?:\/\/[^ ]+)/.exec(line)[1];
-  const stop = () => { proc.kill('SIGTERM'); rmSync(dir, { recursive: true, force: true }); };
+  const stop = () => {
+    proc.kill('SIGTERM');
+    rmSync(dir, { recursive: true, force: true });
+  };
   return { base, writer, reader, stop, log };
 }
 
 export function client(base, tok) {
   const call = async (method, path, body) => {
     const res = await fetch(base + path, {
-      method, headers: { Authorization: `Bearer ${tok}`, ...(body ? { 'Content-Type': 'application/json' } : {}) },
+      method,
+      headers: { Authorization: `Bearer ${tok}`, ...(body ? { 'Content-Type': 'application/json' } : {}) },
       body: body ? JSON.stringify(body) : undefined,
     });
     const json = await res.json();
@@ -76,12 +101,18 @@ export async function signedIn(ctx, base, tok, hash = '#/runs') {
   const page = await ctx.newPage();
   const violations = [];
   const urls = [];
-  page.on('console', (m) => { if (/Content Security Policy|Refused to/i.test(m.text())) violations.push(m.text()); });
+  page.on('console', (m) => {
+    if (/Content Security Policy|Refused to/i.test(m.text())) violations.push(m.text());
+  });
   page.on('pageerror', (e) => violations.push(`pageerror: ${e.message}`));
   page.on('request', (r) => urls.push(r.url()));
   await page.goto(`${base}/${hash}`);
   await page.fill('#token', tok);
   await page.click('.token button[type=submit]');
-  await page.waitForFunction(() => !/not signed in/.test(document.getElementById('who').textContent ?? '') && document.getElementById('who').textContent !== '');
+  await page.waitForFunction(
+    () =>
+      !/not signed in/.test(document.getElementById('who').textContent ?? '') &&
+      document.getElementById('who').textContent !== '',
+  );
   return { page, violations, urls };
 }

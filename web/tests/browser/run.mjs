@@ -16,21 +16,67 @@ let failures = 0;
 const results = [];
 
 async function seed() {
-  const mc = (name, margin, tags) => api.post('/v1/jobs', { kind: 'mission_check', name, tags, spec: { spacecraft: 'solar_cruiser', margin, elements: 58, curve_points: 11 } });
+  const mc = (name, margin, tags) =>
+    api.post('/v1/jobs', {
+      kind: 'mission_check',
+      name,
+      tags,
+      spec: { spacecraft: 'solar_cruiser', margin, elements: 58, curve_points: 11 },
+    });
   const a = await mc('SC margin 2', 2, ['seed', 'table-2.7']);
   const b = await mc('SC margin 1.5', 1.5, ['seed']);
   const m = await api.post('/v1/jobs', { kind: 'motor_run', name: 'motor 1 s', spec: { duration_s: 1 } });
   const s = await api.post('/v1/sweeps', {
-    kind: 'mission_check', name: 'radius x length',
-    base: { spacecraft: { preset: 'solar_cruiser', boom: {} }, boom_length: 'given', roll_method: 'none', elements: 58, curve_points: 11 },
-    axes: [{ path: '/spacecraft/boom/cable_radius_m', values: [0.02, 0.03, 0.04] }, { path: '/spacecraft/boom/length_m', range: { from: 30, to: 60, points: 4 } }],
+    kind: 'mission_check',
+    name: 'radius x length',
+    base: {
+      spacecraft: { preset: 'solar_cruiser', boom: {} },
+      boom_length: 'given',
+      roll_method: 'none',
+      elements: 58,
+      curve_points: 11,
+    },
+    axes: [
+      { path: '/spacecraft/boom/cable_radius_m', values: [0.02, 0.03, 0.04] },
+      { path: '/spacecraft/boom/length_m', range: { from: 30, to: 60, points: 4 } },
+    ],
     collect: { outcome: '/outcome', tension_n: '/required_tension_n', deflection_m: '/boom_displacement_m' },
   });
-  const fk = await api.post('/v1/jobs', { kind: 'fk_poly', name: 'fk poly', spec: { boom: { preset: 'solar_cruiser' }, validation_points: 5 } });
-  const nn = await api.post('/v1/jobs', { kind: 'nn_fk', name: 'nn small', spec: { boom: { preset: 'solar_cruiser' }, model: 'ccsub', samples: 300, layers: 1, nodes: 8, epochs: 300, optimizer: 'adam', seed: 3 } });
-  const am = await api.post('/v1/jobs', { kind: 'assumed_modes', name: 'rod transient', spec: { boom: { preset: 'polycarbonate_rod_3ft' }, damping: { model: 'modal_ratios', ratios: [0.05] }, duration_s: 3 } });
-  const pc = await api.post('/v1/jobs', { kind: 'prototype_compare', name: 'rod vs measured', spec: { prototype: 'polycarbonate_rod_3ft' } });
-  for (const j of [a, b, m, fk, nn, am, pc]) assert.equal((await api.wait(`/v1/jobs/${j.id}`)).state, 'succeeded', j.id);
+  const fk = await api.post('/v1/jobs', {
+    kind: 'fk_poly',
+    name: 'fk poly',
+    spec: { boom: { preset: 'solar_cruiser' }, validation_points: 5 },
+  });
+  const nn = await api.post('/v1/jobs', {
+    kind: 'nn_fk',
+    name: 'nn small',
+    spec: {
+      boom: { preset: 'solar_cruiser' },
+      model: 'ccsub',
+      samples: 300,
+      layers: 1,
+      nodes: 8,
+      epochs: 300,
+      optimizer: 'adam',
+      seed: 3,
+    },
+  });
+  const am = await api.post('/v1/jobs', {
+    kind: 'assumed_modes',
+    name: 'rod transient',
+    spec: {
+      boom: { preset: 'polycarbonate_rod_3ft' },
+      damping: { model: 'modal_ratios', ratios: [0.05] },
+      duration_s: 3,
+    },
+  });
+  const pc = await api.post('/v1/jobs', {
+    kind: 'prototype_compare',
+    name: 'rod vs measured',
+    spec: { prototype: 'polycarbonate_rod_3ft' },
+  });
+  for (const j of [a, b, m, fk, nn, am, pc])
+    assert.equal((await api.wait(`/v1/jobs/${j.id}`)).state, 'succeeded', j.id);
   await api.wait(`/v1/sweeps/${s.id}`);
   return { a: a.id, b: b.id, m: m.id, s: s.id, fk: fk.id, nn: nn.id, am: am.id, pc: pc.id };
 }
@@ -47,20 +93,27 @@ async function test(name, fn) {
   } catch (e) {
     failures++;
     results.push(`FAIL ${name}: ${e.stack ?? e}`);
-    for (const p of ctx.pages()) await p.screenshot({ path: join(shots, `FAIL-${name.replace(/\W+/g, '-')}.png`), fullPage: true }).catch(() => {});
+    for (const p of ctx.pages())
+      await p
+        .screenshot({ path: join(shots, `FAIL-${name.replace(/\W+/g, '-')}.png`), fullPage: true })
+        .catch(() => {});
   } finally {
     await ctx.close();
   }
 }
 const shot = (page, name) => page.screenshot({ path: join(shots, `${name}.png`), fullPage: true });
 // Pixels of a canvas that are not background (white or transparent).
-const inkCount = (page, selector) => page.$eval(selector, (c) => {
-  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-  let n = 0;
-  for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] < 240 || d[i + 1] < 240 || d[i + 2] < 240)) n++;
-  return n;
-});
-const clean = (s) => { assert.deepEqual(s.violations, [], 'no CSP violations or page errors'); assert.ok(!s.urls.some((u) => u.includes(server.writer) || u.includes(server.reader)), 'no token in any URL'); };
+const inkCount = (page, selector) =>
+  page.$eval(selector, (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] < 240 || d[i + 1] < 240 || d[i + 2] < 240)) n++;
+    return n;
+  });
+const clean = (s) => {
+  assert.deepEqual(s.violations, [], 'no CSP violations or page errors');
+  assert.ok(!s.urls.some((u) => u.includes(server.writer) || u.includes(server.reader)), 'no token in any URL');
+};
 
 await test('runs list loads and filters (kind, tag, name), state in the URL', async (ctx) => {
   const s = await signedIn(ctx, server.base, server.writer);
@@ -69,7 +122,9 @@ await test('runs list loads and filters (kind, tag, name), state in the URL', as
   assert.ok((await page.$$('tr[data-id]')).length >= 4);
   await page.selectOption('#f-kind', 'motor_run');
   await page.click('form.filters button[type=submit]');
-  await page.waitForFunction(() => location.hash.includes('kind=motor_run') && [...document.querySelectorAll('tr[data-id]')].length === 1);
+  await page.waitForFunction(
+    () => location.hash.includes('kind=motor_run') && [...document.querySelectorAll('tr[data-id]')].length === 1,
+  );
   assert.equal(await page.textContent('tr[data-id] td:nth-child(3)'), 'motor_run');
   await page.goto(`${server.base}/#/runs?tag=seed`);
   await page.waitForFunction(() => document.querySelectorAll('tr[data-id]').length === 2);
@@ -79,7 +134,9 @@ await test('runs list loads and filters (kind, tag, name), state in the URL', as
   await page.goto(`${server.base}/#/runs?sweep=${ids.s}&limit=5`);
   await page.waitForFunction(() => document.querySelectorAll('tr[data-id]').length === 5);
   await page.click('text=Next →');
-  await page.waitForFunction(() => location.hash.includes('cursor=') && document.querySelectorAll('tr[data-id]').length === 5);
+  await page.waitForFunction(
+    () => location.hash.includes('cursor=') && document.querySelectorAll('tr[data-id]').length === 5,
+  );
   await shot(page, 'runs');
   clean(s);
 });
@@ -120,7 +177,9 @@ await test('mission_check page draws torque vs tension with axis labels, require
   }, svgText);
   assert.equal(svgPaths, result.pitch_yaw.length, 'one vector path per pitch/yaw case');
   const [csv] = await Promise.all([page.waitForEvent('download'), page.click(`${fig} button:text("CSV")`)]);
-  const lines = readFileSync(await csv.path(), 'utf8').trim().split('\n');
+  const lines = readFileSync(await csv.path(), 'utf8')
+    .trim()
+    .split('\n');
   assert.match(lines[0], /^tension \[N\],sia0/);
   assert.equal(lines.length, 1 + result.pitch_yaw[0].curve.rows.length);
   await shot(page, 'mission_check');
@@ -159,7 +218,12 @@ await test('fk_poly page: data and fit per chosen output, residuals, R² tables'
   // The data CSV of the fit plot has every sample of the fit's node set.
   const [csv] = await Promise.all([s.page.waitForEvent('download'), s.page.click(`${fig} button:text("CSV")`)]);
   const rows = r.data.find((d) => d.nodes === c.nodes).table.rows.length;
-  assert.equal(readFileSync(await csv.path(), 'utf8').trim().split('\n').length, 1 + rows);
+  assert.equal(
+    readFileSync(await csv.path(), 'utf8')
+      .trim()
+      .split('\n').length,
+    1 + rows,
+  );
   await shot(s.page, 'fk_poly');
   clean(s);
 });
@@ -168,21 +232,43 @@ await test('nn_fk page: training curve and validation RMSE per output', async (c
   const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.nn}`);
   await drawn(s.page, 'Training curve', 'epoch', 'loss (standardised half-MSE, Eq 3.17)');
   const table = await s.page.textContent('main table.data');
-  for (const o of ['x1_m', 'x3_m', 'qw', 'mean', 'uniform_random', 'chebyshev_random']) assert.ok(table.includes(o), `${o} in the RMSE table`);
+  for (const o of ['x1_m', 'x3_m', 'qw', 'mean', 'uniform_random', 'chebyshev_random'])
+    assert.ok(table.includes(o), `${o} in the RMSE table`);
   await shot(s.page, 'nn_fk');
   clean(s);
 });
 
 await test('nn_fk training curve is drawn live while the job trains', async (ctx) => {
-  const long = await api.post('/v1/jobs', { kind: 'nn_fk', name: 'nn long', spec: { boom: { preset: 'solar_cruiser' }, model: 'ccsub', samples: 5000, layers: 3, nodes: 32, epochs: 10000, optimizer: 'adam', seed: 4 } });
+  const long = await api.post('/v1/jobs', {
+    kind: 'nn_fk',
+    name: 'nn long',
+    spec: {
+      boom: { preset: 'solar_cruiser' },
+      model: 'ccsub',
+      samples: 5000,
+      layers: 3,
+      nodes: 32,
+      epochs: 10000,
+      optimizer: 'adam',
+      seed: 4,
+    },
+  });
   try {
-    await api.wait(`/v1/jobs/${long.id}`, (x) => x.state !== 'queued' && (x.state !== 'running' || x.live?.curve), 60000);
+    await api.wait(
+      `/v1/jobs/${long.id}`,
+      (x) => x.state !== 'queued' && (x.state !== 'running' || x.live?.curve),
+      60000,
+    );
     const s = await signedIn(ctx, server.base, server.writer, `#/run/${long.id}`);
     const fig = await drawn(s.page, 'Training curve', 'epoch', 'loss (standardised half-MSE, Eq 3.17)', 200);
     const epochOf = async () => Number(/Epoch (\d+) of 10000/.exec(await s.page.textContent('main'))?.[1]);
     const first = await epochOf();
     assert.ok(first > 0, 'live epoch shown');
-    await s.page.waitForFunction((f) => Number(/Epoch (\d+)/.exec(document.querySelector('main').textContent)?.[1]) > f, first, { timeout: 15000 });
+    await s.page.waitForFunction(
+      (f) => Number(/Epoch (\d+)/.exec(document.querySelector('main').textContent)?.[1]) > f,
+      first,
+      { timeout: 15000 },
+    );
     assert.equal((await api.get(`/v1/jobs/${long.id}`)).state, 'running');
     assert.ok(await s.page.$(fig));
     await shot(s.page, 'nn_fk-live');
@@ -210,7 +296,8 @@ await test('prototype_compare page: model curve with measured and simulated set 
   const tip = await drawn(s.page, 'Tip deflection vs motor angle', 'motor angle [rad]', 'tip deflection [m]');
   await drawn(s.page, 'Motor torque vs motor angle', 'motor angle [rad]', 'torque [N·m]');
   const legend = await s.page.textContent(`${tip} .u-legend`);
-  for (const l of ['model', 'measured', 'model at set points', 'thesis simulation']) assert.ok(legend.includes(l), `${l} in the legend`);
+  for (const l of ['model', 'measured', 'model at set points', 'thesis simulation'])
+    assert.ok(legend.includes(l), `${l} in the legend`);
   // The measured points are drawn as red dots on the canvas.
   const reds = await s.page.$eval(`${tip} canvas`, (c) => {
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
@@ -234,10 +321,15 @@ await test('sweep page: heatmap over two axes, line plot, virtualised sortable t
   await page.selectOption('#hv', 'tension_n');
   await page.waitForFunction(() => location.hash.includes('hv=tension_n'));
   await page.waitForSelector('figure.plot[data-title="tension_n heatmap"]');
-  const [heatSvg] = await Promise.all([page.waitForEvent('download'),
-    page.click('figure.plot[data-title="tension_n heatmap"] button:text("SVG")')]);
-  assert.equal((readFileSync(await heatSvg.path(), 'utf8').match(/<rect class="cell"/g) ?? []).length, 12,
-    'the SVG heatmap has a cell per point');
+  const [heatSvg] = await Promise.all([
+    page.waitForEvent('download'),
+    page.click('figure.plot[data-title="tension_n heatmap"] button:text("SVG")'),
+  ]);
+  assert.equal(
+    (readFileSync(await heatSvg.path(), 'utf8').match(/<rect class="cell"/g) ?? []).length,
+    12,
+    'the SVG heatmap has a cell per point',
+  );
   assert.equal(await page.getAttribute('.vt', 'data-rows'), '12');
   await page.click('.vt-head button:text("tension_n")');
   const table = await api.get(`/v1/sweeps/${ids.s}/table`);
@@ -246,7 +338,12 @@ await test('sweep page: heatmap over two axes, line plot, virtualised sortable t
   const min = Math.min(...table.rows.map((r) => r[ti]).filter((v) => v !== null));
   assert.equal(Number(first), Number(min.toPrecision(5)), 'sorted ascending by tension_n');
   const [csv] = await Promise.all([page.waitForEvent('download'), page.click('text=Download CSV')]);
-  assert.equal(readFileSync(await csv.path(), 'utf8').trim().split('\n').length, 13);
+  assert.equal(
+    readFileSync(await csv.path(), 'utf8')
+      .trim()
+      .split('\n').length,
+    13,
+  );
   await shot(page, 'sweep');
   clean(s);
 });
@@ -284,7 +381,10 @@ await test('submit form offers the presets: choosing one fills the field, the jo
   const rod = booms.find((b) => b.name === 'tape_trac_1m');
   assert.ok(rod, 'preset tape_trac_1m listed');
   const options = await page.$$eval('#p-boom option', (o) => o.map((x) => x.value).filter(Boolean));
-  assert.deepEqual(options, booms.map((b) => b.name));
+  assert.deepEqual(
+    options,
+    booms.map((b) => b.name),
+  );
   await page.selectOption('#p-boom', 'tape_trac_1m');
   assert.equal(await page.inputValue('#s-boom'), '{"preset":"tape_trac_1m"}');
   await page.fill('#s-name', 'preset from the form');
@@ -331,7 +431,9 @@ await test('labels on every field, keyboard navigation, text contrast', async (c
   for (const hash of ['#/submit?kind=boom_statics', '#/runs', `#/sweep/${ids.s}`]) {
     await page.goto(`${server.base}/${hash}`);
     await page.waitForSelector('main h1');
-    const unlabeled = await page.$$eval('input, select, textarea', (els) => els.filter((e) => !(e.labels?.length || e.getAttribute('aria-label'))).map((e) => e.outerHTML.slice(0, 80)));
+    const unlabeled = await page.$$eval('input, select, textarea', (els) =>
+      els.filter((e) => !(e.labels?.length || e.getAttribute('aria-label'))).map((e) => e.outerHTML.slice(0, 80)),
+    );
     assert.deepEqual(unlabeled, [], `unlabelled fields on ${hash}`);
   }
   // Tab from the top: skip link, then the nav, then the run links; Enter opens a run.
@@ -354,14 +456,35 @@ await test('labels on every field, keyboard navigation, text contrast', async (c
   await page.waitForFunction(() => location.hash.startsWith('#/run/'));
   // WCAG AA 4.5:1 for the text colours used.
   const worst = await page.evaluate(() => {
-    const lum = (c) => { const [r, g, b] = c.match(/\d+/g).slice(0, 3).map(Number).map((v) => { v /= 255; return v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4; }); return 0.2126 * r + 0.7152 * g + 0.0722 * b; };
-    const bg = (el) => { for (let e = el; e; e = e.parentElement) { const c = getComputedStyle(e).backgroundColor; if (!/rgba\(.*, 0\)$/.test(c) && c !== 'transparent') return c; } return 'rgb(255,255,255)'; };
-    let min = Infinity, at = '';
+    const lum = (c) => {
+      const [r, g, b] = c
+        .match(/\d+/g)
+        .slice(0, 3)
+        .map(Number)
+        .map((v) => {
+          v /= 255;
+          return v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4;
+        });
+      return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+    };
+    const bg = (el) => {
+      for (let e = el; e; e = e.parentElement) {
+        const c = getComputedStyle(e).backgroundColor;
+        if (!/rgba\(.*, 0\)$/.test(c) && c !== 'transparent') return c;
+      }
+      return 'rgb(255,255,255)';
+    };
+    let min = Infinity,
+      at = '';
     for (const el of document.querySelectorAll('a, button, label, p, span, td, th, h1, h2, small, figcaption')) {
       if (!el.textContent.trim() || !el.offsetParent) continue;
-      const a = lum(getComputedStyle(el).color), b = lum(bg(el));
+      const a = lum(getComputedStyle(el).color),
+        b = lum(bg(el));
       const ratio = (Math.max(a, b) + 0.05) / (Math.min(a, b) + 0.05);
-      if (ratio < min) { min = ratio; at = el.outerHTML.slice(0, 60); }
+      if (ratio < min) {
+        min = ratio;
+        at = el.outerHTML.slice(0, 60);
+      }
     }
     return { min, at };
   });
@@ -370,7 +493,11 @@ await test('labels on every field, keyboard navigation, text contrast', async (c
 });
 
 await test('runs list polls a running job and cancels it', async (ctx) => {
-  const long = await api.post('/v1/jobs', { kind: 'mission_check', name: 'long one', spec: { spacecraft: 'solar_polar_imager', elements: 24000, curve_points: 201 } });
+  const long = await api.post('/v1/jobs', {
+    kind: 'mission_check',
+    name: 'long one',
+    spec: { spacecraft: 'solar_polar_imager', elements: 24000, curve_points: 201 },
+  });
   const s = await signedIn(ctx, server.base, server.writer, '#/runs?name=long');
   const row = `tr[data-id="${long.id}"]`;
   await s.page.waitForSelector(`${row}[data-state="running"] progress`, { timeout: 30000 });
@@ -383,5 +510,7 @@ await test('runs list polls a running job and cancels it', async (ctx) => {
 await chrome.close();
 server.stop();
 console.log(results.join('\n'));
-console.log(`browser tests: ${results.length - failures} passed, ${failures} failed, ${((Date.now() - started) / 1000).toFixed(1)} s; screenshots in ${shots}`);
+console.log(
+  `browser tests: ${results.length - failures} passed, ${failures} failed, ${((Date.now() - started) / 1000).toFixed(1)} s; screenshots in ${shots}`,
+);
 process.exit(failures ? 1 : 0);

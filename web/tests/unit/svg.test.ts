@@ -17,9 +17,13 @@ describe('niceTicks', () => {
 
 describe('decimate', () => {
   it('keeps short series as they are', () => {
-    expect(decimate([0, 1, 2], [5, null, 7], 0, 2, 100)).toEqual([[0, 5], [1, null], [2, 7]]);
+    expect(decimate([0, 1, 2], [5, null, 7], 0, 2, 100)).toEqual([
+      [0, 5],
+      [1, null],
+      [2, 7],
+    ]);
   });
-  it('keeps each pixel column\'s extremes of a long trace', () => {
+  it("keeps each pixel column's extremes of a long trace", () => {
     const n = 100000;
     const xs = Array.from({ length: n }, (_, i) => i / n);
     const ys = xs.map((x, i) => Math.sin(40 * x) + (i === 54321 ? 9 : 0)); // one spike
@@ -41,11 +45,24 @@ describe('decimate', () => {
 
 describe('plotSvg', () => {
   const svg = plotSvg({
-    title: 'Torque <pitch & yaw>', xLabel: 'tension [N]', yLabel: 'torque [N·m]',
-    series: [{ label: 'sia0', color: '#0969da' }, { label: 'sia35', color: '#bf3989', dash: [4, 2] }],
-    data: [[0, 50, 100], [0, 0.5, 1], [0, null, 2]],
-    x: [0, 100], y: [0, 2.1],
-    hlines: [{ value: 1.2, label: 'margin 2 × requirement', color: '#d1242f' }, { value: 40, label: 'off the plot', color: '#d1242f' }],
+    title: 'Torque <pitch & yaw>',
+    xLabel: 'tension [N]',
+    yLabel: 'torque [N·m]',
+    series: [
+      { label: 'sia0', color: '#0969da' },
+      { label: 'sia35', color: '#bf3989', dash: [4, 2] },
+    ],
+    data: [
+      [0, 50, 100],
+      [0, 0.5, 1],
+      [0, null, 2],
+    ],
+    x: [0, 100],
+    y: [0, 2.1],
+    hlines: [
+      { value: 1.2, label: 'margin 2 × requirement', color: '#d1242f' },
+      { value: 40, label: 'off the plot', color: '#d1242f' },
+    ],
     markers: [{ x: 84.5, y: 1.2, label: '84.5 N', color: '#d1242f' }],
   });
   it('is one svg element with escaped text', () => {
@@ -73,8 +90,18 @@ describe('plotSvg', () => {
 
 describe('plotSvg points-only series', () => {
   it('draws a width-0 series as dots, as the canvas does', () => {
-    const svg = plotSvg({ title: 't', xLabel: 'x', yLabel: 'y', series: [{ label: 'disks', color: '#000', width: 0 }],
-      data: [[0, 1, 2], [0, null, 1]], x: [0, 2], y: [0, 1] });
+    const svg = plotSvg({
+      title: 't',
+      xLabel: 'x',
+      yLabel: 'y',
+      series: [{ label: 'disks', color: '#000', width: 0 }],
+      data: [
+        [0, 1, 2],
+        [0, null, 1],
+      ],
+      x: [0, 2],
+      y: [0, 1],
+    });
     expect(count(svg, /<circle /g)).toBe(2);
     expect(count(svg, /<path class="series"/g)).toBe(0);
   });
@@ -82,7 +109,17 @@ describe('plotSvg points-only series', () => {
 
 describe('heatmapSvg', () => {
   it('draws one rect per cell, with a title naming it', () => {
-    const heat: Heat = { xs: [1, 2, 3], ys: [10, 20], values: [[0, 1, null], [1, 1, 0]], min: 0, max: 1, categories: ['fail', 'pass'] } as Heat;
+    const heat: Heat = {
+      xs: [1, 2, 3],
+      ys: [10, 20],
+      values: [
+        [0, 1, null],
+        [1, 1, 0],
+      ],
+      min: 0,
+      max: 1,
+      categories: ['fail', 'pass'],
+    } as Heat;
     const svg = heatmapSvg(heat, 'radius', 'length', 'outcome', (v) => (v ? '#1a7f37' : '#d1242f'));
     expect(count(svg, /<rect class="cell"/g)).toBe(6);
     expect(svg).toContain('<title>radius 3, length 10: no value</title>');
@@ -99,15 +136,30 @@ describe('escapeXml', () => {
 
 describe('labelX', () => {
   it('puts the label of a line close to a labelled one after it, others at the start', () => {
-    const drawn = [{ y: 100, end: 180 }, { y: 200, end: 400 }];
+    const drawn = [
+      { y: 100, end: 180 },
+      { y: 200, end: 400 },
+    ];
     expect(labelX(drawn, 105, 14, 10, 12)).toBe(192);
     expect(labelX(drawn, 150, 14, 10, 12)).toBe(10);
     expect(labelX([], 100, 14, 10, 12)).toBe(10);
   });
-  it('keeps close reference lines\' labels apart in the SVG', () => {
+  it("keeps close reference lines' labels apart in the SVG", () => {
     const svg = plotSvg({
-      title: 't', xLabel: 'x', yLabel: 'y', series: [{ label: 's', color: '#000' }], data: [[0, 1], [0, 1]], x: [0, 1], y: [0, 1],
-      hlines: [{ value: 0.5, label: 'equilibrium', color: '#0a0' }, { value: 0.501, label: 'statics', color: '#a00' }],
+      title: 't',
+      xLabel: 'x',
+      yLabel: 'y',
+      series: [{ label: 's', color: '#000' }],
+      data: [
+        [0, 1],
+        [0, 1],
+      ],
+      x: [0, 1],
+      y: [0, 1],
+      hlines: [
+        { value: 0.5, label: 'equilibrium', color: '#0a0' },
+        { value: 0.501, label: 'statics', color: '#a00' },
+      ],
     });
     const xs = [...svg.matchAll(/<g class="hline">.*?<text x="([\d.]+)"/g)].map((m) => Number(m[1]));
     expect(xs.length).toBe(2);
