@@ -191,6 +191,15 @@ export function unitOf(name: string): string {
   return '';
 }
 
+// A sweep axis or column as a person reads it: the last two segments of a JSON pointer, the
+// unit suffix as a unit ("/spacecraft/boom/cable_radius_m" → "boom/cable_radius [m]").
+export function readableName(name: string): string {
+  const segs = name.split('/').filter(Boolean);
+  const tail = (segs.length ? segs.slice(-2) : [name]).join('/');
+  for (const [re, u] of UNITS) if (re.test(tail)) return `${tail.replace(re, '')} [${u}]`;
+  return tail;
+}
+
 // Form fields from a kind's spec JSON Schema: its top-level properties.
 export type FieldKind = 'number' | 'integer' | 'boolean' | 'enum' | 'string' | 'json';
 export interface Field {

@@ -8,7 +8,7 @@ const ROW_H = 26;
 export function virtualTable(
   columns: string[],
   rows: Cell[][],
-  opts: { height?: number; cell?: (col: string, v: Cell) => Node | string } = {},
+  opts: { height?: number; cell?: (col: string, v: Cell) => Node | string; header?: (col: string) => string } = {},
 ): HTMLElement {
   let view = rows;
   let sortCol = -1,
@@ -23,7 +23,11 @@ export function virtualTable(
   const head = h('div', { class: 'vt-head', role: 'row' });
   head.style.gridTemplateColumns = template;
   const buttons = columns.map((c, i) =>
-    h('button', { type: 'button', role: 'columnheader', onclick: () => sortBy(i) }, c),
+    h(
+      'button',
+      { type: 'button', role: 'columnheader', title: c, onclick: () => sortBy(i) },
+      opts.header ? opts.header(c) : c,
+    ),
   );
   head.append(...buttons);
   const render = () => {

@@ -2,6 +2,7 @@
 import { h, fmt } from '../dom';
 import { align } from '../shape';
 import { plot } from '../plot';
+import { smallTable } from './common';
 import type { ResultOf } from '../types';
 import type { KindView } from './registry';
 
@@ -22,11 +23,18 @@ function views(r: BoomResult, id: string): HTMLElement[] {
       file: `${id}-backbone`,
       series: [{ label: 'backbone' }, { label: 'disks', width: 0 }],
       data: s,
+      // Equal scaling: the boom's shape as it is (x1 is a few % of x3).
+      equal: true,
     }),
     h(
       'p',
       {},
       `Tip deflection ${fmt(r.tip_deflection_m)} m, twist ${fmt(r.tip_twist_rad)} rad, ${r.verdict?.message ?? ''}`,
+    ),
+    h('h2', {}, 'Cable displacement per tendon'),
+    smallTable(
+      ['tendon', 'cable displacement [m]'],
+      (r.tendon_displacement_m ?? []).map((d, i) => [i + 1, d]),
     ),
   ];
 }

@@ -22,7 +22,8 @@ export function smallTable(
   );
 }
 
-export const axisLabel = (name: string) => (unitOf(name) ? `${name} [${unitOf(name)}]` : name);
+// A field name as an axis label with its unit ([-] when the API's name carries none).
+export const axisLabel = (name: string) => `${name} [${unitOf(name) || '-'}]`;
 
 // A number or null (the API's nullable numbers, and fields an older stored result lacks).
 export const numOrNull = (v: unknown): number | null => (typeof v === 'number' && Number.isFinite(v) ? v : null);

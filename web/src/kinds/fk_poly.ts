@@ -85,7 +85,7 @@ function views(r: FkPolyResult, id: string): HTMLElement[] {
       plot({
         title: `${v.y} fit residual`,
         xLabel: axisLabel(v.x),
-        yLabel: `data − fit${unitOf(v.y) ? ` [${unitOf(v.y)}]` : ''}`,
+        yLabel: `data − fit [${unitOf(v.y) || '-'}]`,
         file: `${stem}-residual`,
         series: [{ label: 'residual' }],
         data: [v.xs, v.residual],

@@ -5,6 +5,7 @@ import { align, column, isNum, isTable, Table } from '../shape';
 import { plot } from '../plot';
 import { virtualTable } from '../vtable';
 import type { KindView } from './registry';
+import { axisLabel } from './common';
 
 // Every {columns, rows} table and every numeric array in a result, by JSON pointer.
 export function findTables(value: unknown, path = ''): { path: string; table: Table }[] {
@@ -33,8 +34,8 @@ function views(r: unknown, id: string): HTMLElement[] {
       out.push(
         plot({
           title: path,
-          xLabel: x,
-          yLabel: ys.length === 1 ? ys[0] : 'value',
+          xLabel: axisLabel(x),
+          yLabel: ys.length === 1 ? axisLabel(ys[0]) : 'value [-]',
           file: `${id}${path.replace(/\//g, '-')}`,
           series: ys.slice(0, 6).map((c) => ({ label: c })),
           data,

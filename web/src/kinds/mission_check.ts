@@ -31,7 +31,33 @@ export function missionCases(result: MissionResult): MissionCase[] {
   }));
 }
 
-export function missionTorquePlot(r: MissionResult, file: string, title = 'Pitch/yaw torque vs tension'): HTMLElement {
+// The crossing region: tensions around those found and torques around the requirements, where
+// the full plot (torque up to the largest tension's) squeezes every crossing into its bottom.
+export function crossingWindow(cases: MissionCase[]): { x: [number, number]; y: [number, number] } | null {
+  const found = cases.map((c) => c.requiredTension).filter(isNum);
+  if (!found.length) return null;
+  const lo = Math.min(...found),
+    hi = Math.max(...found);
+  const span = Math.max(hi - lo, 0.25 * hi, 1e-9);
+  const x: [number, number] = [Math.max(0, lo - 0.6 * span), hi + 0.6 * span];
+  const ys: number[] = cases.map((c) => c.requiredTorque).filter(isNum);
+  for (const c of cases)
+    c.tension.forEach((t, i) => {
+      const q = c.torque[i];
+      if (isNum(t) && isNum(q) && t >= x[0] && t <= x[1]) ys.push(q);
+    });
+  const ylo = Math.min(...ys),
+    yhi = Math.max(...ys);
+  const pad = (yhi - ylo || Math.abs(yhi) || 1) * 0.15;
+  return { x, y: [Math.max(0, ylo - pad), yhi + pad] };
+}
+
+export function missionTorquePlot(
+  r: MissionResult,
+  file: string,
+  title = 'Pitch/yaw torque vs tension',
+  zoom: { x: [number, number]; y: [number, number] } | null = null,
+): HTMLElement {
   const cases = missionCases(r);
   const required = [...new Set(cases.map((c) => c.requiredTorque))];
   const which = (v: number) =>
@@ -46,6 +72,8 @@ export function missionTorquePlot(r: MissionResult, file: string, title = 'Pitch
     xLabel: 'tension [N]',
     yLabel: 'torque [N·m]',
     file,
+    xRange: zoom?.x,
+    yRange: zoom?.y,
     series: cases.map((c, i) => ({
       label: c.binding ? `${c.name} (binding)` : c.name,
       color: COLORS[i],
@@ -78,6 +106,8 @@ function views(r: MissionResult, id: string): HTMLElement[] {
     ),
     missionTorquePlot(r, `${id}-torque`),
   ];
+  const zoom = crossingWindow(missionCases(r));
+  if (zoom) out.push(missionTorquePlot(r, `${id}-crossing`, 'Crossing region (zoomed)', zoom));
   const roll = r.roll ?? [];
   if (roll.length) {
     out.push(
@@ -96,6 +126,14 @@ function views(r: MissionResult, id: string): HTMLElement[] {
           value: v,
           label: `required ${fmt(v)} N·m`,
         })),
+        // The twist found for the binding roll case.
+        markers: roll
+          .filter((c) => c.case === r.binding?.roll && isNum(r.required_twist_deg) && isNum(c.required_torque_nm))
+          .map((c) => ({
+            x: r.required_twist_deg as number,
+            y: c.required_torque_nm,
+            label: `found twist ${fmt(r.required_twist_deg)} deg (${c.case})`,
+          })),
       }),
     );
   }

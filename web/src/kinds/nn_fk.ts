@@ -40,11 +40,13 @@ function trainingPlot(job: Job | null, r: NnFkResult | null, id: string): HTMLEl
   if (!data) return null;
   return plot({
     title: 'Training curve',
-    xLabel: 'epoch',
-    yLabel: 'loss (standardised half-MSE, Eq 3.17)',
+    xLabel: 'epoch [-]',
+    yLabel: 'loss, standardised half-MSE (Eq 3.17) [-]',
     file: `${id}-training`,
     series: [{ label: 'training_loss' }, { label: 'validation_loss' }],
     data,
+    // The loss falls by decades: on a linear axis it lies flat on zero after the first epochs.
+    yLog: true,
   });
 }
 
@@ -94,8 +96,8 @@ export const nnFkView: KindView<NnFkResult> = {
   curve: (r) =>
     r.training_curve
       ? {
-          xLabel: 'epoch',
-          yLabel: 'validation loss',
+          xLabel: 'epoch [-]',
+          yLabel: 'validation loss [-]',
           x: column(r.training_curve, 'epoch'),
           y: column(r.training_curve, 'validation_loss'),
         }

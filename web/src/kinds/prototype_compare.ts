@@ -66,18 +66,19 @@ function views(r: PrototypeResult, id: string): HTMLElement[] {
     ];
     const series: { label: string; width?: number; color?: string }[] = [
       { label: 'model' },
-      { label: 'measured', width: 0, color: LINE_RED },
-      { label: 'model at set points', width: 0, color: '#1a7f37' },
+      { label: 'measured', width: 0, color: LINE_RED, size: 10 },
+      { label: 'model at set points', width: 0, color: '#1a7f37', size: 8 },
     ];
     if (v.thesis.motor.length) {
       pts.push({ x: v.thesis.motor, y: v.thesis[key] });
-      series.push({ label: 'thesis simulation', width: 0, color: '#8250df' });
+      series.push({ label: 'thesis simulation', width: 0, color: '#8250df', size: 8 });
     }
     return plot({ title, xLabel: 'motor angle [rad]', yLabel, file: `${id}-${key}`, series, data: align(pts) });
   };
+  // One angle unit in table and plot: the set point as the motor angle in rad.
   const rows = (r.set_points ?? []).map((p) =>
     [
-      p.set_point_rev,
+      p.measured?.motor_rad ?? (isNum(p.set_point_rev) ? p.set_point_rev * 2 * Math.PI : null),
       p.measured?.tip_deflection_m,
       p.simulated?.tip_deflection_m,
       p.error?.tip_deflection_m,
@@ -93,7 +94,7 @@ function views(r: PrototypeResult, id: string): HTMLElement[] {
     h('h2', {}, 'Per set point'),
     smallTable(
       [
-        'set point [rev]',
+        'set point, motor angle [rad]',
         'measured tip [m]',
         'model tip [m]',
         'tip error [m]',

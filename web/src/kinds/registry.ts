@@ -11,6 +11,7 @@ import { fkPolyView } from './fk_poly';
 import { nnFkView } from './nn_fk';
 import { assumedModesView } from './assumed_modes';
 import { prototypeCompareView } from './prototype_compare';
+import { polyFitView } from './poly_fit';
 
 // One curve of a run, for the compare overlay: [xLabel, yLabel] and the samples.
 export interface Curve {
@@ -48,6 +49,7 @@ const VIEWS: { [K in KindName]?: KindView<ResultOf<K>> } = {
   nn_fk: nnFkView,
   assumed_modes: assumedModesView,
   prototype_compare: prototypeCompareView,
+  poly_fit: polyFitView,
 };
 
 const REGISTRY = new Map<string, KindView<unknown>>(

@@ -3,12 +3,16 @@
 // axes and columns live in the URL.
 import { h, fmt, downloadText, errorBox } from '../dom';
 import { api, apiText, canWrite } from '../api';
-import { buildRoute, Cell, distinct, heatmap, sweepLines, Table, formatEta } from '../shape';
+import { buildRoute, Cell, distinct, heatmap, sweepLines, Table, formatEta, readableName, unitOf } from '../shape';
+
 import { plot } from '../plot';
 import { heatmapView } from '../heatmap';
 import { virtualTable } from '../vtable';
 import type { Ctx } from '../main';
 import type { Sweep, SweepList } from '../types';
+
+// An axis name with its unit, [-] when it has none.
+const plotName = (name: string) => (unitOf(name) ? readableName(name) : `${readableName(name)} [-]`);
 
 export async function sweepsPage(_ctx: Ctx): Promise<HTMLElement> {
   const list = await api<SweepList>('/v1/sweeps?limit=100');
@@ -55,7 +59,7 @@ function selectField(
     'select',
     { id, onchange: (e: Event) => onchange((e.target as HTMLSelectElement).value) },
     ...(allowNone ? [h('option', { value: '' }, 'none')] : []),
-    ...options.map((o) => h('option', { value: o, selected: o === value }, o)),
+    ...options.map((o) => h('option', { value: o, selected: o === value, title: o }, readableName(o))),
   );
   return h('div', { class: 'field' }, h('label', { for: id }, label), sel);
 }
@@ -87,7 +91,7 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
       controls.push(
         selectField(
           `${prefix}-${a}`,
-          `${a} =`,
+          `${readableName(a)} =`,
           values.map((v) => JSON.stringify(v)),
           JSON.stringify(chosen),
           (v) => set(key, v),
@@ -105,7 +109,15 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
       'p',
       {},
       h('span', { class: `state ${sweep.state}` }, sweep.state),
-      ` ${sweep.kind} · ${Math.round((sweep.progress ?? 0) * 100)} % ${formatEta(sweep.eta_s)} · counts ${JSON.stringify(sweep.counts ?? {})}`,
+      ` ${sweep.kind} · ${Math.round((sweep.progress ?? 0) * 100)} % ${formatEta(sweep.eta_s)} · `,
+      // The points by state, as chips (a state with none is left out).
+      h(
+        'span',
+        { class: 'chips', 'aria-label': 'points by state' },
+        ...Object.entries(sweep.counts ?? {})
+          .filter(([, n]) => typeof n === 'number' && n > 0)
+          .map(([k, n]) => h('span', { class: `chip state ${k}` }, `${k} ${n}`)),
+      ),
     ),
   );
   if (canWrite(ctx.who) && (sweep.state === 'queued' || sweep.state === 'running')) {
@@ -131,8 +143,11 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
 
   const numericCols = collected.filter((c) => table.rows.some((r) => typeof r[col(c)] === 'number'));
   if (axes.length >= 1 && numericCols.length) {
-    const x = pick('lx', axes[axes.length - 1])!,
-      g = pick('lg', axes.length > 1 ? axes[0] : null),
+    // The default x axis is the last axis whose values are all numbers (a preset-name axis
+    // on x draws nothing); the first other axis gives one line per value.
+    const numericAxes = axes.filter((a) => table.rows.every((r) => typeof r[col(a)] === 'number'));
+    const x = pick('lx', numericAxes[numericAxes.length - 1] ?? axes[axes.length - 1])!,
+      g = pick('lg', axes.find((a) => a !== x) ?? null),
       y = pick('ly', numericCols[0])!;
     const { fixed, controls } = fixedFor([x, g], 'lf');
     const lines = sweepLines(table, x, g, y, fixed);
@@ -154,11 +169,11 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
         ...controls,
       ),
       plot({
-        title: `${y} over ${x}`,
-        xLabel: x,
-        yLabel: y,
+        title: `${readableName(y)} over ${readableName(x)}`,
+        xLabel: plotName(x),
+        yLabel: plotName(y),
         file: `${id}-${y}`,
-        series: lines.labels.map((label) => ({ label })),
+        series: lines.labels.map((label) => ({ label: g ? label.replace(g, readableName(g)) : readableName(label) })),
         data: lines.data,
       }),
     );
@@ -187,7 +202,7 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
         selectField('hv', 'value', [...collected, 'state'], hv, (v) => set('hv', v)),
         ...controls,
       ),
-      heatmapView(heatmap(table, hx, hy, hv, fixed), hx, hy, hv, `${id}-heatmap`),
+      heatmapView(heatmap(table, hx, hy, hv, fixed), plotName(hx), plotName(hy), readableName(hv), `${id}-heatmap`),
     );
   }
   const csvMsg = h('span', { 'aria-live': 'polite' });
@@ -216,6 +231,7 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
       csvMsg,
     ),
     virtualTable(table.columns, table.rows, {
+      header: readableName,
       cell: (c, v) => (c === 'job_id' && typeof v === 'string' ? h('a', { href: buildRoute('run', v) }, v) : fmt(v)),
     }),
   );

@@ -1,14 +1,18 @@
 // Browser tests of the dashboard: a real server and SQLite file seeded by real jobs over HTTP,
-// Debian's chromium headless. Screenshots go to build/web-screenshots/.
+// Debian's chromium headless. Screenshots of each page and the SVG of each plot go to
+// tests/browser/out/ (git-ignored).
 //   node tests/browser/run.mjs [path/to/cablessail]
 import assert from 'node:assert/strict';
 import { mkdirSync, readFileSync, readdirSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, client, browser, signedIn, repoDir } from './harness.mjs';
+import { startServer, client, browser, signedIn, repoDir, webDir } from './harness.mjs';
+import { checkPlots } from './plots.mjs';
 
-const shots = join(repoDir, 'build', 'web-screenshots');
+const shots = join(webDir, 'tests', 'browser', 'out');
 mkdirSync(shots, { recursive: true });
-for (const f of readdirSync(shots)) if (f.startsWith('FAIL-')) rmSync(join(shots, f));
+for (const f of readdirSync(shots)) rmSync(join(shots, f));
+const example = (name) =>
+  JSON.parse(readFileSync(join(repoDir, 'schemas', 'examples', `${name}.request.json`), 'utf8'));
 const started = Date.now();
 const server = await startServer();
 const api = client(server.base, server.writer);
@@ -75,10 +79,38 @@ async function seed() {
     name: 'rod vs measured',
     spec: { prototype: 'polycarbonate_rod_3ft' },
   });
-  for (const j of [a, b, m, fk, nn, am, pc])
+  const bs = await api.post('/v1/jobs', example('boom_statics'));
+  const pf = await api.post('/v1/jobs', example('poly_fit'));
+  const ts = await api.post('/v1/jobs', example('tension_sweep'));
+  // A sweep whose last axis is not numeric (requirement sets): the line plot's x must be the margin.
+  const s2 = await api.post('/v1/sweeps', {
+    kind: 'mission_check',
+    name: 'margin x requirements',
+    base: { spacecraft: 'solar_cruiser', roll_method: 'none', elements: 58, curve_points: 11 },
+    axes: [
+      { path: '/margin', values: [1.5, 2, 3] },
+      { path: '/requirements', values: ['combined', 'sbir_2022'] },
+    ],
+    collect: { outcome: '/outcome', tension_n: '/required_tension_n' },
+  });
+  for (const j of [a, b, m, fk, nn, am, pc, bs, pf, ts])
     assert.equal((await api.wait(`/v1/jobs/${j.id}`)).state, 'succeeded', j.id);
   await api.wait(`/v1/sweeps/${s.id}`);
-  return { a: a.id, b: b.id, m: m.id, s: s.id, fk: fk.id, nn: nn.id, am: am.id, pc: pc.id };
+  await api.wait(`/v1/sweeps/${s2.id}`);
+  return {
+    a: a.id,
+    b: b.id,
+    m: m.id,
+    s: s.id,
+    s2: s2.id,
+    fk: fk.id,
+    nn: nn.id,
+    am: am.id,
+    pc: pc.id,
+    bs: bs.id,
+    pf: pf.id,
+    ts: ts.id,
+  };
 }
 
 const ids = await seed();
@@ -182,6 +214,13 @@ await test('mission_check page draws torque vs tension with axis labels, require
     .split('\n');
   assert.match(lines[0], /^tension \[N\],sia0/);
   assert.equal(lines.length, 1 + result.pitch_yaw[0].curve.rows.length);
+  // The crossing region is readable in its zoomed panel, the found twist marked on the roll plot.
+  const svgs = await checkPlots(page, 'mission_check', shots);
+  const zoom = svgs['Crossing region (zoomed)'];
+  assert.ok(zoom, 'zoomed crossing panel');
+  assert.match(zoom.text, /found [\d.]+ N/);
+  assert.match(zoom.text, /margin 2 × requirement/);
+  if (result.roll.length) assert.match(svgs['Roll torque vs twist'].text, /found twist [\d.]+ deg/);
   await shot(page, 'mission_check');
   clean(s);
 });
@@ -191,6 +230,7 @@ await test('motor_run page plots series with the hardware limits', async (ctx) =
   await s.page.waitForSelector('figure.plot[data-title="Currents"][data-hline-rows]');
   assert.ok((await inkCount(s.page, 'figure.plot[data-title="Position"] canvas')) > 1000);
   assert.match(await s.page.textContent('figure.plot[data-title="Currents"] figcaption'), /safe_current/);
+  await checkPlots(s.page, 'motor_run', shots);
   await shot(s.page, 'motor_run');
   clean(s);
 });
@@ -224,13 +264,17 @@ await test('fk_poly page: data and fit per chosen output, residuals, R² tables'
       .split('\n').length,
     1 + rows,
   );
+  await checkPlots(s.page, 'fk_poly', shots);
   await shot(s.page, 'fk_poly');
   clean(s);
 });
 
 await test('nn_fk page: training curve and validation RMSE per output', async (ctx) => {
   const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.nn}`);
-  await drawn(s.page, 'Training curve', 'epoch', 'loss (standardised half-MSE, Eq 3.17)');
+  await drawn(s.page, 'Training curve', 'epoch [-]', 'loss, standardised half-MSE (Eq 3.17) [-]');
+  // The loss on a log axis, so the later epochs are not flat on zero.
+  const svgs = await checkPlots(s.page, 'nn_fk', shots);
+  assert.equal(svgs['Training curve'].dataset.yLog, 'true');
   const table = await s.page.textContent('main table.data');
   for (const o of ['x1_m', 'x3_m', 'qw', 'mean', 'uniform_random', 'chebyshev_random'])
     assert.ok(table.includes(o), `${o} in the RMSE table`);
@@ -260,7 +304,7 @@ await test('nn_fk training curve is drawn live while the job trains', async (ctx
       60000,
     );
     const s = await signedIn(ctx, server.base, server.writer, `#/run/${long.id}`);
-    const fig = await drawn(s.page, 'Training curve', 'epoch', 'loss (standardised half-MSE, Eq 3.17)', 200);
+    const fig = await drawn(s.page, 'Training curve', 'epoch [-]', 'loss, standardised half-MSE (Eq 3.17) [-]', 200);
     const epochOf = async () => Number(/Epoch (\d+) of 10000/.exec(await s.page.textContent('main'))?.[1]);
     const first = await epochOf();
     assert.ok(first > 0, 'live epoch shown');
@@ -287,6 +331,7 @@ await test('assumed_modes page: transient with envelope, equilibrium and statics
   assert.match(caption, /statics \(cc\)/);
   assert.ok((await s.page.textContent(`${fig} .u-legend`)).includes('envelope upper_m'));
   assert.match(await s.page.textContent('main'), /Equilibrium vs statics/);
+  await checkPlots(s.page, 'assumed_modes', shots);
   await shot(s.page, 'assumed_modes');
   clean(s);
 });
@@ -308,6 +353,10 @@ await test('prototype_compare page: model curve with measured and simulated set 
   assert.ok(reds > 50, `measured points drawn (${reds} red px)`);
   const r = await api.get(`/v1/jobs/${ids.pc}/result`);
   assert.equal(await s.page.$$eval('main table.data tbody tr', (t) => t.length), r.set_points.length);
+  // One angle unit: rad in the plot and in the table.
+  assert.match(await s.page.textContent('main table.data thead'), /motor angle \[rad\]/);
+  assert.doesNotMatch(await s.page.textContent('main'), /\[rev\]/);
+  await checkPlots(s.page, 'prototype_compare', shots);
   await shot(s.page, 'prototype_compare');
   clean(s);
 });
@@ -320,10 +369,10 @@ await test('sweep page: heatmap over two axes, line plot, virtualised sortable t
   assert.ok((await inkCount(page, 'canvas.heatmap')) > 2000);
   await page.selectOption('#hv', 'tension_n');
   await page.waitForFunction(() => location.hash.includes('hv=tension_n'));
-  await page.waitForSelector('figure.plot[data-title="tension_n heatmap"]');
+  await page.waitForSelector('figure.plot[data-title="tension [N] heatmap"]');
   const [heatSvg] = await Promise.all([
     page.waitForEvent('download'),
-    page.click('figure.plot[data-title="tension_n heatmap"] button:text("SVG")'),
+    page.click('figure.plot[data-title="tension [N] heatmap"] button:text("SVG")'),
   ]);
   assert.equal(
     (readFileSync(await heatSvg.path(), 'utf8').match(/<rect class="cell"/g) ?? []).length,
@@ -331,7 +380,7 @@ await test('sweep page: heatmap over two axes, line plot, virtualised sortable t
     'the SVG heatmap has a cell per point',
   );
   assert.equal(await page.getAttribute('.vt', 'data-rows'), '12');
-  await page.click('.vt-head button:text("tension_n")');
+  await page.click('.vt-head button[title="tension_n"]');
   const table = await api.get(`/v1/sweeps/${ids.s}/table`);
   const ti = table.columns.indexOf('tension_n');
   const first = await page.textContent(`.vt-row span:nth-child(${ti + 1})`);
@@ -344,7 +393,63 @@ await test('sweep page: heatmap over two axes, line plot, virtualised sortable t
       .split('\n').length,
     13,
   );
+  // Readable names (the last pointer segments and the unit), counts as chips.
+  assert.match(await page.textContent('.vt-head'), /boom\/cable_radius \[m\]/);
+  assert.match(await page.textContent('.chips'), /succeeded 12/);
+  await checkPlots(page, 'sweep', shots);
   await shot(page, 'sweep');
+  clean(s);
+});
+
+await test('sweep page: a preset axis is not the default x; the line plot is drawn over the margin', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/sweep/${ids.s2}`);
+  const { page } = s;
+  const fig = await drawn(page, 'tension [N] over margin', 'margin [-]', 'tension [N]');
+  const svgs = await checkPlots(page, 'sweep-margin', shots);
+  assert.ok(
+    (svgs['tension [N] over margin'].text.match(/<path class="series"[^>]* d="M/g) ?? []).length >= 1,
+    'a line drawn',
+  );
+  assert.ok(await page.$(fig));
+  await shot(page, 'sweep-margin');
+  clean(s);
+});
+
+await test('boom_statics page: equal axis scaling and the cable displacement', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.bs}`);
+  const { page } = s;
+  await drawn(page, 'Deformed backbone, side view (x1–x3)', 'x3 [m]', 'x1 [m]');
+  const svgs = await checkPlots(page, 'boom_statics', shots);
+  const d = svgs['Deformed backbone, side view (x1–x3)'].dataset;
+  const ux = (d.x1 - d.x0) / d.pw,
+    uy = (d.y1 - d.y0) / d.ph;
+  assert.ok(Math.abs(ux / uy - 1) < 1e-6, `one metre as long on both axes (${ux} vs ${uy} m/px)`);
+  const r = await api.get(`/v1/jobs/${ids.bs}/result`);
+  assert.match(await page.textContent('main'), /Cable displacement per tendon/);
+  assert.ok((await page.textContent('main')).includes(String(Number(r.tendon_displacement_m[0].toPrecision(5)))));
+  await shot(page, 'boom_statics');
+  clean(s);
+});
+
+await test('poly_fit page: data, fit and residuals with R² and RMSE', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.pf}`);
+  const { page } = s;
+  const r = await api.get(`/v1/jobs/${ids.pf}/result`);
+  const y = r.fits[0].y;
+  await drawn(page, `${y}: data and fit`, 'x [-]', `${y} [-]`, 200);
+  await drawn(page, `${y}: residual of the chosen fit`, 'x [-]', 'data − fit [-]', 50);
+  assert.match(await page.textContent('main .fit-stats'), /R² [\d.]+, RMSE [\d.e-]+/);
+  const svgs = await checkPlots(page, 'poly_fit', shots);
+  assert.match(svgs[`${y}: data and fit`].text, /data-label="data"/);
+  await shot(page, 'poly_fit');
+  clean(s);
+});
+
+await test('tension_sweep page: ticks at round values labelled with them', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.ts}`);
+  await drawn(s.page, 'Tip deflection vs tension', 'tension [N]', 'tip deflection [m]');
+  await checkPlots(s.page, 'tension_sweep', shots);
+  await shot(s.page, 'tension_sweep');
   clean(s);
 });
 
@@ -406,6 +511,7 @@ await test('compare overlays two runs and lists the spec difference', async (ctx
   assert.ok(legend.includes('SC margin 2') && legend.includes('SC margin 1.5'), legend);
   assert.ok((await inkCount(page, 'figure.plot canvas')) > 2000);
   assert.match(await page.textContent('table.diff'), /\/spec\/margin/);
+  await checkPlots(page, 'compare', shots);
   await shot(page, 'compare');
   clean(s);
 });

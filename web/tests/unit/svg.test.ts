@@ -1,5 +1,17 @@
 import { describe, expect, it } from 'vitest';
-import { decimate, escapeXml, heatmapSvg, labelX, niceTicks, plotSvg } from '../../src/svg';
+import {
+  Box,
+  decimate,
+  equalRanges,
+  escapeXml,
+  estimate,
+  heatmapSvg,
+  niceTicks,
+  overlaps,
+  placeLabel,
+  plotSvg,
+  textBox,
+} from '../../src/svg';
 import type { Heat } from '../../src/shape';
 
 const count = (s: string, re: RegExp) => (s.match(re) ?? []).length;
@@ -73,8 +85,14 @@ describe('plotSvg', () => {
   });
   it('draws a path per series, breaking at gaps, with axis labels and legend', () => {
     expect(count(svg, /<path class="series"/g)).toBe(2);
-    expect(svg).toMatch(/data-label="sia0" d="M78 258L351 203.71L624 149.43"/);
-    expect(svg).toMatch(/data-label="sia35" d="M78 258M624 40.86"/);
+    // The plot box is in the root's data-* attributes; x 0..100 and y 0..2.1 span it.
+    const [left, top, pw, ph] = ['left', 'top', 'pw', 'ph'].map((k) =>
+      Number(new RegExp(`data-${k}="([\\d.]+)"`).exec(svg)![1]),
+    );
+    const px = (x: number, y: number) =>
+      `${Math.round((left + (x / 100) * pw) * 100) / 100} ${Math.round((top + ph - (y / 2.1) * ph) * 100) / 100}`;
+    expect(svg).toContain(`data-label="sia0" d="M${px(0, 0)}L${px(50, 0.5)}L${px(100, 1)}"`);
+    expect(svg).toContain(`data-label="sia35" d="M${px(0, 0)}M${px(100, 2)}"`);
     expect(svg).toContain('stroke-dasharray="4 2"');
     expect(svg).toContain('>tension [N]</text>');
     expect(svg).toContain('>torque [N·m]</text>');
@@ -134,21 +152,12 @@ describe('escapeXml', () => {
   });
 });
 
-describe('labelX', () => {
-  it('puts the label of a line close to a labelled one after it, others at the start', () => {
-    const drawn = [
-      { y: 100, end: 180 },
-      { y: 200, end: 400 },
-    ];
-    expect(labelX(drawn, 105, 14, 10, 12)).toBe(192);
-    expect(labelX(drawn, 150, 14, 10, 12)).toBe(10);
-    expect(labelX([], 100, 14, 10, 12)).toBe(10);
-  });
+describe('label placement', () => {
   it("keeps close reference lines' labels apart in the SVG", () => {
     const svg = plotSvg({
       title: 't',
-      xLabel: 'x',
-      yLabel: 'y',
+      xLabel: 'x [m]',
+      yLabel: 'y [m]',
       series: [{ label: 's', color: '#000' }],
       data: [
         [0, 1],
@@ -160,9 +169,56 @@ describe('labelX', () => {
         { value: 0.5, label: 'equilibrium', color: '#0a0' },
         { value: 0.501, label: 'statics', color: '#a00' },
       ],
+      markers: [{ x: 0.05, y: 0.5, label: 'found 0.05 m', color: '#a00' }],
     });
-    const xs = [...svg.matchAll(/<g class="hline">.*?<text x="([\d.]+)"/g)].map((m) => Number(m[1]));
-    expect(xs.length).toBe(2);
-    expect(xs[1]).toBeGreaterThanOrEqual(xs[0] + 6.5 * 'equilibrium'.length);
+    const labels = /<g class="labels">(.*?)<\/g>/.exec(svg)![1];
+    const boxes = [...labels.matchAll(/<text x="([\d.]+)" y="([\d.]+)"[^>]*>([^<]*)</g)].map((m) =>
+      textBox(Number(m[1]), Number(m[2]), estimate(m[3], 12), 12),
+    );
+    expect(boxes.length).toBe(3);
+    for (let i = 0; i < boxes.length; ++i)
+      for (let j = i + 1; j < boxes.length; ++j) expect(overlaps(boxes[i], boxes[j])).toBe(false);
+  });
+  it('takes the first free candidate, or none', () => {
+    const taken: Box[] = [{ x: 0, y: 0, w: 10, h: 10 }];
+    const bounds = { x: 0, y: 0, w: 100, h: 100 };
+    expect(
+      placeLabel(
+        taken,
+        [
+          { x: 5, y: 5, w: 10, h: 10 },
+          { x: 20, y: 0, w: 10, h: 10 },
+        ],
+        bounds,
+      ),
+    ).toEqual({ x: 20, y: 0, w: 10, h: 10 });
+    expect(placeLabel(taken, [{ x: 95, y: 0, w: 10, h: 10 }], bounds)).toBeNull();
+    expect(taken.length).toBe(2);
+  });
+  it('moves a label that would not fit into a note under the plot', () => {
+    const svg = plotSvg({
+      title: 't',
+      xLabel: 'x [m]',
+      yLabel: 'y [m]',
+      series: [{ label: 's', color: '#000' }],
+      data: [
+        [0, 1],
+        [0, 1],
+      ],
+      x: [0, 1],
+      y: [0, 1],
+      width: 200,
+      hlines: [{ value: 0.5, label: 'a label far too long for a plot two hundred pixels wide', color: '#a00' }],
+    });
+    expect(svg).toContain('class="note"');
+  });
+});
+
+describe('equal scaling', () => {
+  it('widens one range so a unit is as long on both axes', () => {
+    const e = equalRanges([0, 10], [0, 1], 500, 250);
+    expect((e.x[1] - e.x[0]) / 500).toBeCloseTo((e.y[1] - e.y[0]) / 250, 12);
+    expect(e.x).toEqual([0, 10]);
+    expect((e.y[0] + e.y[1]) / 2).toBeCloseTo(0.5, 12);
   });
 });
