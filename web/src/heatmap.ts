@@ -3,9 +3,10 @@
 import { h, download, downloadText, fmt } from './dom';
 import { Heat, rampColor, categoryColor, toCsv, Cell } from './shape';
 import { heatmapLayout, heatmapSvg } from './svg';
+import { measureText } from './plot';
 
 export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: string, file: string): HTMLElement {
-  const { cw, ch, left, top, legendH, W, H } = heatmapLayout(heat);
+  const { cw, ch, left, top, legendH, W, H } = heatmapLayout(heat, xLabel, yLabel, vLabel, measureText);
   const canvas = h('canvas', {
     width: W,
     height: H,
@@ -85,7 +86,8 @@ export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: 
         'button',
         {
           type: 'button',
-          onclick: () => downloadText(`${file}.svg`, heatmapSvg(heat, xLabel, yLabel, vLabel, color), 'image/svg+xml'),
+          onclick: () =>
+            downloadText(`${file}.svg`, heatmapSvg(heat, xLabel, yLabel, vLabel, color, measureText), 'image/svg+xml'),
         },
         'SVG',
       ),

@@ -328,23 +328,24 @@ export function plotSvg(p: SvgPlot, measure: Measure = estimate): string {
 }
 
 // Cell size and margins of a heatmap, shared by the canvas (heatmap.ts) and the SVG export.
-export function heatmapLayout(heat: Heat) {
+export function heatmapLayout(heat: Heat, xLabel = '', yLabel = '', vLabel = '', measure: Measure = estimate) {
   const cw = Math.max(24, Math.min(80, Math.floor(560 / Math.max(1, heat.xs.length))));
-  const ch = Math.max(18, Math.min(48, Math.floor(320 / Math.max(1, heat.ys.length))));
-  const left = 110,
+  // Rows tall enough for the rotated y label; a left margin for the widest y value.
+  const ch = Math.max(
+    18,
+    Math.min(48, Math.floor(320 / Math.max(1, heat.ys.length))),
+    Math.ceil((measure(yLabel, 12) + 12) / Math.max(1, heat.ys.length)),
+  );
+  const left = Math.ceil(Math.max(110, 34 + Math.max(0, ...heat.ys.map((y) => measure(fmt(y), 11))))),
     top = 16,
     bottom = 56,
     legendH = 28;
-  return {
-    cw,
-    ch,
-    left,
-    top,
-    bottom,
-    legendH,
-    W: left + cw * heat.xs.length + 20,
-    H: top + ch * heat.ys.length + bottom + legendH,
-  };
+  // Wide enough for the x label and the legend (the ramp and "max  value", or the categories).
+  const legendW = heat.categories
+    ? heat.categories.reduce((w, c) => w + 36 + measure(c, 11), 0)
+    : 268 + measure(`${fmt(heat.max)}  ${vLabel}`, 11);
+  const W = Math.ceil(Math.max(left + cw * heat.xs.length + 20, left + legendW + 12, left + measure(xLabel, 12) + 20));
+  return { cw, ch, left, top, bottom, legendH, W, H: top + ch * heat.ys.length + bottom + legendH };
 }
 
 export function heatmapSvg(
@@ -353,8 +354,9 @@ export function heatmapSvg(
   yLabel: string,
   vLabel: string,
   color: (v: number) => string,
+  measure: Measure = estimate,
 ): string {
-  const { cw, ch, left, top, W, H } = heatmapLayout(heat);
+  const { cw, ch, left, top, W, H } = heatmapLayout(heat, xLabel, yLabel, vLabel, measure);
   const parts = [
     `<svg xmlns="http://www.w3.org/2000/svg" width="${W}" height="${H}" viewBox="0 0 ${W} ${H}" font-family="sans-serif" font-size="11">`,
     `<title>${escapeXml(`${vLabel} over ${xLabel} and ${yLabel}`)}</title><rect width="${W}" height="${H}" fill="#fff"/>`,

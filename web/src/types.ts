@@ -15,6 +15,7 @@ export type KindList = Schemas['KindList'];
 export type Kind = Schemas['Kind'];
 export type Presets = Schemas['Presets'];
 export type WhoAmI = Schemas['WhoAmI'];
-export type ResultOf<K extends KindName> = Schemas[`${K}_result`];
+// The result schema of a kind (the document names it <kind>_result).
+export type ResultOf<K extends KindName> = `${K}_result` extends keyof Schemas ? Schemas[`${K}_result`] : never;
 export type JobResult = Schemas['JobResult'];
 export type JobRequest = Schemas['JobRequest'];

@@ -11,10 +11,10 @@ export type NnFkResult = ResultOf<'nn_fk'>;
 
 // The training curve, from the result once done or from the live report while training.
 export function trainingCurve(
-  job: { live?: { curve?: unknown } | null } | null,
+  job: { live?: unknown } | null,
   result: { training_curve?: unknown } | null,
 ): Aligned | null {
-  const t = result?.training_curve ?? job?.live?.curve;
+  const t = result?.training_curve ?? (job?.live as { curve?: unknown } | null | undefined)?.curve;
   if (!isTable(t) || !t.rows.length) return null;
   return [column(t, 'epoch') as number[], column(t, 'training_loss'), column(t, 'validation_loss')];
 }

@@ -1,7 +1,7 @@
 // prototype_compare: model vs measured per set point (thesis ch. 4).
 import { h, fmt } from '../dom';
 import { align, column, isNum, Table } from '../shape';
-import { plot, LINE_RED } from '../plot';
+import { plot, LINE_RED, type SeriesSpec } from '../plot';
 import type { ResultOf } from '../types';
 import type { KindView } from './registry';
 import { numOrNull, smallTable } from './common';
@@ -64,7 +64,7 @@ function views(r: PrototypeResult, id: string): HTMLElement[] {
       { x: v.measured.motor, y: v.measured[key] },
       { x: v.simulated.motor, y: v.simulated[key] },
     ];
-    const series: { label: string; width?: number; color?: string }[] = [
+    const series: SeriesSpec[] = [
       { label: 'model' },
       { label: 'measured', width: 0, color: LINE_RED, size: 10 },
       { label: 'model at set points', width: 0, color: '#1a7f37', size: 8 },

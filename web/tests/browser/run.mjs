@@ -113,6 +113,20 @@ async function seed() {
   };
 }
 
+// The committed OpenAPI snapshot (web/openapi.json, the source of src/openapi.d.ts) is the
+// document this server serves: an API change without a new snapshot fails here.
+await (async () => {
+  const served = await (await fetch(`${server.base}/openapi.json`)).json();
+  const snapshot = JSON.parse(readFileSync(join(webDir, 'openapi.json'), 'utf8'));
+  try {
+    assert.deepEqual(snapshot, served);
+    results.push('ok   web/openapi.json is the served document');
+  } catch {
+    failures++;
+    results.push('FAIL web/openapi.json differs from the served /openapi.json: run npm run snapshot, then npm run types');
+  }
+})();
+
 const ids = await seed();
 const chrome = await browser();
 
