@@ -123,7 +123,9 @@ await (async () => {
     results.push('ok   web/openapi.json is the served document');
   } catch {
     failures++;
-    results.push('FAIL web/openapi.json differs from the served /openapi.json: run npm run snapshot, then npm run types');
+    results.push(
+      'FAIL web/openapi.json differs from the served /openapi.json: run npm run snapshot, then npm run types',
+    );
   }
 })();
 
