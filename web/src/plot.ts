@@ -37,13 +37,11 @@ export interface PlotSpec {
 
 // The canvas's ticks: round values (axis.ts) labelled to their step's precision; the ticks
 // drawn are kept on the figure (data-x-ticks, data-y-ticks: [value, label] pairs) for the tests.
-function axisOpts(fig: HTMLElement, which: 'x' | 'y', log: boolean): Pick<uPlot.Axis, 'splits' | 'values'> {
+function axisOpts(fig: HTMLElement, which: 'x' | 'y', log: boolean, px: number): Pick<uPlot.Axis, 'splits' | 'values'> {
   return {
-    splits: (u: uPlot, _axis: number, min: number, max: number) => {
-      if (log) return logTicks(min, max);
-      const px = which === 'x' ? u.bbox.width : u.bbox.height;
-      return niceTicks(min, max, tickCount(px / devicePixelRatio || (which === 'x' ? 560 : 230), which === 'x'));
-    },
+    // px: the axis' length (uPlot's box is not laid out yet when it first asks for splits).
+    splits: (_u: uPlot, _axis: number, min: number, max: number) =>
+      log ? logTicks(min, max) : niceTicks(min, max, tickCount(px, which === 'x')),
     values: (_u: uPlot, splits: number[]) => {
       const labels = tickLabels(splits, log);
       fig.dataset[`${which}Ticks`] = JSON.stringify(splits.map((v, i) => [v, labels[i]]));
@@ -126,13 +124,18 @@ export function plot(spec: PlotSpec): HTMLElement {
             },
     },
     axes: [
-      { label: spec.xLabel, stroke: '#24292f', grid: { stroke: '#eaeef2' }, ...axisOpts(fig, 'x', !!spec.xLog) },
+      {
+        label: spec.xLabel,
+        stroke: '#24292f',
+        grid: { stroke: '#eaeef2' },
+        ...axisOpts(fig, 'x', !!spec.xLog, (spec.width ?? 640) - 90),
+      },
       {
         label: spec.yLabel,
         stroke: '#24292f',
         grid: { stroke: '#eaeef2' },
         size: 70,
-        ...axisOpts(fig, 'y', !!spec.yLog),
+        ...axisOpts(fig, 'y', !!spec.yLog, (spec.height ?? 320) - 70),
       },
     ],
     series: [

@@ -35,21 +35,11 @@ export function missionCases(result: MissionResult): MissionCase[] {
 // the full plot (torque up to the largest tension's) squeezes every crossing into its bottom.
 export function crossingWindow(cases: MissionCase[]): { x: [number, number]; y: [number, number] } | null {
   const found = cases.map((c) => c.requiredTension).filter(isNum);
-  if (!found.length) return null;
-  const lo = Math.min(...found),
-    hi = Math.max(...found);
-  const span = Math.max(hi - lo, 0.25 * hi, 1e-9);
-  const x: [number, number] = [Math.max(0, lo - 0.6 * span), hi + 0.6 * span];
-  const ys: number[] = cases.map((c) => c.requiredTorque).filter(isNum);
-  for (const c of cases)
-    c.tension.forEach((t, i) => {
-      const q = c.torque[i];
-      if (isNum(t) && isNum(q) && t >= x[0] && t <= x[1]) ys.push(q);
-    });
-  const ylo = Math.min(...ys),
-    yhi = Math.max(...ys);
-  const pad = (yhi - ylo || Math.abs(yhi) || 1) * 0.15;
-  return { x, y: [Math.max(0, ylo - pad), yhi + pad] };
+  const required = cases.map((c) => c.requiredTorque).filter(isNum);
+  if (!found.length || !required.length) return null;
+  // Up to 1.25 × the largest tension found and 2.5 × the largest requirement: every crossing in
+  // the lower-left half, the curves leaving through the top.
+  return { x: [0, 1.25 * Math.max(...found)], y: [0, 2.5 * Math.max(...required)] };
 }
 
 export function missionTorquePlot(

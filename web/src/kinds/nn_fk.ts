@@ -41,7 +41,7 @@ function trainingPlot(job: Job | null, r: NnFkResult | null, id: string): HTMLEl
   return plot({
     title: 'Training curve',
     xLabel: 'epoch [-]',
-    yLabel: 'loss, standardised half-MSE (Eq 3.17) [-]',
+    yLabel: 'loss (half-MSE, Eq 3.17) [-]',
     file: `${id}-training`,
     series: [{ label: 'training_loss' }, { label: 'validation_loss' }],
     data,

@@ -287,7 +287,7 @@ await test('fk_poly page: data and fit per chosen output, residuals, R² tables'
 
 await test('nn_fk page: training curve and validation RMSE per output', async (ctx) => {
   const s = await signedIn(ctx, server.base, server.writer, `#/run/${ids.nn}`);
-  await drawn(s.page, 'Training curve', 'epoch [-]', 'loss, standardised half-MSE (Eq 3.17) [-]');
+  await drawn(s.page, 'Training curve', 'epoch [-]', 'loss (half-MSE, Eq 3.17) [-]');
   // The loss on a log axis, so the later epochs are not flat on zero.
   const svgs = await checkPlots(s.page, 'nn_fk', shots);
   assert.equal(svgs['Training curve'].dataset.yLog, 'true');
@@ -320,7 +320,7 @@ await test('nn_fk training curve is drawn live while the job trains', async (ctx
       60000,
     );
     const s = await signedIn(ctx, server.base, server.writer, `#/run/${long.id}`);
-    const fig = await drawn(s.page, 'Training curve', 'epoch [-]', 'loss, standardised half-MSE (Eq 3.17) [-]', 200);
+    const fig = await drawn(s.page, 'Training curve', 'epoch [-]', 'loss (half-MSE, Eq 3.17) [-]', 200);
     const epochOf = async () => Number(/Epoch (\d+) of 10000/.exec(await s.page.textContent('main'))?.[1]);
     const first = await epochOf();
     assert.ok(first > 0, 'live epoch shown');
