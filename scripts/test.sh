@@ -22,9 +22,9 @@ echo "== Contract: Spectral, Redocly, ajv strict, openapi-typescript + tsc --str
 (cd tools/contract && npm ci --no-audit --no-fund >/dev/null)
 node tools/contract/check.mjs build/cablessail
 stage_done "contract"
-echo "== Dashboard: npm ci, build, Vitest, browser tests in chromium (web/)"
-(cd web && npm ci --no-audit --no-fund >/dev/null && npm run build >/dev/null && npx vitest run \
-   && node tests/browser/run.mjs ../build/cablessail)
+echo "== Dashboard: npm ci, prettier --check, types + tsc --strict, vite build, Vitest, browser tests in chromium (web/)"
+(cd web && npm ci --no-audit --no-fund >/dev/null && npm run format:check && npm run typecheck \
+   && npx vite build >/dev/null && npx vitest run && node tests/browser/run.mjs ../build/cablessail)
 stage_done "dashboard"
 echo "== Sanitizers: one clang tree with ASan+UBSan and libFuzzer coverage (build-asan)"
 # The fuzz target and the test suite share the instrumented libraries, so the request path is
