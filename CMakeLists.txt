@@ -195,6 +195,10 @@ if(CABLESSAIL_BUILD_TESTS)
     add_test(NAME openapi_routes
              COMMAND ${Python3_EXECUTABLE} -m unittest -v test_openapi_routes
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
+    # docs/design.md's layout rules: file and function lengths, include directions.
+    add_test(NAME layout_rules
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/layout/check_layout.py
+                     ${CMAKE_SOURCE_DIR})
     add_test(NAME docs_commands
              COMMAND ${Python3_EXECUTABLE} -m unittest -v test_docs_commands
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
