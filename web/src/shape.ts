@@ -19,6 +19,11 @@ export function isTable(v: unknown): v is Table {
   return Array.isArray(t.columns) && Array.isArray(t.rows) && t.columns.every((c) => typeof c === 'string');
 }
 
+// A table the document types with optional parts, as a whole table.
+export function asTable(t: { columns?: string[]; rows?: Cell[][] } | null | undefined): Table {
+  return { columns: t?.columns ?? [], rows: t?.rows ?? [] };
+}
+
 // One column of a table as numbers (booleans as 0/1, everything else null).
 export function column(t: Table, name: string): (number | null)[] {
   const i = t.columns.indexOf(name);

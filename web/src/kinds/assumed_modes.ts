@@ -1,6 +1,6 @@
 // assumed_modes: the tip transient with its fitted envelope, and the equilibrium against statics.
 import { h, fmt } from '../dom';
-import { column, isNum, Table } from '../shape';
+import { asTable, column, isNum } from '../shape';
 import { plot, LINE_RED } from '../plot';
 import type { ResultOf } from '../types';
 import type { KindView } from './registry';
@@ -9,7 +9,7 @@ import { smallTable } from './common';
 export type AssumedModesResult = ResultOf<'assumed_modes'>;
 
 function views(r: AssumedModesResult, id: string): HTMLElement[] {
-  const t: Table = r.series;
+  const t = asTable(r.series);
   const statics = (r.statics_comparison ?? []).filter((c) => isNum(c.tip_deflection_m));
   const hlines = [
     { value: r.equilibrium_m, label: `assumed-modes equilibrium ${fmt(r.equilibrium_m)} m`, color: '#1a7f37' },
@@ -53,13 +53,15 @@ function views(r: AssumedModesResult, id: string): HTMLElement[] {
         'beam theory − statics [m]',
         'relative difference',
       ],
-      statics.map((c) => [
-        c.model,
-        c.tip_deflection_m,
-        c.assumed_modes_minus_statics_m,
-        c.beam_theory_minus_statics_m,
-        c.relative_difference,
-      ]),
+      statics.map((c) =>
+        [
+          c.model,
+          c.tip_deflection_m,
+          c.assumed_modes_minus_statics_m,
+          c.beam_theory_minus_statics_m,
+          c.relative_difference,
+        ].map((v) => v ?? null),
+      ),
       () => false,
       `beam theory ${fmt(r.beam_theory_m)} m, assumed modes ${fmt(r.equilibrium_m)} m`,
     ),
@@ -74,8 +76,8 @@ export const assumedModesView: KindView<AssumedModesResult> = {
       ? {
           xLabel: 'time [s]',
           yLabel: 'tip deflection [m]',
-          x: column(r.series, 'time_s'),
-          y: column(r.series, 'tip_m'),
+          x: column(asTable(r.series), 'time_s'),
+          y: column(asTable(r.series), 'tip_m'),
         }
       : null,
 };

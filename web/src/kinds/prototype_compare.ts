@@ -87,7 +87,7 @@ function views(r: PrototypeResult, id: string): HTMLElement[] {
       p.error?.torque_nm,
     ].map((c) => c ?? null),
   );
-  const d = r.disagreement ?? {};
+  const d: Partial<NonNullable<PrototypeResult['disagreement']>> = r.disagreement ?? {};
   return [
     over('tip', 'Tip deflection vs motor angle', 'tip deflection [m]'),
     over('torque', 'Motor torque vs motor angle', 'torque [N·m]'),

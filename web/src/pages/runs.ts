@@ -134,7 +134,9 @@ export async function runsPage(ctx: Ctx): Promise<HTMLElement> {
     status.textContent = `${list.items.length} run(s) on this page`;
     pager.replaceChildren(
       p.get('cursor') ? h('button', { type: 'button', onclick: () => history.back() }, '← Previous') : '',
-      list.next_cursor ? h('button', { type: 'button', onclick: () => apply(list.next_cursor) }, 'Next →') : '',
+      list.next_cursor
+        ? h('button', { type: 'button', onclick: () => apply(list.next_cursor ?? undefined) }, 'Next →')
+        : '',
     );
     clearTimeout(timer);
     if (list.items.some((j) => j.state === 'queued' || j.state === 'running'))

@@ -38,7 +38,7 @@ export async function sweepsPage(_ctx: Ctx): Promise<HTMLElement> {
             h('td', {}, h('a', { href: buildRoute('sweep', s.id) }, s.name || s.id)),
             h('td', {}, s.kind),
             h('td', {}, h('span', { class: `state ${s.state}` }, s.state), ` ${Math.round((s.progress ?? 0) * 100)} %`),
-            h('td', {}, fmt(s.points ?? s.counts?.total)),
+            h('td', {}, fmt(s.points)),
             h('td', {}, s.created_at),
           ),
         ),

@@ -78,13 +78,13 @@ describe('mission_check', () => {
   const r = example('mission_check.result.json');
   it('gives one torque curve per pitch/yaw case and marks the binding case', () => {
     const cases = missionCases(r);
-    expect(cases.map((c) => c.name)).toEqual(r.pitch_yaw.map((c: any) => c.case));
+    expect(cases.map((c) => c.name)).toEqual(r.pitch_yaw.map((c: { case: string }) => c.case));
     expect(cases.filter((c) => c.binding).map((c) => c.name)).toEqual([r.binding.pitch_yaw]);
     const bind = cases.find((c) => c.binding)!;
     expect(bind.requiredTension).toBeCloseTo(r.required_tension_n, 12);
     // margin x requirement is the torque drawn as the line
     expect(bind.requiredTorque).toBeCloseTo(
-      r.margin * r.pitch_yaw.find((c: any) => c.case === r.binding.pitch_yaw).requirement_nm,
+      r.margin * r.pitch_yaw.find((c: { case: string }) => c.case === r.binding.pitch_yaw).requirement_nm,
       12,
     );
     expect(bind.tension.length).toBe(r.pitch_yaw[0].curve.rows.length);
