@@ -17,8 +17,12 @@ namespace search = engine::search;
 // The value at `pointer` of a result, or null.
 json ValueAt(const json* result, const std::string& pointer) {
   if (result == nullptr) return nullptr;
-  const json::json_pointer p(pointer);
-  return result->contains(p) ? (*result)[p] : json(nullptr);
+  try {
+    const json::json_pointer p(pointer);
+    return result->contains(p) ? (*result)[p] : json(nullptr);
+  } catch (const json::exception&) {
+    return nullptr;  // a pointer through a value of another shape: missing
+  }
 }
 
 std::string ColumnName(const DesignProblem& p, int evaluation, const std::string& pointer) {

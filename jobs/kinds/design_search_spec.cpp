@@ -345,8 +345,12 @@ void CheckPaths(const DesignProblem& p, FieldErrors& errors) {
     for (size_t i = 0; i < p.variables.size(); ++i) {
       const std::string& path = p.variables[i].paths[e];
       if (path.empty()) continue;
-      const json* kept =
-          n->contains(json::json_pointer(path)) ? &(*n)[json::json_pointer(path)] : nullptr;
+      const json* kept = nullptr;
+      try {
+        const json::json_pointer ptr(path);
+        if (n->contains(ptr)) kept = &(*n)[ptr];
+      } catch (const json::exception&) {
+      }
       if (kept == nullptr || !kept->is_number() ||
           CanonicalValue(*kept) != CanonicalValue(spec[json::json_pointer(path)]))
         errors.push_back(

@@ -34,6 +34,11 @@ const std::map<std::string, json> kMinimalSpecs = {
       {"optimizer", "sgd"},
       {"seed", 1}}},
     {"prototype_compare", {{"prototype", "polycarbonate_rod_3ft"}}},
+    {"design_search", json::parse(R"({"evaluate": [{"name": "b", "kind": "boom_statics",
+        "base": {"boom": {"preset": "solar_cruiser"}, "tendons": [{"tension_n": 10}]}}],
+      "variables": [{"name": "t", "path": "/tendons/0/tension_n", "min": 1, "max": 20}],
+      "constraints": [{"result": "/tip_deflection_m", "max": 1}],
+      "goal": {"maximize": "t"}, "max_evaluations": 4})")},
 };
 
 const std::vector<json> kHostile = {-1,     0,        1e308, -1e308,        2.5,
@@ -96,7 +101,8 @@ bool AllFinite(const json& j) {
 // The accepted hostile specs of the fast kinds also run: they finish or fail with a reason, and
 // no non-finite number reaches the result (nlohmann would print it as null, hiding it).
 TEST(SpecRobustness, AcceptedHostileSpecsRunWithoutNaN) {
-  for (const std::string kind : {"poly_fit", "boom_statics", "tension_sweep", "motor_run"}) {
+  for (const std::string kind :
+       {"poly_fit", "boom_statics", "tension_sweep", "motor_run", "design_search"}) {
     const auto parsed =
         ParseJobRequest({{"kind", kind}, {"spec", kMinimalSpecs.at(kind)}}, BuiltinKinds());
     const auto& request = std::get<JobRequest>(parsed);
