@@ -45,3 +45,5 @@ void BM_SolarCruiserSmallestRadius(benchmark::State& state) {
 BENCHMARK(BM_SolarCruiserSmallestRadius)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+BENCHMARK_MAIN();

@@ -73,15 +73,18 @@ bool HasType(const json& node, const char* type) {
   return false;
 }
 
-// "" when `pointer` names a field of `schema` (numeric if asked), else why not.
+// "" when `pointer` names a field of `schema` (numeric if asked), else why not. `integer_only`
+// (if given) says whether the field takes integers only.
 std::string CheckPointer(const json& schema, const std::string& pointer, bool numeric,
-                         const std::string& what) {
+                         const std::string& what, bool* integer_only = nullptr) {
   const auto tokens = Tokens(pointer);
   if (!tokens || tokens->empty()) return "must be a JSON pointer (RFC 6901) starting with /";
   const json* node = NodeAt(schema, schema, *tokens, 0, 0);
   if (node == nullptr) return "is not a field of " + what;
   if (numeric && !HasType(*node, "number") && !HasType(*node, "integer"))
     return "is not a numeric field of " + what;
+  if (integer_only != nullptr)
+    *integer_only = HasType(*node, "integer") && !HasType(*node, "number");
   return "";
 }
 
@@ -316,10 +319,13 @@ void CheckPaths(const DesignProblem& p, FieldErrors& errors) {
       if (var.paths[e].empty()) continue;
       const std::string at =
           At("/variables", i) + (var.per_evaluation ? "/paths/" + def.name : "/path");
+      bool integer_only = false;
       const std::string why = CheckPointer(def.kind->spec_schema().schema(), var.paths[e], true,
-                                           def.kind->name() + " specs");
-      if (!why.empty()) {
-        errors.push_back({at, why});
+                                           def.kind->name() + " specs", &integer_only);
+      if (!why.empty() || (integer_only && !var.v.integer)) {
+        errors.push_back({at, why.empty() ? "is an integer field of " + def.kind->name() +
+                                                " specs: set integer: true"
+                                          : why});
         patched = false;
         continue;
       }

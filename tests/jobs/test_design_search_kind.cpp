@@ -72,6 +72,11 @@ TEST(DesignSearchKind, RejectsBadInputNamingTheField) {
                goal + "}");
   EXPECT_EQ(e["/spec/variables/0/path"], "is not a field of mission_check specs");
   e = ErrorsOf(std::string(R"({"evaluate": [)") + kSc +
+               R"(], "variables": [{"name": "n", "path": "/elements", "min": 10, "max": 600}], )" +
+               R"("goal": {"minimize": "n"}})");
+  EXPECT_EQ(e["/spec/variables/0/path"],
+            "is an integer field of mission_check specs: set integer: true");
+  e = ErrorsOf(std::string(R"({"evaluate": [)") + kSc +
                R"(], "variables": [{"name": "r", "path": "/spacecraft/boom/cable_radius_m",
                   "min": 0.05, "max": 0.05}], )" +
                goal + "}");
