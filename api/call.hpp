@@ -2,8 +2,6 @@
 // that takes one) the JSON body, plus the few things every handler shares (ApiContext).
 #pragma once
 
-#include <httplib.h>
-
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -11,6 +9,10 @@
 #include "api/http_api.hpp"
 #include "jobs/core/principal.hpp"
 #include "jobs/queue/service.hpp"
+
+// After the jobs headers: httplib.h includes <resolv.h>, whose `_res` macro breaks Eigen's headers
+// read after it.
+#include <httplib.h>
 
 namespace cablessail::api {
 

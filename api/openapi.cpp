@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "api/http_api.hpp"
+#include "api/job_json.hpp"
 #include "api/openapi_parts.hpp"
 #include "jobs/core/kind.hpp"
 

@@ -2,7 +2,9 @@
 // api/sweep_json.cpp and jobs/sweep/sweep.cpp) and the team routes (AddTeamRoutes). The bounds are
 // the ones jobs/sweep/sweep.cpp enforces; tests/contract/test_openapi_routes.py checks that every
 // route the router answers is here.
+#include "api/job_json.hpp"
 #include "api/openapi_parts.hpp"
+#include "jobs/core/job_state.hpp"
 #include "jobs/sweep/sweep.hpp"
 
 namespace cablessail::api::openapi {
