@@ -22,7 +22,7 @@ std::map<std::string, std::string> ErrorsOf(const std::string& spec) {
                                 BuiltinKinds());
   std::map<std::string, std::string> out;
   if (auto* p = std::get_if<Problem>(&parsed)) {
-    EXPECT_EQ(HttpStatus(p->code), 422);
+    EXPECT_EQ(StoredStatus(p->code), 422);
     for (const auto& e : p->errors) out[e.path] = e.message;
   }
   return out;
