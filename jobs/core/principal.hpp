@@ -48,7 +48,7 @@ struct Principal {
   }
 };
 
-// An API token as the store keeps it (the hash, never the secret); auth/ makes and checks them.
+// A stored API token: its SHA-256 (never the secret), whose it is and its role by name.
 struct TokenRecord {
   std::string id, hash, user, project, role, created_at;
   std::optional<std::string> revoked_at;

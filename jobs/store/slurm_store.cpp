@@ -2,15 +2,12 @@
 
 #include <map>
 
-#include <nlohmann/json.hpp>
-
+#include "jobs/core/problem.hpp"
 #include "jobs/store/queue.hpp"
 #include "jobs/store/store_rows.hpp"
 
 namespace cablessail::jobs {
 namespace {
-
-using nlohmann::json;
 
 constexpr double kNeverExpires = 9e15;  // seconds since 1970: Slurm tracks these rows, not leases
 
