@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include "jobs/core/problem.hpp"
-#include "jobs/slurm/slurm_files.hpp"
 #include "jobs/slurm/slurm_process.hpp"
 #include "jobs/sweep/sweep.hpp"
 

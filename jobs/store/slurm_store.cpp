@@ -10,8 +10,6 @@
 namespace cablessail::jobs {
 namespace {
 
-using nlohmann::json;
-
 constexpr double kNeverExpires = 9e15;  // seconds since 1970: Slurm tracks these rows, not leases
 
 std::string ProblemText(const std::string& type, const std::string& detail,
