@@ -2,8 +2,7 @@
 
 #include <map>
 
-#include <nlohmann/json.hpp>
-
+#include "jobs/core/problem.hpp"
 #include "jobs/store/queue.hpp"
 #include "jobs/store/store_rows.hpp"
 
