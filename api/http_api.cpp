@@ -17,6 +17,7 @@
 #include "api/result_stream.hpp"
 #include "api/static_assets.hpp"
 #include "api/sweep_json.hpp"
+#include "jobs/auth/auth.hpp"
 #include "jobs/core/canonical.hpp"
 #include "jobs/results/compare.hpp"
 #include "jobs/kinds/presets.hpp"

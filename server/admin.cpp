@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "jobs/auth/auth.hpp"
 #include "jobs/store/store.hpp"
 
 namespace cablessail::server {

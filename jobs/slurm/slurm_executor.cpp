@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "jobs/core/problem.hpp"
+#include "jobs/slurm/slurm_files.hpp"
 #include "jobs/slurm/slurm_process.hpp"
 #include "jobs/sweep/sweep.hpp"
 

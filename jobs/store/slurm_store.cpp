@@ -1,11 +1,14 @@
 #include "jobs/store/slurm_store.hpp"
 
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "jobs/store/store_rows.hpp"
 
 namespace cablessail::jobs {
 namespace {
+
+using nlohmann::json;
 
 constexpr double kNeverExpires = 9e15;  // seconds since 1970: Slurm tracks these rows, not leases
 
