@@ -1,5 +1,6 @@
 // Kinds boom_statics and tension_sweep: the boom statics models of engine/boom for one load case,
-// or for one tendon's tension swept over a range (warm-started continuation, ascending tension).
+// or for one tendon's tension swept over a range per model and cable radius
+// (engine::boom::SweepTensionGrid: warm-started continuation, ascending tension).
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -129,85 +130,66 @@ class TensionSweepKind final : public JobKind {
   }
 
   json DoRun(const json& spec, const RunContext& context) const override {
-    const auto base = BoomFromJson(spec["boom"]);
-    auto tensions = RangePoints(spec["tension_n"]);
-    std::sort(tensions.begin(), tensions.end());
-    std::vector<double> radii;
-    if (spec.contains("cable_radii_m")) {
-      radii = spec["cable_radii_m"].get<std::vector<double>>();
-    } else {
-      radii = {base.cable_radius_m};
-    }
-    const json columns = {"tension_n",
-                          "cable_displacement_m",
-                          "tip_deflection_m",
-                          "x1_m",
-                          "x2_m",
-                          "x3_m",
-                          "qw",
-                          "qx",
-                          "qy",
-                          "qz",
-                          "converged"};
-    const double total =
-        static_cast<double>(spec["models"].size() * radii.size() * tensions.size());
-    double done = 0;
-    int all_converged = 0;
+    boom::TensionGridSpec grid;
+    grid.boom = BoomFromJson(spec["boom"]);
+    grid.tendon = TendonFromJson(spec["tendon"]);
+    for (const auto& model : spec["models"]) grid.models.push_back(ModelFromJson(model));
+    if (spec.contains("cable_radii_m"))
+      grid.cable_radii_m = spec["cable_radii_m"].get<std::vector<double>>();
+    grid.tensions_n = RangePoints(spec["tension_n"]);
+    const auto result = boom::SweepTensionGrid(grid, [&](const boom::TensionGridProgress& p) {
+      if (!context.progress(static_cast<double>(p.done) / static_cast<double>(p.total)))
+        return false;
+      context.report("sweep", {{"points_done", p.done},
+                               {"points", p.total},
+                               {"model", spec["models"][p.model]},
+                               {"cable_radius_m", p.cable_radius_m}});
+      return true;
+    });
     json sweeps = json::array();
-    for (const auto& model_name : spec["models"]) {
-      const auto model = ModelFromJson(model_name);
-      for (double radius : radii) {
-        auto boom_spec = base;
-        boom_spec.cable_radius_m = radius;
-        boom::StaticsLoad load;
-        load.tendons.push_back(TendonFromJson(spec["tendon"]));
-        json rows = json::array();
-        int converged = 0;
-        json first_failure = nullptr;
-        boom::SweepTension(boom_spec, load, 0, tensions, model, {},
-                           [&](std::size_t i, const boom::StaticsResult& result) {
-                             const double tension = tensions[i];
-                             if (result.verdict.converged) {
-                               ++converged;
-                               const auto pose = result.tip.AsPoseVector();
-                               rows.push_back({tension, result.tendon_displacement_m[0],
-                                               result.tip_deflection_m, pose[0], pose[1], pose[2],
-                                               pose[3], pose[4], pose[5], pose[6], true});
-                             } else {
-                               // No NaN leaves the server: an unconverged point is a row of nulls
-                               // with its verdict.
-                               if (first_failure.is_null()) {
-                                 std::ostringstream m;
-                                 m << "at " << tension << " N: " << result.verdict.message;
-                                 first_failure = m.str();
-                               }
-                               json row = json::array({tension});
-                               for (int k = 0; k < 9; ++k) row.push_back(nullptr);
-                               row.push_back(false);
-                               rows.push_back(row);
-                             }
-                             if (!context.progress(++done / total)) throw engine::Cancelled{};
-                             context.report("sweep", {{"points_done", static_cast<long>(done)},
-                                                      {"points", static_cast<long>(total)},
-                                                      {"model", model_name},
-                                                      {"cable_radius_m", radius}});
-                             return true;
-                           });
-        all_converged += converged;
-        sweeps.push_back({{"model", model_name},
-                          {"cable_radius_m", radius},
-                          {"table", {{"columns", columns}, {"rows", rows}}},
-                          {"converged_points", converged},
-                          {"points", tensions.size()},
-                          {"first_failure", first_failure}});
+    for (const auto& sweep : result.sweeps) sweeps.push_back(SweepJson(spec, sweep));
+    std::ostringstream summary;
+    summary << sweeps.size() << " sweep(s) of " << result.tensions_n.size() << " points from "
+            << spec["tension_n"]["from"].get<double>() << " to "
+            << spec["tension_n"]["to"].get<double>() << " N; " << result.converged_points << " of "
+            << result.total_points << " points converged";
+    return {{"sweeps", sweeps}, {"summary", summary.str()}};
+  }
+
+ private:
+  // One model x radius sweep as a table; an unconverged point is a row of nulls with its
+  // verdict (no NaN leaves the server).
+  static json SweepJson(const json& spec, const boom::TensionGridSweep& sweep) {
+    static const json columns = {"tension_n",
+                                 "cable_displacement_m",
+                                 "tip_deflection_m",
+                                 "x1_m",
+                                 "x2_m",
+                                 "x3_m",
+                                 "qw",
+                                 "qx",
+                                 "qy",
+                                 "qz",
+                                 "converged"};
+    json rows = json::array();
+    for (const auto& p : sweep.points) {
+      if (p.converged) {
+        const auto& q = p.pose;
+        rows.push_back({p.tension_n, p.cable_displacement_m, p.tip_deflection_m, q[0], q[1], q[2],
+                        q[3], q[4], q[5], q[6], true});
+      } else {
+        json row = json::array({p.tension_n});
+        for (int k = 0; k < 9; ++k) row.push_back(nullptr);
+        row.push_back(false);
+        rows.push_back(row);
       }
     }
-    std::ostringstream summary;
-    summary << sweeps.size() << " sweep(s) of " << tensions.size() << " points from "
-            << spec["tension_n"]["from"].get<double>() << " to "
-            << spec["tension_n"]["to"].get<double>() << " N; " << all_converged << " of "
-            << static_cast<long>(total) << " points converged";
-    return {{"sweeps", sweeps}, {"summary", summary.str()}};
+    return {{"model", spec["models"][sweep.model]},
+            {"cable_radius_m", sweep.cable_radius_m},
+            {"table", {{"columns", columns}, {"rows", rows}}},
+            {"converged_points", sweep.converged_points},
+            {"points", sweep.points.size()},
+            {"first_failure", sweep.first_failure ? json(*sweep.first_failure) : json(nullptr)}};
   }
 };
 
