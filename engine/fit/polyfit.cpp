@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 namespace cablessail::engine {
@@ -116,6 +117,44 @@ std::optional<PolyFit> FitPolynomial(std::span<const double> x, std::span<const 
   }
   fit.rmse_fit = std::sqrt(ss_res / static_cast<double>(n));
   return fit;
+}
+
+double PolyFitBic(const PolyFit& fit, std::size_t points) {
+  const double n = static_cast<double>(points);
+  const double rss = std::max(fit.rmse_fit * fit.rmse_fit * n, kBicRssFloor * n);
+  return n * std::log(rss / n) + (fit.order + 1) * std::log(n);
+}
+
+OrderSelection SelectPolynomialOrder(std::span<const double> x, std::span<const double> y,
+                                     std::span<const int> orders,
+                                     std::span<const double> validation_x,
+                                     std::span<const double> validation_y, FieldErrors& errors,
+                                     const std::function<bool()>& on_fit) {
+  OrderSelection out;
+  const bool has_validation = !validation_x.empty();
+  double best_score = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < orders.size(); ++i) {
+    auto fit = FitPolynomial(x, y, orders[i], errors);
+    if (!fit) {
+      out.failed = i;
+      return out;
+    }
+    double score;
+    if (has_validation) {
+      const double rmse = RootMeanSquareError(fit->coefficients, validation_x, validation_y);
+      fit->rmse_validation = rmse;
+      score = rmse;
+    } else {
+      score = PolyFitBic(*fit, x.size());
+    }
+    if (score < best_score) {
+      best_score = score;
+      out.best_order = orders[i];
+    }
+    out.fits.push_back(std::move(*fit));
+    if (on_fit && !on_fit()) throw Cancelled{};
+  }
+  return out;
 }
 
 }  // namespace cablessail::engine

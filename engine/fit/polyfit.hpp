@@ -6,6 +6,7 @@
 //   RMSE = sqrt(mean((y − p(x))²)).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -41,5 +42,29 @@ double EvaluatePolynomial(std::span<const double> coefficients, double x);
 
 double RootMeanSquareError(std::span<const double> coefficients, std::span<const double> x,
                            std::span<const double> y);
+
+// The poly_fit kind's order selection: one series fitted at each of `orders`, the best order
+// the lowest validation RMSE when validation data is given, otherwise the lowest Bayesian
+// information criterion on the fit data (Schwarz 1978, for Gaussian residuals):
+//   BIC = n ln(RSS / n) + (k + 1) ln n,  k the order, RSS = n rmse^2,
+// with RSS floored at kBicRssFloor n so that data a polynomial fits exactly stays finite.
+inline constexpr double kBicRssFloor = 1e-300;
+inline constexpr const char* kBicRule = "lowest BIC on the fit data: n*ln(RSS/n) + (k+1)*ln(n)";
+inline constexpr const char* kValidationRule = "lowest RMSE on the validation data";
+
+double PolyFitBic(const PolyFit& fit, std::size_t points);
+
+struct OrderSelection {
+  std::vector<PolyFit> fits;  // in the order of `orders`; rmse_validation set with validation
+  int best_order = -1;
+  std::optional<std::size_t> failed;  // the index into `orders` whose fit failed (`errors` say why)
+};
+// validation_x empty: no validation data. on_fit is called after each fit and returns false to
+// stop (Cancelled is thrown).
+OrderSelection SelectPolynomialOrder(std::span<const double> x, std::span<const double> y,
+                                     std::span<const int> orders,
+                                     std::span<const double> validation_x,
+                                     std::span<const double> validation_y, FieldErrors& errors,
+                                     const std::function<bool()>& on_fit = {});
 
 }  // namespace cablessail::engine

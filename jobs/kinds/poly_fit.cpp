@@ -1,8 +1,6 @@
-// Kind poly_fit (thesis §3.2): least-squares polynomial fits of named series against x.
-// Best order: lowest validation RMSE when validation data is given; otherwise lowest BIC on the
-// fit data, n·ln(RSS/n) + (k+1)·ln(n), with RSS floored at 1e-300·n so exact data stays finite.
-#include <cmath>
-#include <limits>
+// Kind poly_fit (thesis §3.2): least-squares polynomial fits of named series against x, and the
+// best order of each (engine::SelectPolynomialOrder, engine/fit/polyfit.hpp: lowest validation
+// RMSE when validation data is given, otherwise lowest BIC on the fit data).
 #include <set>
 
 #include "engine/fit/polyfit.hpp"
@@ -72,53 +70,35 @@ class PolyFitKind final : public JobKind {
     const bool has_validation = spec.contains("validation");
     std::vector<double> vx;
     if (has_validation) vx = spec["validation"]["x"].get<std::vector<double>>();
+    const auto orders = spec["orders"].get<std::vector<int>>();
     json fits = json::array(), best = json::object();
-    const auto& orders = spec["orders"];
     const double total = static_cast<double>(spec["y"].size() * orders.size());
     int done = 0;
     for (auto it = spec["y"].begin(); it != spec["y"].end(); ++it) {
       const auto y = it.value().get<std::vector<double>>();
       std::vector<double> vy;
       if (has_validation) vy = spec["validation"]["y"][it.key()].get<std::vector<double>>();
-      double best_score = std::numeric_limits<double>::infinity();
-      int best_order = -1;
-      for (const auto& order_json : orders) {
-        const int order = order_json.get<int>();
-        FieldErrors errors;
-        auto fit = engine::FitPolynomial(x, y, order, errors);
-        if (!fit) {
-          throw JobFailure{"invalid_spec", "fit of " + it.key() + " at order " +
-                                               std::to_string(order) + ": " + errors[0].message};
-        }
-        json entry = {{"y", it.key()},
-                      {"order", order},
-                      {"coefficients", fit->coefficients},
-                      {"r2", fit->r2},
-                      {"rmse_fit", fit->rmse_fit},
-                      {"rmse_validation", nullptr},
-                      {"condition_number", fit->condition_number}};
-        double score;
-        if (has_validation) {
-          const double rmse = engine::RootMeanSquareError(fit->coefficients, vx, vy);
-          entry["rmse_validation"] = rmse;
-          score = rmse;
-        } else {
-          const double n = static_cast<double>(x.size());
-          const double rss = std::max(fit->rmse_fit * fit->rmse_fit * n, 1e-300 * n);
-          score = n * std::log(rss / n) + (order + 1) * std::log(n);
-        }
-        if (score < best_score) {
-          best_score = score;
-          best_order = order;
-        }
-        fits.push_back(std::move(entry));
-        if (!context.progress(++done / total)) throw engine::Cancelled{};
+      FieldErrors errors;
+      const auto selection = engine::SelectPolynomialOrder(
+          x, y, orders, vx, vy, errors, [&] { return context.progress(++done / total); });
+      if (selection.failed) {
+        throw JobFailure{"invalid_spec", "fit of " + it.key() + " at order " +
+                                             std::to_string(orders[*selection.failed]) + ": " +
+                                             errors[0].message};
       }
-      best[it.key()] = best_order;
+      for (const auto& fit : selection.fits) {
+        fits.push_back(
+            {{"y", it.key()},
+             {"order", fit.order},
+             {"coefficients", fit.coefficients},
+             {"r2", fit.r2},
+             {"rmse_fit", fit.rmse_fit},
+             {"rmse_validation", fit.rmse_validation ? json(*fit.rmse_validation) : json(nullptr)},
+             {"condition_number", fit.condition_number}});
+      }
+      best[it.key()] = selection.best_order;
     }
-    const std::string rule = has_validation
-                                 ? "lowest RMSE on the validation data"
-                                 : "lowest BIC on the fit data: n*ln(RSS/n) + (k+1)*ln(n)";
+    const std::string rule = has_validation ? engine::kValidationRule : engine::kBicRule;
     std::string summary = std::to_string(fits.size()) + " fits of " +
                           std::to_string(spec["y"].size()) + " series on " +
                           std::to_string(x.size()) + " points; best order";
