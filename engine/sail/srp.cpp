@@ -125,4 +125,6 @@ FieldErrors SrpModel::Validate() const {
   return errors;
 }
 
+Reflectances SpecularDiffuseFromFilm(double r, double s) { return {r * s, r * (1.0 - s)}; }
+
 }  // namespace cablessail::engine::sail

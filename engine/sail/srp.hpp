@@ -47,6 +47,14 @@ struct Film {
 const std::vector<Film>& FilmPresets();
 const Film* FindFilm(std::string_view name);
 
+// The specular/diffuse model's reflectances (Eq 2.7-2.8) taken from a film: of the fraction r it
+// reflects, the fraction s specularly (McInnes' notation, as Eq 2.9), so rho_s = r s and
+// rho_d = r (1 - s); the mission check's defaults for rho_specular and rho_diffuse.
+struct Reflectances {
+  double specular = 0.0, diffuse = 0.0;
+};
+Reflectances SpecularDiffuseFromFilm(double r, double s);
+
 enum class SrpModelKind { kIdeal, kSpecularDiffuse, kOptical };
 std::string_view SrpModelName(SrpModelKind kind);  // "ideal", "specular_diffuse", "optical"
 

@@ -129,6 +129,148 @@ json CurveToJson(const mission::Curve& c) {
   return {{"columns", c.columns}, {"rows", rows}};
 }
 
+// A boom length given beside the sail area must be the one Eq 2.3 gives, to rounding.
+constexpr double kBoomLengthMatchM = 1e-9;
+
+// Spacecraft: preset name or object (optionally on a preset) -> explicit object `craft`, `raw`
+// the spec's own; false on an unknown preset.
+bool ExpandSpacecraft(const json& spec, json& raw, json& craft,
+                      const mission::SpacecraftPreset*& preset, FieldErrors& errors) {
+  raw = spec["spacecraft"];
+  if (raw.is_string()) raw = json{{"preset", raw}};
+  craft = json::object();
+  if (raw.contains("preset")) {
+    preset = mission::FindSpacecraft(raw["preset"].get<std::string>());
+    if (preset == nullptr) {
+      errors.push_back({spec["spacecraft"].is_string() ? "/spacecraft" : "/spacecraft/preset",
+                        "unknown spacecraft '" + raw["preset"].get<std::string>() +
+                            "': must be one of " + PresetNames() + " or an object"});
+      return false;
+    }
+    craft = {{"preset", preset->name},
+             {"source", preset->source},
+             {"sail_area_m2", preset->sail_area_m2},
+             {"boom", {{"preset", preset->boom_preset}}},
+             {"film", preset->film},
+             {"spreader_length_m", preset->spreader_length_m}};
+  }
+  for (auto it = raw.begin(); it != raw.end(); ++it) {
+    if (it.key() == "preset") continue;
+    // A boom given on a spacecraft preset overrides fields of the preset's boom (so a sweep can
+    // vary /spacecraft/boom/cable_radius_m of either craft), unless it names its own preset.
+    if (it.key() == "boom" && craft.contains("boom") && it.value().is_object() &&
+        !it.value().contains("preset")) {
+      craft["boom"].update(it.value());
+      continue;
+    }
+    craft[it.key()] = it.value();
+  }
+  if (!craft.contains("boom")) errors.push_back({"/spacecraft/boom", "is required (no preset)"});
+  if (!craft.contains("spreader_length_m"))
+    errors.push_back({"/spacecraft/spreader_length_m", "is required (no preset)"});
+  if (!craft.contains("film")) craft["film"] = "nea_scout_cp1";
+  return true;
+}
+
+// The boom's length by the boom_length rule (Eq 2.3 from the sail area, or given), the boom
+// normalised, the area from the length (Eq 2.3 inverted) when only the length is given; false
+// on errors.
+bool ResolveBoomLength(const json& spec, const json& raw, json& craft, FieldErrors& errors) {
+  const std::string rule = spec["boom_length"];
+  const bool boom_length_given_in_spec = raw.contains("boom") && raw["boom"].contains("length_m");
+  if (rule == "given") {
+    if (!craft.contains("boom") ||
+        (!craft["boom"].contains("length_m") && !craft["boom"].contains("preset")))
+      errors.push_back({"/spacecraft/boom/length_m", "is required when boom_length is 'given'"});
+  } else {
+    if (!craft.contains("sail_area_m2"))
+      errors.push_back(
+          {"/spacecraft/sail_area_m2", "is required when boom_length is '" + rule + "' (Eq 2.3)"});
+    if (boom_length_given_in_spec && craft.contains("sail_area_m2") &&
+        craft["sail_area_m2"].is_number() && craft["sail_area_m2"].get<double>() > 0 &&
+        std::abs(raw["boom"]["length_m"].get<double>() -
+                 mission::BoomLengthFromArea(craft["sail_area_m2"], rule == "rounded")) >
+            kBoomLengthMatchM)
+      errors.push_back({"/spacecraft/boom/length_m",
+                        "differs from the length Eq 2.3 gives for sail_area_m2 with boom_length "
+                        "'" +
+                            rule + "': drop it or set boom_length to 'given'"});
+  }
+  if (!errors.empty()) return false;
+  // A boom without length_m takes it from the area (Eq 2.3) before it is normalised, so that
+  // "sail_area_m2 without length_m" is complete, as the length_m check above asks.
+  if (rule != "given" && craft["boom"].is_object() && !craft["boom"].contains("length_m") &&
+      craft["sail_area_m2"].is_number() && craft["sail_area_m2"].get<double>() > 0)
+    craft["boom"]["length_m"] =
+        mission::BoomLengthFromArea(craft["sail_area_m2"], rule == "rounded");
+  FieldErrors boom_errors;
+  NormalizeBoomJson(craft["boom"], "/spacecraft/boom", boom_errors);
+  errors.insert(errors.end(), boom_errors.begin(), boom_errors.end());
+  if (!errors.empty()) return false;
+  if (rule != "given") {
+    const double area = craft["sail_area_m2"];
+    if (area > 0) craft["boom"]["length_m"] = mission::BoomLengthFromArea(area, rule == "rounded");
+  } else if (!craft.contains("sail_area_m2")) {
+    const double l = craft["boom"]["length_m"];
+    craft["sail_area_m2"] = mission::SailAreaFromBoomLength(l);
+  }
+  return true;
+}
+
+// The film (the top-level one overrides the spacecraft's) and the specular/diffuse
+// reflectances' defaults from it; `craft` becomes /spacecraft. False on errors.
+bool NormalizeFilmAndReflectances(json& spec, json& craft, FieldErrors& errors) {
+  // Film: the top-level film overrides the spacecraft's.
+  if (spec.contains("film")) {
+    if (!NormalizeFilm(spec["film"], "/film", errors)) return false;
+    craft.erase("film");
+  } else {
+    if (!NormalizeFilm(craft["film"], "/spacecraft/film", errors)) return false;
+    spec["film"] = craft["film"];
+    craft.erase("film");
+  }
+  spec["spacecraft"] = craft;
+  if (spec["srp_model"] == "specular_diffuse") {
+    // Defaults from the film (engine/sail/srp.hpp, SpecularDiffuseFromFilm).
+    const auto rho = sail::SpecularDiffuseFromFilm(spec["film"]["r"], spec["film"]["s"]);
+    if (!spec.contains("rho_specular")) spec["rho_specular"] = rho.specular;
+    if (!spec.contains("rho_diffuse")) spec["rho_diffuse"] = rho.diffuse;
+  }
+  return true;
+}
+
+// Requirements: a named set (for the preset spacecraft) or a table; false on errors.
+bool ExpandRequirements(json& spec, const mission::SpacecraftPreset* preset, FieldErrors& errors) {
+  json& req = spec["requirements"];
+  if (req.is_string()) {
+    const std::string name = req;
+    if (preset == nullptr) {
+      errors.push_back({"/requirements", "the named sets (" + name +
+                                             ") are for solar_cruiser and solar_polar_imager; "
+                                             "a custom spacecraft needs {cases: [...]}"});
+      return false;
+    }
+    const auto set = mission::NamedRequirements(name, preset->name);
+    if (!set) {
+      errors.push_back({"/requirements", "unknown requirement set '" + name +
+                                             "': must be combined, envelope, sbir_2022, "
+                                             "ecf_2022 or an object {cases: [...]}"});
+      return false;
+    }
+    json cases = json::array();
+    for (const auto& c : set->cases)
+      cases.push_back({{"sia_deg", c.sia_deg},
+                       {"roll_torque_nm", c.roll_torque_nm},
+                       {"pitch_yaw_torque_nm", c.pitch_yaw_torque_nm},
+                       {"from", c.from}});
+    req = {{"name", set->name}, {"source", set->source}, {"cases", cases}};
+  } else {
+    if (!req.contains("name")) req["name"] = "custom";
+    if (!req.contains("source")) req["source"] = "given in the spec";
+  }
+  return true;
+}
+
 // How a case's root was found: on the curve's interpolant, by Brent on the model, or not at all.
 json RootFindingName(bool reachable, bool interpolated) {
   if (interpolated) return "interpolated";
@@ -145,123 +287,12 @@ class MissionCheckKind final : public JobKind {
 
  protected:
   void DoNormalize(json& spec, FieldErrors& errors) const override {
-    // Spacecraft: preset name or object (optionally on a preset) -> explicit object.
-    json raw = spec["spacecraft"];
-    if (raw.is_string()) raw = json{{"preset", raw}};
-    json craft = json::object();
+    json raw, craft;
     const mission::SpacecraftPreset* preset = nullptr;
-    if (raw.contains("preset")) {
-      preset = mission::FindSpacecraft(raw["preset"].get<std::string>());
-      if (preset == nullptr) {
-        errors.push_back({spec["spacecraft"].is_string() ? "/spacecraft" : "/spacecraft/preset",
-                          "unknown spacecraft '" + raw["preset"].get<std::string>() +
-                              "': must be one of " + PresetNames() + " or an object"});
-        return;
-      }
-      craft = {{"preset", preset->name},
-               {"source", preset->source},
-               {"sail_area_m2", preset->sail_area_m2},
-               {"boom", {{"preset", preset->boom_preset}}},
-               {"film", preset->film},
-               {"spreader_length_m", preset->spreader_length_m}};
-    }
-    const bool boom_length_given_in_spec = raw.contains("boom") && raw["boom"].contains("length_m");
-    for (auto it = raw.begin(); it != raw.end(); ++it) {
-      if (it.key() == "preset") continue;
-      // A boom given on a spacecraft preset overrides fields of the preset's boom (so a sweep can
-      // vary /spacecraft/boom/cable_radius_m of either craft), unless it names its own preset.
-      if (it.key() == "boom" && craft.contains("boom") && it.value().is_object() &&
-          !it.value().contains("preset")) {
-        craft["boom"].update(it.value());
-        continue;
-      }
-      craft[it.key()] = it.value();
-    }
-    if (!craft.contains("boom")) errors.push_back({"/spacecraft/boom", "is required (no preset)"});
-    if (!craft.contains("spreader_length_m"))
-      errors.push_back({"/spacecraft/spreader_length_m", "is required (no preset)"});
-    if (!craft.contains("film")) craft["film"] = "nea_scout_cp1";
-    const std::string rule = spec["boom_length"];
-    if (rule == "given") {
-      if (!craft.contains("boom") ||
-          (!craft["boom"].contains("length_m") && !craft["boom"].contains("preset")))
-        errors.push_back({"/spacecraft/boom/length_m", "is required when boom_length is 'given'"});
-    } else {
-      if (!craft.contains("sail_area_m2"))
-        errors.push_back({"/spacecraft/sail_area_m2",
-                          "is required when boom_length is '" + rule + "' (Eq 2.3)"});
-      if (boom_length_given_in_spec && craft.contains("sail_area_m2") &&
-          craft["sail_area_m2"].is_number() && craft["sail_area_m2"].get<double>() > 0 &&
-          std::abs(raw["boom"]["length_m"].get<double>() -
-                   mission::BoomLengthFromArea(craft["sail_area_m2"], rule == "rounded")) > 1e-9)
-        errors.push_back({"/spacecraft/boom/length_m",
-                          "differs from the length Eq 2.3 gives for sail_area_m2 with boom_length "
-                          "'" +
-                              rule + "': drop it or set boom_length to 'given'"});
-    }
-    if (!errors.empty()) return;
-    // A boom without length_m takes it from the area (Eq 2.3) before it is normalised, so that
-    // "sail_area_m2 without length_m" is complete, as the length_m check above asks.
-    if (rule != "given" && craft["boom"].is_object() && !craft["boom"].contains("length_m") &&
-        craft["sail_area_m2"].is_number() && craft["sail_area_m2"].get<double>() > 0)
-      craft["boom"]["length_m"] =
-          mission::BoomLengthFromArea(craft["sail_area_m2"], rule == "rounded");
-    FieldErrors boom_errors;
-    NormalizeBoomJson(craft["boom"], "/spacecraft/boom", boom_errors);
-    errors.insert(errors.end(), boom_errors.begin(), boom_errors.end());
-    if (!errors.empty()) return;
-    if (rule != "given") {
-      const double area = craft["sail_area_m2"];
-      if (area > 0)
-        craft["boom"]["length_m"] = mission::BoomLengthFromArea(area, rule == "rounded");
-    } else if (!craft.contains("sail_area_m2")) {
-      const double l = craft["boom"]["length_m"];
-      craft["sail_area_m2"] = 2.0 * l * l;
-    }
-    // Film: the top-level film overrides the spacecraft's.
-    if (spec.contains("film")) {
-      if (!NormalizeFilm(spec["film"], "/film", errors)) return;
-      craft.erase("film");
-    } else {
-      if (!NormalizeFilm(craft["film"], "/spacecraft/film", errors)) return;
-      spec["film"] = craft["film"];
-      craft.erase("film");
-    }
-    spec["spacecraft"] = craft;
-    if (spec["srp_model"] == "specular_diffuse") {
-      // Defaults from the film: rho_s = r s, rho_d = r (1 - s).
-      const double r = spec["film"]["r"], s = spec["film"]["s"];
-      if (!spec.contains("rho_specular")) spec["rho_specular"] = r * s;
-      if (!spec.contains("rho_diffuse")) spec["rho_diffuse"] = r * (1.0 - s);
-    }
-    // Requirements: a named set (for the preset spacecraft) or a table.
-    json& req = spec["requirements"];
-    if (req.is_string()) {
-      const std::string name = req;
-      if (preset == nullptr) {
-        errors.push_back({"/requirements", "the named sets (" + name +
-                                               ") are for solar_cruiser and solar_polar_imager; "
-                                               "a custom spacecraft needs {cases: [...]}"});
-        return;
-      }
-      const auto set = mission::NamedRequirements(name, preset->name);
-      if (!set) {
-        errors.push_back({"/requirements", "unknown requirement set '" + name +
-                                               "': must be combined, envelope, sbir_2022, "
-                                               "ecf_2022 or an object {cases: [...]}"});
-        return;
-      }
-      json cases = json::array();
-      for (const auto& c : set->cases)
-        cases.push_back({{"sia_deg", c.sia_deg},
-                         {"roll_torque_nm", c.roll_torque_nm},
-                         {"pitch_yaw_torque_nm", c.pitch_yaw_torque_nm},
-                         {"from", c.from}});
-      req = {{"name", set->name}, {"source", set->source}, {"cases", cases}};
-    } else {
-      if (!req.contains("name")) req["name"] = "custom";
-      if (!req.contains("source")) req["source"] = "given in the spec";
-    }
+    if (!ExpandSpacecraft(spec, raw, craft, preset, errors)) return;
+    if (!ResolveBoomLength(spec, raw, craft, errors)) return;
+    if (!NormalizeFilmAndReflectances(spec, craft, errors)) return;
+    if (!ExpandRequirements(spec, preset, errors)) return;
     engine::AppendErrors(errors, "", MissionSpecFromJson(spec).Validate());
   }
 
