@@ -42,4 +42,25 @@ BoomLoad LoadFromBoomStatics(const BoomLoadSpec& spec) {
   return out;
 }
 
+MotorJobResult RunMotorWithLoad(const MotorRunSpec& spec,
+                                const std::optional<BoomLoadSpec>& boom_load,
+                                const ProgressCallback& progress, FieldErrors* errors) {
+  MotorJobResult out;
+  MotorRunSpec run = spec;
+  if (boom_load) {
+    auto load = LoadFromBoomStatics(*boom_load);
+    if (!load.verdict.converged) {
+      out.load_verdict = load.verdict;
+      out.load = run.load;
+      return out;
+    }
+    out.load_fit = std::move(load.fit);
+    run.load = out.load_fit->load;
+    out.load_verdict = load.verdict;
+  }
+  out.load = run.load;
+  out.run = RunMotor(run, progress, errors);
+  return out;
+}
+
 }  // namespace cablessail::engine::motor

@@ -11,6 +11,7 @@
 #include "engine/boom/statics.hpp"
 #include "engine/common/status.hpp"
 #include "engine/motor/motor_load.hpp"
+#include "engine/motor/motor_sim.hpp"
 
 namespace cablessail::engine::motor {
 
@@ -30,5 +31,19 @@ struct BoomLoad {
 };
 
 BoomLoad LoadFromBoomStatics(const BoomLoadSpec& spec);
+
+// motor_run as one call: with `boom_load`, its statics sweep and fit become the run's load (the
+// spec's load is replaced, η taken from the BoomLoadSpec); then RunMotor. A sweep or fit that
+// fails leaves `load_verdict` not converged and runs nothing.
+struct MotorJobResult {
+  MotorRunResult run;
+  MotorLoad load;                   // the load the run used
+  std::optional<LoadFit> load_fit;  // with a boom load
+  Verdict load_verdict{true, 0, 0.0, "load given"};
+};
+MotorJobResult RunMotorWithLoad(const MotorRunSpec& spec,
+                                const std::optional<BoomLoadSpec>& boom_load,
+                                const ProgressCallback& progress = {},
+                                FieldErrors* errors = nullptr);
 
 }  // namespace cablessail::engine::motor

@@ -1,6 +1,6 @@
 // Kind motor_run (thesis ch. 5): JSON ↔ engine/motor. The engine does the physics; this adapter
-// expands presets, derives SI gains from the ODrive units and designs; a boom load is swept and
-// fitted by engine/motor/boom_load (§5.6).
+// expands presets, derives SI gains from the ODrive units and designs, and makes one engine call,
+// engine::motor::RunMotorWithLoad (with a boom load, the §5.6 statics sweep and load fit first).
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -128,12 +128,12 @@ double StretchRatio(const json& spec, FieldErrors& errors) {
 
 struct BuiltRun {
   motor::MotorRunSpec spec;
-  std::optional<motor::LoadFit> load_fit;
+  std::optional<motor::BoomLoadSpec> boom_load;  // the load's statics sweep and fit (§5.6)
 };
 
-// Builds the engine spec. With a boom load this runs the statics sweep and load fit (at
-// normalisation only the shape of the load is checked, the sweep runs in DoRun).
-BuiltRun BuildRun(const json& spec, bool run_boom_sweep, FieldErrors& errors) {
+// Builds the engine spec; with a boom load, also the spec of its sweep and fit, which
+// engine::motor::RunMotorWithLoad runs (at normalisation only the shape of the load is checked).
+BuiltRun BuildRun(const json& spec, FieldErrors& errors) {
   BuiltRun built;
   auto& s = built.spec;
   s.motor = MotorFromJson(spec["motor"]);
@@ -154,15 +154,13 @@ BuiltRun BuildRun(const json& spec, bool run_boom_sweep, FieldErrors& errors) {
     // The fitted range is known for Eq 5.42 (the default); a polynomial of the user's has none.
     if (s.load.torque_poly_nm != motor::ThesisTracBoomLoad().torque_poly_nm)
       s.load.fitted_range.reset();
-  } else if (run_boom_sweep) {
-    const auto boom_load = motor::LoadFromBoomStatics(
-        {BoomFromJson(load["boom"]), ModelFromJson(load["model"]), RangePoints(load["tension_n"]),
-         s.winch.radius_m, load["order"], eta});
-    if (!boom_load.verdict.converged) {
-      throw JobFailure{"did_not_converge", boom_load.verdict.message};
-    }
-    built.load_fit = boom_load.fit;
-    s.load = built.load_fit->load;
+  } else {
+    built.boom_load = motor::BoomLoadSpec{BoomFromJson(load["boom"]),
+                                          ModelFromJson(load["model"]),
+                                          RangePoints(load["tension_n"]),
+                                          s.winch.radius_m,
+                                          load["order"],
+                                          eta};
   }
   s.load.cable_stretch_ratio = eta;
   const auto& lim = spec["limits"];
@@ -184,6 +182,126 @@ json LimitJson(const motor::LimitCheck& l) {
           {"first_exceeded_s", l.exceeded ? json(l.first_exceeded_s) : json(nullptr)},
           {"time_exceeded_s", l.time_exceeded_s},
           {"excess", l.exceeded ? json(l.excess) : json(nullptr)}};
+}
+
+// The output samples as a table (tip deflection when the load has its polynomial).
+json SeriesJson(const motor::MotorRunResult& result, const motor::MotorLoad& load) {
+  const bool with_tip = !load.tip_deflection_poly_m.empty();
+  json columns = {"t_s",
+                  "position_rad",
+                  "velocity_rad_s",
+                  "id_a",
+                  "iq_a",
+                  "vd_v",
+                  "vq_v",
+                  "torque_nm",
+                  "load_torque_nm",
+                  "friction_torque_nm",
+                  "cable_tension_n",
+                  "mech_power_w",
+                  "loss_power_w",
+                  "input_power_w"};
+  if (with_tip) columns.push_back("tip_deflection_m");
+  json rows = json::array();
+  for (const auto& p : result.series) {
+    json row = {p.t_s,
+                p.position_rad,
+                p.velocity_rad_s,
+                p.id_a,
+                p.iq_a,
+                p.vd_v,
+                p.vq_v,
+                p.torque_nm,
+                p.load_torque_nm,
+                p.friction_torque_nm,
+                p.cable_tension_n,
+                p.mech_power_w,
+                p.loss_power_w,
+                p.input_power_w};
+    if (with_tip) row.push_back(p.tip_deflection_m ? json(*p.tip_deflection_m) : json(nullptr));
+    rows.push_back(std::move(row));
+  }
+  return {{"columns", columns}, {"rows", rows}};
+}
+
+// The result of a run: its series, final and peak values, energy balance, limits, stability,
+// friction events, the gains used, the boom load's fit, integrator counts and verdict.
+json ResultJson(const motor::MotorRunSpec& spec, const motor::MotorJobResult& job) {
+  const auto& result = job.run;
+  const auto& sum = result.summary;
+  const auto& e = sum.energy;
+  json limits = json::array();
+  for (const auto& l : result.limits) limits.push_back(LimitJson(l));
+  json load_fit = nullptr;
+  if (job.load_fit) {
+    const auto& t = job.load_fit->torque;
+    load_fit = {{"torque_poly_nm", t.coefficients},
+                {"rmse_nm", t.rmse},
+                {"max_abs_error_nm", t.max_abs_error},
+                {"r2", t.r_squared},
+                {"tip_deflection_poly_m", job.load_fit->tip.coefficients},
+                {"tip_rmse_m", job.load_fit->tip.rmse}};
+  }
+  const auto& c = spec.controller;
+  return {{"series", SeriesJson(result, job.load)},
+          {"final",
+           {{"position_rad", sum.final_position_rad},
+            {"position_error_rad", sum.final_position_error_rad},
+            {"target_position_rad", sum.target_position_rad},
+            {"velocity_rad_s", sum.final_velocity_rad_s},
+            {"id_a", sum.final_id_a},
+            {"iq_a", sum.final_iq_a},
+            {"torque_nm", sum.final_torque_nm},
+            {"load_torque_nm", sum.final_load_torque_nm},
+            {"stuck", sum.stuck_at_end}}},
+          {"peak",
+           {{"velocity_rad_s", sum.peak_velocity_rad_s},
+            {"current_a", sum.peak_current_a},
+            {"iq_a", sum.peak_iq_a},
+            {"mech_power_w", sum.peak_mech_power_w},
+            {"loss_power_w", sum.peak_loss_power_w},
+            {"input_power_w", sum.peak_input_power_w}}},
+          {"energy_j",
+           {{"input", e.input_j},
+            {"mechanical", e.mechanical_j},
+            {"loss", e.copper_loss_j},
+            {"friction", e.friction_j},
+            {"load_work", e.load_work_j},
+            {"magnetic_change", e.magnetic_change_j},
+            {"kinetic_change", e.kinetic_change_j},
+            {"balance_relative", e.balance_relative}}},
+          {"settling_time_s", sum.settling_time_s ? json(*sum.settling_time_s) : json(nullptr)},
+          {"limits", limits},
+          {"stability",
+           {{"computed", sum.stability.computed},
+            {"stable", sum.stability.stable},
+            {"max_real_part_per_s", sum.stability.max_real_part_per_s},
+            {"note", sum.stability.note}}},
+          {"friction_events", {{"stick", sum.stick_events}, {"breakaway", sum.breakaway_events}}},
+          {"controller_gains",
+           {{"current_kp_v_per_a", c.current_q.kp},
+            {"current_ki_v_per_a_s", c.current_q.ki},
+            {"current_design", c.current_design},
+            {"velocity_kp_a_per_rad_s", c.velocity_kp_a_per_rad_s},
+            {"velocity_ki_a_per_rad", c.velocity_ki_a_per_rad},
+            {"position_kp_per_s", c.position_kp_per_s},
+            {"input_filter_kp_per_s", c.input_filter.kp},
+            {"input_filter_ki_per_s2", c.input_filter.ki},
+            {"torque_constant_nm_per_a", spec.motor.torque_constant_nm_per_a},
+            {"total_inertia_kg_m2", sum.total_inertia_kg_m2},
+            {"winch_inertia_from_geometry", spec.winch.InertiaFromGeometry()}}},
+          {"load_fit", load_fit},
+          {"cable_stretch_ratio", job.load.cable_stretch_ratio},
+          {"dq_scaling",
+           "amplitude-invariant Park (Eq 5.10-5.11): id, iq, vd, vq are phase peak values; "
+           "copper loss (3/2) Rs (id^2 + iq^2), input power (3/2)(vd id + vq iq)"},
+          {"integrator",
+           {{"steps", sum.steps},
+            {"rejected_steps", sum.rejected_steps},
+            {"rhs_evaluations", sum.rhs_evaluations}}},
+          {"warnings", result.warnings},
+          {"verdict", VerdictToJson(result.verdict)},
+          {"summary", result.summary_text}};
 }
 
 class MotorRunKind final : public JobKind {
@@ -237,7 +355,7 @@ class MotorRunKind final : public JobKind {
     if (spec["ideal_motor"].get<bool>() && mode != "voltage")
       errors.push_back({"/ideal_motor", "applies only to voltage mode"});
     if (!errors.empty()) return;
-    auto built = BuildRun(spec, false, errors);
+    auto built = BuildRun(spec, errors);
     if (!errors.empty()) return;
     if (spec["load"].contains("boom")) built.spec.load.torque_poly_nm = {0.0};  // checked in DoRun
     for (auto e : built.spec.Validate()) {
@@ -248,122 +366,16 @@ class MotorRunKind final : public JobKind {
 
   json DoRun(const json& spec, const RunContext& context) const override {
     FieldErrors errors;
-    auto built = BuildRun(spec, true, errors);
+    const auto built = BuildRun(spec, errors);
     if (!errors.empty())
       throw JobFailure{"invalid_spec", errors[0].path + ": " + errors[0].message};
-    const auto result = motor::RunMotor(built.spec, context.progress, &errors);
+    const auto job =
+        motor::RunMotorWithLoad(built.spec, built.boom_load, context.progress, &errors);
+    if (!job.load_verdict.converged) throw JobFailure{"did_not_converge", job.load_verdict.message};
     if (!errors.empty())
       throw JobFailure{"invalid_spec", errors[0].path + ": " + errors[0].message};
-    if (!result.verdict.converged) throw JobFailure{"did_not_converge", result.verdict.message};
-    const bool with_tip = !built.spec.load.tip_deflection_poly_m.empty();
-    json columns = {"t_s",
-                    "position_rad",
-                    "velocity_rad_s",
-                    "id_a",
-                    "iq_a",
-                    "vd_v",
-                    "vq_v",
-                    "torque_nm",
-                    "load_torque_nm",
-                    "friction_torque_nm",
-                    "cable_tension_n",
-                    "mech_power_w",
-                    "loss_power_w",
-                    "input_power_w"};
-    if (with_tip) columns.push_back("tip_deflection_m");
-    json rows = json::array();
-    for (const auto& p : result.series) {
-      json row = {p.t_s,
-                  p.position_rad,
-                  p.velocity_rad_s,
-                  p.id_a,
-                  p.iq_a,
-                  p.vd_v,
-                  p.vq_v,
-                  p.torque_nm,
-                  p.load_torque_nm,
-                  p.friction_torque_nm,
-                  p.cable_tension_n,
-                  p.mech_power_w,
-                  p.loss_power_w,
-                  p.input_power_w};
-      if (with_tip) row.push_back(p.tip_deflection_m ? json(*p.tip_deflection_m) : json(nullptr));
-      rows.push_back(std::move(row));
-    }
-    const auto& sum = result.summary;
-    const auto& e = sum.energy;
-    json limits = json::array();
-    for (const auto& l : result.limits) limits.push_back(LimitJson(l));
-    json load_fit = nullptr;
-    if (built.load_fit) {
-      const auto& t = built.load_fit->torque;
-      load_fit = {{"torque_poly_nm", t.coefficients},
-                  {"rmse_nm", t.rmse},
-                  {"max_abs_error_nm", t.max_abs_error},
-                  {"r2", t.r_squared},
-                  {"tip_deflection_poly_m", built.load_fit->tip.coefficients},
-                  {"tip_rmse_m", built.load_fit->tip.rmse}};
-    }
-    const auto& c = built.spec.controller;
-    return {{"series", {{"columns", columns}, {"rows", rows}}},
-            {"final",
-             {{"position_rad", sum.final_position_rad},
-              {"position_error_rad", sum.final_position_error_rad},
-              {"target_position_rad", sum.target_position_rad},
-              {"velocity_rad_s", sum.final_velocity_rad_s},
-              {"id_a", sum.final_id_a},
-              {"iq_a", sum.final_iq_a},
-              {"torque_nm", sum.final_torque_nm},
-              {"load_torque_nm", sum.final_load_torque_nm},
-              {"stuck", sum.stuck_at_end}}},
-            {"peak",
-             {{"velocity_rad_s", sum.peak_velocity_rad_s},
-              {"current_a", sum.peak_current_a},
-              {"iq_a", sum.peak_iq_a},
-              {"mech_power_w", sum.peak_mech_power_w},
-              {"loss_power_w", sum.peak_loss_power_w},
-              {"input_power_w", sum.peak_input_power_w}}},
-            {"energy_j",
-             {{"input", e.input_j},
-              {"mechanical", e.mechanical_j},
-              {"loss", e.copper_loss_j},
-              {"friction", e.friction_j},
-              {"load_work", e.load_work_j},
-              {"magnetic_change", e.magnetic_change_j},
-              {"kinetic_change", e.kinetic_change_j},
-              {"balance_relative", e.balance_relative}}},
-            {"settling_time_s", sum.settling_time_s ? json(*sum.settling_time_s) : json(nullptr)},
-            {"limits", limits},
-            {"stability",
-             {{"computed", sum.stability.computed},
-              {"stable", sum.stability.stable},
-              {"max_real_part_per_s", sum.stability.max_real_part_per_s},
-              {"note", sum.stability.note}}},
-            {"friction_events", {{"stick", sum.stick_events}, {"breakaway", sum.breakaway_events}}},
-            {"controller_gains",
-             {{"current_kp_v_per_a", c.current_q.kp},
-              {"current_ki_v_per_a_s", c.current_q.ki},
-              {"current_design", c.current_design},
-              {"velocity_kp_a_per_rad_s", c.velocity_kp_a_per_rad_s},
-              {"velocity_ki_a_per_rad", c.velocity_ki_a_per_rad},
-              {"position_kp_per_s", c.position_kp_per_s},
-              {"input_filter_kp_per_s", c.input_filter.kp},
-              {"input_filter_ki_per_s2", c.input_filter.ki},
-              {"torque_constant_nm_per_a", built.spec.motor.torque_constant_nm_per_a},
-              {"total_inertia_kg_m2", sum.total_inertia_kg_m2},
-              {"winch_inertia_from_geometry", built.spec.winch.InertiaFromGeometry()}}},
-            {"load_fit", load_fit},
-            {"cable_stretch_ratio", built.spec.load.cable_stretch_ratio},
-            {"dq_scaling",
-             "amplitude-invariant Park (Eq 5.10-5.11): id, iq, vd, vq are phase peak values; "
-             "copper loss (3/2) Rs (id^2 + iq^2), input power (3/2)(vd id + vq iq)"},
-            {"integrator",
-             {{"steps", sum.steps},
-              {"rejected_steps", sum.rejected_steps},
-              {"rhs_evaluations", sum.rhs_evaluations}}},
-            {"warnings", result.warnings},
-            {"verdict", VerdictToJson(result.verdict)},
-            {"summary", result.summary_text}};
+    if (!job.run.verdict.converged) throw JobFailure{"did_not_converge", job.run.verdict.message};
+    return ResultJson(built.spec, job);
   }
 };
 
