@@ -18,10 +18,11 @@ using Eigen::Vector3d;
 
 namespace {
 
-// Progress: each case counts its curve's points plus this many evaluations for its root search
-// and, where the statics fails below the limit, the bisection of the largest solvable
-// actuation (Brent on the model needs some 6-12 to 1e-6 of a curve bracket; interpolated roots
-// need none). An estimate: the count is capped below 1 until the run returns.
+// Progress: each case counts its curve's points plus this allowance for its root search and,
+// where the statics fails below the limit, the bisection of the largest solvable actuation.
+// An estimate, not a bound: Brent on the model took 3-5 evaluations per case in the example
+// checks, interpolated roots take none, a bisection takes log2(grid step / tolerance). The
+// fraction reported is capped below 1 until the run returns.
 constexpr int kRootSearchTicks = 12;
 constexpr double kProgressBeforeReturn = 0.99;  // 1 only when the result is there
 
