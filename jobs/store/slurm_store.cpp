@@ -1,6 +1,7 @@
 #include "jobs/store/slurm_store.hpp"
 
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "jobs/core/problem.hpp"
 #include "jobs/store/queue.hpp"
@@ -8,6 +9,8 @@
 
 namespace cablessail::jobs {
 namespace {
+
+using nlohmann::json;
 
 constexpr double kNeverExpires = 9e15;  // seconds since 1970: Slurm tracks these rows, not leases
 
