@@ -132,8 +132,13 @@ void ListSweeps(Call& call) {
     if (more || static_cast<int>(rows.size()) < filter.limit || rows.empty()) break;
     filter.before_seq = rows.back().seq;
   }
-  json next =
-      more && last_seq ? json(jobs::Base64Url("s" + std::to_string(*last_seq))) : json(nullptr);
+  json next = nullptr;
+  if (more && last_seq) {
+    // Appended, not "s" + to_string(): GCC 12 warns falsely (-Wrestrict) on that inlined insert.
+    std::string cursor = "s";
+    cursor += std::to_string(*last_seq);
+    next = jobs::Base64Url(cursor);
+  }
   SendJson(call.res, 200, {{"items", items}, {"next_cursor", next}});
 }
 

@@ -8,10 +8,10 @@
 #include <sstream>
 
 #include "engine/nn/fk_training.hpp"
+#include "jobs/core/thread_team.hpp"
 #include "jobs/kinds/boom_json.hpp"
 #include "jobs/kinds/kinds.hpp"
 #include "jobs/kinds/nn_json.hpp"
-#include "jobs/core/thread_team.hpp"
 
 namespace cablessail::jobs {
 namespace {

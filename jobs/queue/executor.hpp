@@ -2,7 +2,8 @@
 // only moves specs out and results in. Two executors exist:
 //   local  the service's own worker pool (JobService: claim with a lease, heartbeat, finish) —
 //          the default, and the only one that claims rows whose `executor` column is 'local';
-//   slurm  jobs/slurm/slurm_executor.hpp: rows marked 'slurm' go out as Slurm batch jobs and arrays.
+//   slurm  jobs/slurm/slurm_executor.hpp: rows marked 'slurm' go out as Slurm batch jobs and
+//   arrays.
 // Each job row names its executor when it is inserted, so no two executors ever claim one job.
 #pragma once
 

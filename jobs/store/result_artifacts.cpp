@@ -12,8 +12,8 @@
 #include <iterator>
 #include <random>
 
-#include "jobs/store/atomic_file.hpp"
 #include "jobs/core/canonical.hpp"
+#include "jobs/store/atomic_file.hpp"
 #include "jobs/store/sqlite.hpp"
 
 namespace cablessail::jobs {

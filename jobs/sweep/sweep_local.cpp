@@ -1,8 +1,8 @@
 #include <atomic>
 #include <mutex>
 
-#include "jobs/sweep/sweep.hpp"
 #include "jobs/core/thread_team.hpp"
+#include "jobs/sweep/sweep.hpp"
 
 namespace cablessail::jobs {
 

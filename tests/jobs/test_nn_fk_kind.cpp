@@ -9,9 +9,9 @@
 #include "engine/boom/boom.hpp"
 #include "engine/boom/statics.hpp"
 #include "jobs/core/kind.hpp"
-#include "jobs/kinds/nn_json.hpp"
 #include "jobs/core/request.hpp"
 #include "jobs/core/thread_team.hpp"
+#include "jobs/kinds/nn_json.hpp"
 
 namespace cablessail::jobs {
 namespace {

@@ -1,6 +1,6 @@
-// Results over the inline limit live in files beside the database (jobs/store/result_artifacts.hpp):
-// written before the commit that names them, read back checked, removed with their rows, and
-// never left behind by a finish that did not commit.
+// Results over the inline limit live in files beside the database
+// (jobs/store/result_artifacts.hpp): written before the commit that names them, read back checked,
+// removed with their rows, and never left behind by a finish that did not commit.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <utime.h>
