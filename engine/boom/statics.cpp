@@ -6,6 +6,7 @@
 #include <string>
 
 #include "engine/boom/statics_detail.hpp"
+#include "engine/common/named_enum.hpp"
 
 namespace cablessail::engine::boom {
 
@@ -33,35 +34,28 @@ FieldErrors StaticsLoad::Validate() const {
   return errors;
 }
 
-std::string_view ModelName(StaticsModel model) {
-  switch (model) {
-    case StaticsModel::kCc:
-      return "cc";
-    case StaticsModel::kCcsub:
-      return "ccsub";
-    case StaticsModel::kCosserat:
-      return "cosserat";
-    case StaticsModel::kPrb:
-      return "prb";
-  }
-  return "unknown";
-}
+namespace {
+constexpr NamedEnum<StaticsModel, 4> kModelNames({{{StaticsModel::kCc, "cc"},
+                                                   {StaticsModel::kCcsub, "ccsub"},
+                                                   {StaticsModel::kCosserat, "cosserat"},
+                                                   {StaticsModel::kPrb, "prb"}}});
+static_assert(kModelNames.IsDense());
+}  // namespace
 
-std::optional<StaticsModel> ParseModel(std::string_view name) {
-  for (auto m :
-       {StaticsModel::kCc, StaticsModel::kCcsub, StaticsModel::kCosserat, StaticsModel::kPrb})
-    if (ModelName(m) == name) return m;
-  return std::nullopt;
-}
+std::string_view ModelName(StaticsModel model) { return kModelNames.Name(model); }
 
-std::string_view PrbRoutingName(PrbRouting routing) {
-  return routing == PrbRouting::kDisksOnly ? "disks_only" : "guided_at_joints";
-}
+std::optional<StaticsModel> ParseModel(std::string_view name) { return kModelNames.Parse(name); }
+
+namespace {
+constexpr NamedEnum<PrbRouting, 2> kPrbRoutingNames(
+    {{{PrbRouting::kGuidedAtJoints, "guided_at_joints"}, {PrbRouting::kDisksOnly, "disks_only"}}});
+static_assert(kPrbRoutingNames.IsDense());
+}  // namespace
+
+std::string_view PrbRoutingName(PrbRouting routing) { return kPrbRoutingNames.Name(routing); }
 
 std::optional<PrbRouting> ParsePrbRouting(std::string_view name) {
-  for (auto r : {PrbRouting::kGuidedAtJoints, PrbRouting::kDisksOnly})
-    if (PrbRoutingName(r) == name) return r;
-  return std::nullopt;
+  return kPrbRoutingNames.Parse(name);
 }
 
 FieldErrors StaticsOptions::Validate() const {

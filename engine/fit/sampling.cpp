@@ -4,6 +4,8 @@
 #include <numbers>
 #include <random>
 
+#include "engine/common/named_enum.hpp"
+
 namespace cablessail::engine {
 namespace {
 
@@ -12,34 +14,21 @@ double Unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x
 
 }  // namespace
 
+namespace {
+constexpr NamedEnum<Spacing, 4> kSpacingNames({{{Spacing::kUniform, "uniform"},
+                                                {Spacing::kChebyshev, "chebyshev"},
+                                                {Spacing::kUniformRandom, "uniform_random"},
+                                                {Spacing::kChebyshevRandom, "chebyshev_random"}}});
+static_assert(kSpacingNames.IsDense());
+}  // namespace
+
 bool ParseSpacing(std::string_view name, Spacing& out) {
-  if (name == "uniform") {
-    out = Spacing::kUniform;
-  } else if (name == "chebyshev") {
-    out = Spacing::kChebyshev;
-  } else if (name == "uniform_random") {
-    out = Spacing::kUniformRandom;
-  } else if (name == "chebyshev_random") {
-    out = Spacing::kChebyshevRandom;
-  } else {
-    return false;
-  }
-  return true;
+  const auto spacing = kSpacingNames.Parse(name);
+  if (spacing) out = *spacing;
+  return spacing.has_value();
 }
 
-std::string_view SpacingName(Spacing spacing) {
-  switch (spacing) {
-    case Spacing::kUniform:
-      return "uniform";
-    case Spacing::kChebyshev:
-      return "chebyshev";
-    case Spacing::kUniformRandom:
-      return "uniform_random";
-    case Spacing::kChebyshevRandom:
-      return "chebyshev_random";
-  }
-  return "uniform";
-}
+std::string_view SpacingName(Spacing spacing) { return kSpacingNames.Name(spacing); }
 
 std::vector<double> ChebyshevNodes(double a, double b, int n) {
   std::vector<double> x;

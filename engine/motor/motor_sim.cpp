@@ -6,29 +6,24 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/common/named_enum.hpp"
 #include "engine/motor/motor_model.hpp"
 #include "engine/motor/motor_run.hpp"
 
 namespace cablessail::engine::motor {
 
+namespace {
+constexpr NamedEnum<MotorMode, 3> kMotorModeNames({{{MotorMode::kVoltage, "voltage"},
+                                                    {MotorMode::kTorque, "torque"},
+                                                    {MotorMode::kPosition, "position"}}});
+static_assert(kMotorModeNames.IsDense());
+}  // namespace
+
 std::optional<MotorMode> ParseMotorMode(std::string_view name) {
-  if (name == "voltage") return MotorMode::kVoltage;
-  if (name == "torque") return MotorMode::kTorque;
-  if (name == "position") return MotorMode::kPosition;
-  return std::nullopt;
+  return kMotorModeNames.Parse(name);
 }
 
-std::string_view MotorModeName(MotorMode mode) {
-  switch (mode) {
-    case MotorMode::kVoltage:
-      return "voltage";
-    case MotorMode::kTorque:
-      return "torque";
-    case MotorMode::kPosition:
-      return "position";
-  }
-  return "unknown";
-}
+std::string_view MotorModeName(MotorMode mode) { return kMotorModeNames.Name(mode); }
 
 namespace {
 

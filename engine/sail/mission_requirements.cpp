@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "engine/common/named_enum.hpp"
 #include "engine/sail/mission.hpp"
 #include "engine/sail/mission_curve.hpp"
 
@@ -162,19 +163,15 @@ double BoomLengthFromArea(double area, bool rounded) {
   return rounded ? std::round(l) : l;
 }
 
-std::string_view RollMethodName(RollMethod m) {
-  switch (m) {
-    case RollMethod::kNone:
-      return "none";
-    case RollMethod::kSimplified:
-      return "simplified";
-    case RollMethod::kTrapezoid:
-      return "trapezoid";
-    case RollMethod::kTendon:
-      return "tendon";
-  }
-  return "none";
-}
+namespace {
+constexpr NamedEnum<RollMethod, 4> kRollMethodNames({{{RollMethod::kNone, "none"},
+                                                      {RollMethod::kSimplified, "simplified"},
+                                                      {RollMethod::kTrapezoid, "trapezoid"},
+                                                      {RollMethod::kTendon, "tendon"}}});
+static_assert(kRollMethodNames.IsDense());
+}  // namespace
+
+std::string_view RollMethodName(RollMethod m) { return kRollMethodNames.Name(m); }
 
 // Eq 2.3 inverted: the square sail whose diagonals are the four booms of length L (half a
 // diagonal each) has area 2 L^2.

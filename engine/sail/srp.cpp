@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "engine/common/named_enum.hpp"
+
 namespace cablessail::engine::sail {
 
 namespace {
@@ -36,17 +38,15 @@ const Film* FindFilm(std::string_view name) {
   return nullptr;
 }
 
-std::string_view SrpModelName(SrpModelKind kind) {
-  switch (kind) {
-    case SrpModelKind::kIdeal:
-      return "ideal";
-    case SrpModelKind::kSpecularDiffuse:
-      return "specular_diffuse";
-    case SrpModelKind::kOptical:
-      return "optical";
-  }
-  return "optical";
-}
+namespace {
+constexpr NamedEnum<SrpModelKind, 3> kSrpModelNames({{{SrpModelKind::kIdeal, "ideal"},
+                                                      {SrpModelKind::kSpecularDiffuse,
+                                                       "specular_diffuse"},
+                                                      {SrpModelKind::kOptical, "optical"}}});
+static_assert(kSrpModelNames.IsDense());
+}  // namespace
+
+std::string_view SrpModelName(SrpModelKind kind) { return kSrpModelNames.Name(kind); }
 
 double SrpModel::NormalCoefficient(double c) const {
   switch (kind) {
