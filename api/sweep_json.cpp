@@ -65,9 +65,8 @@ nlohmann::json SweepToJson(const jobs::SweepRecord& sweep, int parallel) {
 
 std::string SweepCsv(const jobs::SweepDefinition& definition,
                      const std::vector<jobs::SweepRow>& rows) {
-  // {columns, rows} always is a table, so this never is a CsvError.
-  return std::get<std::string>(
-      jobs::TableToCsv(nlohmann::json::parse(jobs::SweepTableJson(definition, rows))));
+  // Straight from the rows (no JSON document in between); every field through jobs::CsvField.
+  return jobs::SweepTableCsv(definition, rows);
 }
 
 }  // namespace cablessail::api

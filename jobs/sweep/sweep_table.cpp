@@ -3,6 +3,7 @@
 #include <string_view>
 #include <vector>
 
+#include "jobs/core/csv.hpp"
 #include "jobs/sweep/sweep.hpp"
 
 namespace cablessail::jobs {
@@ -31,18 +32,6 @@ std::vector<std::string> TableColumns(const SweepDefinition& d) {
 std::string_view Inner(const std::string& array_text) {
   if (array_text.size() < 2) return {};
   return std::string_view(array_text).substr(1, array_text.size() - 2);
-}
-
-std::string CsvField(const json& v) {
-  if (v.is_null()) return "";
-  std::string text = v.is_string() ? v.get<std::string>() : v.dump();
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) {
-    if (c == '"') quoted += '"';
-    quoted += c;
-  }
-  return quoted + "\"";
 }
 
 }  // namespace
@@ -83,8 +72,8 @@ std::string SweepTableCsv(const SweepDefinition& d, const std::vector<SweepRow>&
     } else {
       out.append(d.collect.size(), ',');
     }
-    out += ',' + std::string(StateName(row.state)) + ',' +
-           (row.reason ? CsvField(*row.reason) : "") + ',' + row.job_id;
+    out += ',' + CsvField(StateName(row.state)) + ',' + (row.reason ? CsvField(*row.reason) : "") +
+           ',' + CsvField(row.job_id);
     out += "\r\n";
   }
   return out;

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "jobs/core/canonical.hpp"
+#include "jobs/core/csv.hpp"
 #include "jobs/sweep/sweep.hpp"
 
 namespace cablessail::jobs {
@@ -264,6 +265,8 @@ TEST(SweepTable, JsonAndCsvWithMissingColumnsAsNull) {
             "index,/orders/0,note,r2,state,reason,job_id\r\n"
             "0,1,0.5,\"a, \"\"b\"\"\",succeeded,,j1\r\n"
             "1,2,,,failed,did_not_converge,j2\r\n");
+  // The streaming table and the generic {columns, rows} writer give the same bytes.
+  EXPECT_EQ(csv, std::get<std::string>(TableToCsv(table)));
   EXPECT_EQ(CollectValues(json::parse(R"({"a": {"b": 3}})"), {{"x", "/a/b"}, {"y", "/a/c"}}),
             json::parse("[3, null]"));
 }
