@@ -281,6 +281,8 @@ try {
   const validators = compileAll(makeAjv(doc), doc);
   await realResults(server.url, validators);
   documentExamples(doc, makeAjv(doc));
+  // documentExamples compiles synchronously too (seconds on a busy machine): the same yield.
+  await new Promise((r) => setTimeout(r, 100));
   await sweepExchanges(server.url, doc, makeAjv(doc));
   // Every property, parameter and response described, every physical number with an x-unit.
   if (!coverage(doc)) fail("description or x-unit coverage below 100 %");
