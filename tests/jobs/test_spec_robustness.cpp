@@ -59,7 +59,10 @@ void ForEachPath(const json& j, const std::string& path,
 }
 
 TEST(SpecRobustness, HostileValuesAreAcceptedOrNamedNeverThrown) {
-  for (const auto& [kind, minimal] : kMinimalSpecs) {
+  for (const auto& entry : kMinimalSpecs) {
+    // Named copies, not a structured binding: the lambda below captures them (clang 14 cannot).
+    const auto& kind = entry.first;
+    const auto& minimal = entry.second;
     ASSERT_NE(BuiltinKinds().Find(kind), nullptr) << kind;
     auto parsed = ParseJobRequest({{"kind", kind}, {"spec", minimal}}, BuiltinKinds());
     ASSERT_TRUE(std::holds_alternative<JobRequest>(parsed))
