@@ -84,7 +84,8 @@ TEST_F(SchemaTest, RequiredTypeAndNonFinite) {
   errors = Check(R"({"n": "3"})");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_EQ(errors[0].message, "must be of type integer, is string");
-  EXPECT_THROW((void)json::parse(R"({"r": 1e999})"), json::exception)
+  EXPECT_THROW({ [[maybe_unused]] const json refused = json::parse(R"({"r": 1e999})"); },
+               json::exception)
       << "the parser refuses overflow";
   errors.clear();
   validator.Validate(json{{"n", 2}, {"r", std::numeric_limits<double>::infinity()}}, errors);
