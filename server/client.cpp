@@ -1,10 +1,13 @@
 // `cablessail submit|get|list|result|cancel|watch`: a thin HTTP client of API v1, like `gh` for
-// this service. It prints what the server sends (JSON) and maps outcomes to `run`'s exit codes.
+// this service. It prints what the server sends (JSON; `list` and `get` as tables unless --json),
+// verifies TLS servers against the system's CAs or --cacert, retries 429/503 after Retry-After,
+// and maps outcomes to `run`'s exit codes.
 #include "server/client.hpp"
 
 #include <httplib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -18,8 +21,8 @@
 #include <sstream>
 #include <thread>
 
-#include "jobs/core/csv.hpp"
 #include "jobs/core/job_state.hpp"
+#include "server/client_output.hpp"
 
 namespace cablessail::server {
 
@@ -28,22 +31,33 @@ namespace {
 using json = nlohmann::json;
 
 constexpr int kOk = 0, kFailed = 1, kRefused = 2;
+// 429 and 503 mean "nothing was done, come back after Retry-After" (the server stores nothing on
+// either), so every request is sent again, at most kRetries times, each after its Retry-After
+// (1 s when absent); a Retry-After over kMaxRetryWaitS is not waited for.
+constexpr int kRetries = 3;
+constexpr int kMaxRetryWaitS = 60;
 
 struct ClientOptions {
   std::string server = "http://127.0.0.1:8080";
   std::string token;
+  std::string cacert;  // PEM file of the CA (or the self-signed certificate) to trust
   std::vector<std::string> positional;
-  std::map<std::string, std::string> values;  // --name value
-  std::set<std::string> flags;                // --name
+  std::multimap<std::string, std::string> values;  // --name value (repeatable ones: all kept)
+  std::set<std::string> flags;                     // --name
+  std::optional<std::string> Value(const std::string& name) const {
+    const auto it = values.find(name);
+    return it == values.end() ? std::nullopt : std::optional<std::string>(it->second);
+  }
 };
 
 // Flags that take no value, per command.
-const std::set<std::string> kBoolFlags = {"--wait", "--csv", "--quiet"};
+const std::set<std::string> kBoolFlags = {"--wait", "--csv", "--quiet", "--json"};
 
 std::optional<ClientOptions> ParseArgs(const std::vector<std::string>& args, std::string& error) {
   ClientOptions o;
   if (const char* s = std::getenv("CABLESSAIL_SERVER"); s && *s) o.server = s;
   if (const char* t = std::getenv("CABLESSAIL_TOKEN"); t && *t) o.token = t;
+  if (const char* c = std::getenv("CABLESSAIL_CACERT"); c && *c) o.cacert = c;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a.rfind("--", 0) != 0 || a == "-") {
@@ -56,8 +70,10 @@ std::optional<ClientOptions> ParseArgs(const std::vector<std::string>& args, std
         o.server = value;
       } else if (a == "--token") {
         o.token = value;
+      } else if (a == "--cacert") {
+        o.cacert = value;
       } else {
-        o.values[a] = value;
+        o.values.emplace(a, value);
       }
     } else {
       error = a + " needs a value";
@@ -65,6 +81,10 @@ std::optional<ClientOptions> ParseArgs(const std::vector<std::string>& args, std
     }
   }
   while (!o.server.empty() && o.server.back() == '/') o.server.pop_back();
+  if (!o.cacert.empty() && !std::ifstream(o.cacert)) {
+    error = "cannot read the CA certificate " + o.cacert + " (--cacert or CABLESSAIL_CACERT)";
+    return std::nullopt;
+  }
   return o;
 }
 
@@ -78,33 +98,64 @@ struct Reply {
   }
 };
 
+// Seconds of a Retry-After given in seconds (1 when absent); nullopt for an HTTP date or junk.
+std::optional<int> RetryAfterS(const std::string& value) {
+  if (value.empty()) return 1;
+  if (value.size() > 9 || value.find_first_not_of("0123456789") != std::string::npos)
+    return std::nullopt;
+  return std::atoi(value.c_str());
+}
+
 class Http {
  public:
   explicit Http(const ClientOptions& o) : client_(o.server), server_(o.server) {
     client_.set_connection_timeout(5, 0);
     client_.set_read_timeout(60, 0);
+    // https: verified against the system's CAs, or only against --cacert when given.
+    if (!o.cacert.empty()) client_.set_ca_cert_path(o.cacert.c_str());
     if (!o.token.empty()) headers_.emplace("Authorization", "Bearer " + o.token);
   }
   Reply Get(const std::string& path, const std::string& etag = "") {
     auto headers = headers_;
     if (!etag.empty()) headers.emplace("If-None-Match", etag);
-    return Wrap(client_.Get(path, headers));
+    return Retrying([&] { return client_.Get(path, headers); });
   }
   Reply Post(const std::string& path, const std::string& body, const httplib::Headers& extra = {}) {
     auto headers = headers_;
     headers.insert(extra.begin(), extra.end());
     // Without a JSON body the server's cross-site guard asks for this header (any value).
     headers.emplace("X-Requested-With", "cablessail");
-    if (body.empty()) return Wrap(client_.Post(path, headers));
-    return Wrap(client_.Post(path, headers, body, "application/json"));
+    return Retrying([&] {
+      return body.empty() ? client_.Post(path, headers)
+                          : client_.Post(path, headers, body, "application/json");
+    });
   }
   const std::string& server() const { return server_; }
 
  private:
+  template <typename Send>
+  Reply Retrying(const Send& send) {
+    for (int attempt = 0;; ++attempt) {
+      Reply r = Wrap(send());
+      if ((r.status != 429 && r.status != 503) || attempt == kRetries) return r;
+      const auto wait_s = RetryAfterS(r.Header("Retry-After"));
+      if (!wait_s || *wait_s > kMaxRetryWaitS) return r;
+      std::cerr << "cablessail: " << r.status << " from the server, retry " << attempt + 1 << " of "
+                << kRetries << " in " << *wait_s << " s (Retry-After)\n";
+      std::this_thread::sleep_for(std::chrono::seconds(*wait_s));
+    }
+  }
   Reply Wrap(const httplib::Result& r) {
     Reply reply;
     if (!r) {
       reply.error = "cannot reach " + server_ + ": " + httplib::to_string(r.error());
+      if (r.error() == httplib::Error::SSLServerVerification)
+        reply.error +=
+            " (the server's certificate is not signed by a CA this machine trusts: "
+            "pass the CA's or the server's certificate with --cacert FILE or "
+            "CABLESSAIL_CACERT)";
+      if (r.error() == httplib::Error::SSLLoadingCerts)
+        reply.error += " (the --cacert file is not a PEM certificate)";
       return reply;
     }
     reply.status = r->status;
@@ -129,99 +180,8 @@ int Report(const Reply& r) {
 
 bool Ok(const Reply& r) { return r.status >= 200 && r.status < 300; }
 
-void PrintJson(const std::string& body) {
-  try {
-    std::cout << json::parse(body).dump(2) << "\n";
-  } catch (const json::exception&) {
-    std::cout << body << "\n";
-  }
-}
-
 std::optional<jobs::JobState> StateOf(const json& job) {
   return jobs::ParseState(job.value("state", ""));
-}
-
-std::string Text(const json& v) {
-  return v.is_string() ? v.get<std::string>() : v.is_null() ? "" : v.dump();
-}
-
-// Rows and columns of a JSON table: {"columns": [..], "rows": [[..], ..]} (the kinds' tables), an
-// array of objects (rows), an array of arrays, an array of scalars, or an object of equal-length
-// arrays (columns).
-bool ToTable(const json& value, std::vector<std::string>& columns,
-             std::vector<std::vector<json>>& rows) {
-  if (value.is_object() && value.contains("columns") && value.contains("rows") &&
-      value["columns"].is_array() && value["rows"].is_array()) {
-    for (const auto& c : value["columns"])
-      columns.push_back(c.is_string() ? c.get<std::string>() : c.dump());
-    for (const auto& row : value["rows"]) {
-      if (!row.is_array()) return false;
-      rows.emplace_back(row.begin(), row.end());
-    }
-    return true;
-  }
-  if (value.is_object()) {
-    size_t n = 0;
-    for (const auto& [key, col] : value.items()) {
-      if (!col.is_array() || (!columns.empty() && col.size() != n)) return false;
-      n = col.size();
-      columns.push_back(key);
-    }
-    rows.assign(n, {});
-    for (size_t i = 0; i < n; ++i)
-      for (const auto& c : columns) rows[i].push_back(value[c][i]);
-    return !columns.empty();
-  }
-  if (!value.is_array()) return false;
-  std::set<std::string> seen;
-  for (const auto& row : value) {
-    if (!row.is_object()) continue;
-    for (const auto& [key, _] : row.items())
-      if (seen.insert(key).second) columns.push_back(key);
-  }
-  for (const auto& row : value) {
-    std::vector<json> cells;
-    if (row.is_object()) {
-      for (const auto& c : columns) cells.push_back(row.contains(c) ? row[c] : json(nullptr));
-    } else if (row.is_array()) {
-      for (const auto& v : row) cells.push_back(v);
-    } else {
-      cells.push_back(row);
-    }
-    rows.push_back(std::move(cells));
-  }
-  if (columns.empty()) {
-    const size_t width = rows.empty() ? 0 : rows[0].size();
-    for (size_t i = 0; i < width; ++i) columns.push_back(width == 1 ? "value" : std::to_string(i));
-  }
-  return true;
-}
-
-void PrintTable(const std::vector<std::string>& columns, const std::vector<std::vector<json>>& rows,
-                bool csv) {
-  if (csv) {  // the server's CSV writer: RFC 4180, CRLF
-    std::cout << jobs::CsvRecord(std::vector<json>(columns.begin(), columns.end()));
-    for (const auto& row : rows) std::cout << jobs::CsvRecord(row);
-    return;
-  }
-  std::vector<std::vector<std::string>> text;
-  text.push_back(columns);
-  for (const auto& row : rows) {
-    std::vector<std::string> line;
-    for (const auto& v : row) line.push_back(Text(v));
-    text.push_back(std::move(line));
-  }
-  std::vector<size_t> width(columns.size(), 0);
-  for (const auto& line : text)
-    for (size_t i = 0; i < line.size() && i < width.size(); ++i)
-      width[i] = std::max(width[i], line[i].size());
-  for (const auto& line : text) {
-    for (size_t i = 0; i < line.size(); ++i) {
-      std::cout << (i ? "  " : "") << line[i]
-                << std::string(i + 1 < line.size() ? width[i] - line[i].size() : 0, ' ');
-    }
-    std::cout << "\n";
-  }
 }
 
 // Shows the job's progress until it finishes; returns the last job document. Honours
@@ -323,7 +283,7 @@ int Submit(Http& http, const ClientOptions& o) {
 int Result(Http& http, const ClientOptions& o) {
   const Reply r = http.Get("/v1/jobs/" + o.positional[0] + "/result");
   if (!Ok(r)) return Report(r);
-  const auto table = o.values.find("--table");
+  const auto table = o.values.find("--table");  // the first, if given twice
   if (table == o.values.end()) {
     if (o.flags.count("--csv")) {
       std::cerr << "cablessail result: --csv needs --table POINTER\n";
@@ -333,16 +293,18 @@ int Result(Http& http, const ClientOptions& o) {
     return kOk;
   }
   const json result = json::parse(r.body);
-  json value;
+  json value, parent;
   try {
-    value = result.at(json::json_pointer(table->second));
+    const json::json_pointer pointer(table->second);
+    value = result.at(pointer);
+    if (!pointer.empty()) parent = result.at(pointer.parent_pointer());
   } catch (const json::exception& e) {
     std::cerr << "cablessail result: --table " << table->second << ": " << e.what() << "\n";
     return kRefused;
   }
   std::vector<std::string> columns;
   std::vector<std::vector<json>> rows;
-  if (!ToTable(value, columns, rows)) {
+  if (!ToTable(value, table->second, parent, columns, rows)) {
     std::cerr << "cablessail result: " << table->second
               << " is not a table (an array, or an object of equal-length arrays)\n";
     return kRefused;
@@ -351,16 +313,29 @@ int Result(Http& http, const ClientOptions& o) {
   return kOk;
 }
 
+// The filters of GET /v1/jobs, as --flags (created_by as --created-by); tag and where repeat.
+const char* const kListFilters[] = {
+    "state",          "kind",           "tag",    "name",          "created_by",
+    "project",        "spec_hash",      "sweep",  "where",         "order_by",
+    "view",           "limit",          "cursor", "created_after", "created_before",
+    "finished_after", "finished_before"};
+
 int List(Http& http, const ClientOptions& o) {
   httplib::Params params;
-  for (const char* name : {"state", "kind", "tag", "limit", "cursor"}) {
-    if (auto it = o.values.find(std::string("--") + name); it != o.values.end())
-      params.emplace(name, it->second);
+  for (const char* name : kListFilters) {
+    std::string flag = std::string("--") + name;
+    std::replace(flag.begin() + 2, flag.end(), '_', '-');
+    const auto [first, last] = o.values.equal_range(flag);
+    for (auto it = first; it != last; ++it) params.emplace(name, it->second);
   }
   const std::string query = httplib::detail::params_to_query_str(params);
   const Reply r = http.Get("/v1/jobs" + (query.empty() ? "" : "?" + query));
   if (!Ok(r)) return Report(r);
-  PrintJson(r.body);
+  if (o.flags.count("--json")) {
+    PrintJson(r.body);
+  } else {
+    PrintJobList(json::parse(r.body));
+  }
   return kOk;
 }
 
@@ -368,14 +343,25 @@ int List(Http& http, const ClientOptions& o) {
 
 std::string ClientUsage() {
   return "usage: cablessail submit FILE|- [--wait] [--quiet] [--idempotency-key KEY]\n"
-         "       cablessail get ID\n"
-         "       cablessail list [--state S] [--kind K] [--tag T] [--limit N] [--cursor C]\n"
+         "       cablessail get ID [--json]\n"
+         "       cablessail list [--json] [--state S] [--kind K] [--tag T]... [--name SUBSTRING]\n"
+         "                       [--created-by U] [--project P] [--spec-hash H] [--sweep ID]\n"
+         "                       [--where 'POINTER OP VALUE']... [--order-by KEY] [--view V]\n"
+         "                       [--created-after T] [--created-before T] [--finished-after T]\n"
+         "                       [--finished-before T] [--limit N] [--cursor C]\n"
          "       cablessail result ID [--table JSON_POINTER [--csv]]\n"
          "       cablessail cancel ID\n"
          "       cablessail watch ID\n"
+         "  get and list print tables; --json prints the server's JSON instead\n"
          "  every command takes --server URL (env CABLESSAIL_SERVER, default "
-         "http://127.0.0.1:8080)\n"
-         "  and --token TOKEN (env CABLESSAIL_TOKEN, sent as Authorization: Bearer)\n"
+         "http://127.0.0.1:8080),\n"
+         "  --token TOKEN (env CABLESSAIL_TOKEN, sent as Authorization: Bearer) and, for https,\n"
+         "  --cacert FILE (env CABLESSAIL_CACERT): the PEM certificate of the CA to trust, e.g. a\n"
+         "  team server's self-signed cert.pem (else the system's CAs)\n"
+         "  429 and 503 answers are retried up to " +
+         std::to_string(kRetries) + " times after their Retry-After (a wait over " +
+         std::to_string(kMaxRetryWaitS) +
+         " s is not taken)\n"
          "  exit codes: 0 done, 1 the job or the server failed, 2 the request was refused\n";
 }
 
@@ -409,7 +395,11 @@ int RunClient(const std::string& command, const std::vector<std::string>& args) 
   if (command == "get") {
     const Reply r = http.Get("/v1/jobs/" + id);
     if (!Ok(r)) return Report(r);
-    PrintJson(r.body);
+    if (o.flags.count("--json")) {
+      PrintJson(r.body);
+    } else {
+      PrintJob(json::parse(r.body));
+    }
     return kOk;
   }
   int code = kOk;  // watch: the finished job on stdout, its outcome in the exit code
