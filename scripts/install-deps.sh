@@ -15,6 +15,7 @@ command -v node >/dev/null 2>&1 || packages+=(nodejs)
 command -v npm >/dev/null 2>&1 || packages+=(npm)
 if [ "${1:-}" != "--serve" ]; then
   packages+=(git python3 sqlite3 libgtest-dev libgmock-dev libbenchmark-dev wrk
+             python3-venv python3-pip python3-setuptools python3-wheel  # pip install ./clients/python
              prometheus  # for promtool (tests/contract/test_metrics.py)
              nginx  # deploy/nginx and its probe test
              clang libclang-rt-14-dev  # the libFuzzer target (the runtimes are only a Recommends)
