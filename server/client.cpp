@@ -371,6 +371,11 @@ bool IsClientCommand(const std::string& c) {
 }
 
 int RunClient(const std::string& command, const std::vector<std::string>& args) {
+  if (std::find_if(args.begin(), args.end(),
+                   [](const std::string& a) { return a == "--help" || a == "-h"; }) != args.end()) {
+    std::cout << ClientUsage();
+    return kOk;
+  }
   std::string error;
   const auto parsed = ParseArgs(args, error);
   const bool needs_id = command != "submit" && command != "list";

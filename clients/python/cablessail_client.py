@@ -249,7 +249,8 @@ class Client:
                 return self._send(method, path, body, headers, raw)
             except _RetryLater as e:
                 wait_s = e.retry_after_s if e.headers and "Retry-After" in e.headers else 1.0
-                if attempt >= self.retries or wait_s is None or wait_s > self.max_retry_wait_s:
+                if e.status not in (429, 503) or attempt >= self.retries or wait_s is None \
+                        or wait_s > self.max_retry_wait_s:  # 507 (disk full) is not waited out
                     raise
                 attempt += 1
                 time.sleep(max(wait_s, 0.0))

@@ -164,6 +164,10 @@ class CliTest(unittest.TestCase):
         self.assertIn("/spec/boom/length_m", out.stderr)
         self.assertEqual(self.cli("get", "nope").returncode, 2)
         self.assertEqual(self.cli("frobnicate").returncode, 2)
+        usage = self.cli("list", "--help")
+        self.assertEqual(usage.returncode, 0, usage.stderr)
+        self.assertIn("--cacert FILE", usage.stdout)
+        self.assertIn("429 and 503 answers are retried up to 3 times", usage.stdout)
         self.assertEqual(self.cli("get", server=False, env={
             "CABLESSAIL_SERVER": "http://127.0.0.1:1"}).returncode, 2)  # usage: no id
         unreachable = self.cli("get", "x", server=False,

@@ -389,6 +389,10 @@ class RetryStub(unittest.TestCase):
                 cs.Client(stub.url, retries=2).get("j1")
         self.assertEqual(len(stub.requests), 3)
         self.assertEqual(ctx.exception.retry_after_s, 0)
+        with StubServer([(507, {"Retry-After": "0"}, {"status": 507, "detail": "disk full"})]) as stub:
+            with self.assertRaises(cs.Unavailable):
+                cs.Client(stub.url).get("j1")
+        self.assertEqual(len(stub.requests), 1)
         with StubServer([unavailable("3600")]) as stub:
             with self.assertRaises(cs.Unavailable):
                 cs.Client(stub.url).submit("boom_statics", BOOM)
