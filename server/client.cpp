@@ -44,10 +44,6 @@ struct ClientOptions {
   std::vector<std::string> positional;
   std::multimap<std::string, std::string> values;  // --name value (repeatable ones: all kept)
   std::set<std::string> flags;                     // --name
-  std::optional<std::string> Value(const std::string& name) const {
-    const auto it = values.find(name);
-    return it == values.end() ? std::nullopt : std::optional<std::string>(it->second);
-  }
 };
 
 // Flags that take no value, per command.
