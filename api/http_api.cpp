@@ -55,7 +55,8 @@ struct HttpApi::Impl {
   Router router;
   jobs::Authenticator authenticator;
   Middleware middleware;
-  StaticAssets dashboard;  // answers GET / and its files after the routes
+  StaticAssets dashboard;                  // answers GET / and its files after the routes
+  std::vector<std::string> allowed_hosts;  // set by Bind (it knows the port); empty: any Host
 
   Impl(jobs::JobService& service, ApiOptions o)
       : options(std::move(o)),
@@ -218,6 +219,13 @@ struct HttpApi::Impl {
                                     {{field, "must be valid UTF-8 without control characters"}}));
       return "unmatched";
     }
+    if (const auto host = req.get_header_value("Host"); !IsAllowedHost(allowed_hosts, host)) {
+      SendProblem(res, MakeHttpProblem(HttpCode::kMisdirectedRequest,
+                                       "this server does not answer for Host '" + host +
+                                           "' (its names are set with --allowed-hosts)",
+                                       {{"/headers/Host", "is not one of --allowed-hosts"}}));
+      return "unmatched";
+    }
     auto match = router.Find(req.method, req.path);
     if (match.route != nullptr) {
       Call call{context, req, res, std::move(match.params), {}, nullptr};
@@ -248,6 +256,10 @@ int HttpApi::Bind(const std::string& host, int port) {
   // listen() again on a listening socket only changes its backlog (Linux, BSD).
   if (bound > 0 && impl_->listen_socket != INVALID_SOCKET) {
     ::listen(impl_->listen_socket, impl_->options.listen_backlog);
+  }
+  if (bound > 0) {
+    impl_->allowed_hosts =
+        AllowedHosts(impl_->options.allowed_hosts, impl_->options.auth_required, host, bound);
   }
   return bound;
 }

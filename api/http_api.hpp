@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "jobs/queue/service.hpp"
 
@@ -22,6 +23,10 @@ struct ApiOptions {
   bool auth_required = false;
   double auth_cache_s = 1.0;  // how long a verified token is trusted before it is re-read
   bool metrics_open = false;  // with auth: /metrics without a token
+  // The Host values answered (DNS rebinding guard, api/request_checks.hpp); others get 421. Empty:
+  // localhost, 127.0.0.1, [::1] and the bind address with the bound port, or with auth required
+  // any Host. An entry without a port matches that name on any port.
+  std::vector<std::string> allowed_hosts;
   double submit_rate_per_s = 10.0, submit_burst = 100.0;  // per token; rate 0 = unlimited
   std::string tls_cert, tls_key;                          // both set: serve HTTPS
   std::string web_root;  // the dashboard's built files, served at / (api/static_assets.hpp)

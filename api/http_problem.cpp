@@ -25,6 +25,7 @@ constexpr HttpCodeInfo kHttpCodes[] = {
     {HttpCode::kUnsupportedMediaType, 415, "unsupported-media-type", "Unsupported media type"},
     {HttpCode::kHeadersTooLarge, 431, "headers-too-large", "Request headers too large"},
     {HttpCode::kRangeNotSatisfiable, 416, "range-not-satisfiable", "Range not satisfiable"},
+    {HttpCode::kMisdirectedRequest, 421, "misdirected-request", "Misdirected request"},
 };
 
 const HttpCodeInfo& Info(HttpCode code) {

@@ -29,6 +29,7 @@ enum class HttpCode {
   kUnsupportedMediaType,  // a body that is not JSON
   kHeadersTooLarge,
   kRangeNotSatisfiable,  // a Range header outside the result's bytes
+  kMisdirectedRequest,   // a Host header this server does not answer for (--allowed-hosts)
 };
 
 // A problem of the edge: the same RFC 9457 body as a core problem, under its own code.

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <utility>
+#include <vector>
 
 namespace cablessail::api {
 
@@ -87,6 +89,49 @@ QueryParams RawQuery(const httplib::Request& req) {
         eq == std::string::npos ? "" : httplib::detail::decode_url(item.substr(eq + 1), true));
   }
   return out;
+}
+
+namespace {
+
+// "name:port" → {name, port}; "[v6]:port" → {"[v6]", port}; no port → {name, ""}. Lowercased.
+std::pair<std::string, std::string> SplitHost(std::string host) {
+  std::transform(host.begin(), host.end(), host.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (host.empty()) return {host, ""};
+  const size_t name_end = host.rfind(host[0] == '[' ? ']' : ':');
+  if (name_end == std::string::npos) return {host, ""};
+  if (host[0] != '[') return {host.substr(0, name_end), host.substr(name_end + 1)};
+  if (name_end + 1 < host.size() && host[name_end + 1] == ':') {
+    return {host.substr(0, name_end + 1), host.substr(name_end + 2)};
+  }
+  return {host.substr(0, name_end + 1), ""};
+}
+
+}  // namespace
+
+std::vector<std::string> AllowedHosts(const std::vector<std::string>& configured,
+                                      bool auth_required, const std::string& bind_host, int port) {
+  if (!configured.empty() || auth_required) return configured;
+  const std::string at = ":" + std::to_string(port);
+  std::vector<std::string> out = {"localhost" + at, "127.0.0.1" + at, "[::1]" + at};
+  const std::string bind = bind_host.find(':') != std::string::npos && bind_host[0] != '['
+                               ? "[" + bind_host + "]"  // an IPv6 literal as Host writes it
+                               : bind_host;
+  if (!bind.empty() && std::find(out.begin(), out.end(), bind + at) == out.end()) {
+    out.push_back(bind + at);
+  }
+  return out;
+}
+
+bool IsAllowedHost(const std::vector<std::string>& allowed, const std::string& host) {
+  if (allowed.empty()) return true;
+  if (host.empty()) return false;
+  const auto asked = SplitHost(host);
+  return std::any_of(allowed.begin(), allowed.end(), [&asked](const std::string& entry) {
+    const auto allowed_entry = SplitHost(entry);
+    return allowed_entry.first == asked.first &&
+           (allowed_entry.second.empty() || allowed_entry.second == asked.second);
+  });
 }
 
 std::string FormatNumber(double v) {

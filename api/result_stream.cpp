@@ -26,8 +26,10 @@ struct ArtifactFd {
 
 bool StreamArtifact(const jobs::ResultArtifacts& artifacts, const jobs::ArtifactRef& ref,
                     httplib::Response& res) {
+  const auto path = artifacts.PathOf(ref);
+  if (!path) return false;
   auto file = std::make_shared<ArtifactFd>();
-  file->fd = open(artifacts.PathOf(ref).c_str(), O_RDONLY | O_CLOEXEC);
+  file->fd = open(path->c_str(), O_RDONLY | O_CLOEXEC);
   struct stat info {};
   if (file->fd < 0 || fstat(file->fd, &info) != 0 || info.st_size != ref.bytes) return false;
   res.status = 200;

@@ -112,6 +112,20 @@ OptionTable HttpOptions() {
           c.api.metrics_open = v == "true";
         },
         "with --auth required: serve /metrics without a token (false)"}},
+      {"allowed-hosts",
+       {[](Config& c, const std::string& v) {
+          c.api.allowed_hosts.clear();
+          std::stringstream list(v);
+          for (std::string entry; std::getline(list, entry, ',');) {
+            if (entry.empty() || entry.find_first_of(" /@") != std::string::npos) {
+              throw std::invalid_argument(entry);
+            }
+            c.api.allowed_hosts.push_back(entry);
+          }
+        },
+        "comma-separated Host values answered, e.g. jobs.example.org (a name alone: any port); "
+        "others get 421 (DNS rebinding). Default with --auth off: localhost, 127.0.0.1, [::1] "
+        "and --host, with the port; with --auth required: any"}},
       {"submit-rate-per-s",
        {[](Config& c, const std::string& v) { c.api.submit_rate_per_s = ToDouble(v); },
         "submissions per second per token; 0 = unlimited (10)"}},
@@ -216,8 +230,14 @@ std::string LoadConfigFile(const std::string& path, Config& config) {
     for (char& c : key) {
       if (c == '_') c = '-';
     }
-    const std::string value =
-        it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
+    std::string value = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
+    if (it.value().is_array()) {  // a list option ("allowed_hosts": ["a", "b"]) as "a,b"
+      value.clear();
+      for (const auto& item : *it) {
+        if (!item.is_string()) return path + ": " + key + " must be a list of strings";
+        value += (value.empty() ? "" : ",") + item.get<std::string>();
+      }
+    }
     if (auto err = Apply(config, key, value); !err.empty()) return path + ": " + err;
   }
   return "";

@@ -58,9 +58,10 @@ std::pair<double, double> CpuAndStart() {
 
 }  // namespace
 
-void Metrics::ObserveJob(const std::string& kind, const std::string& final_state, double seconds) {
+void Metrics::ObserveJob(const std::string& project, const std::string& kind,
+                         const std::string& final_state, double seconds) {
   std::lock_guard lock(mutex_);
-  job_durations_[{kind, final_state}].Observe(kJobBuckets, seconds);
+  job_durations_[{project, kind, final_state}].Observe(kJobBuckets, seconds);
 }
 
 std::string EscapeLabel(const std::string& value) {
@@ -100,27 +101,40 @@ std::string RenderStoreStats(const StoreStats& stats) {
   return out.str();
 }
 
-std::string Metrics::RenderJobGauges(const std::map<std::string, std::int64_t>& jobs_by_state) {
+std::string Metrics::RenderJobGauges(const std::map<std::string, std::int64_t>& jobs_by_state,
+                                     const std::optional<std::string>& project) {
+  const std::string label = project ? "project=\"" + EscapeLabel(*project) + "\"" : "";
   std::ostringstream out;
   out << "# HELP cablessail_jobs Jobs in the store by state.\n# TYPE cablessail_jobs gauge\n";
   for (const auto& [state, count] : jobs_by_state) {
-    out << "cablessail_jobs{state=\"" << state << "\"} " << count << "\n";
+    out << "cablessail_jobs{" << label << (project ? "," : "") << "state=\"" << state << "\"} "
+        << count << "\n";
   }
   const auto queued = jobs_by_state.find(std::string(StateName(JobState::kQueued)));
   out << "# HELP cablessail_queue_depth Jobs waiting for a worker.\n"
-         "# TYPE cablessail_queue_depth gauge\ncablessail_queue_depth "
+         "# TYPE cablessail_queue_depth gauge\ncablessail_queue_depth"
+      << (project ? "{" + label + "}" : "") << " "
       << (queued == jobs_by_state.end() ? 0 : queued->second) << "\n";
   return out.str();
 }
 
-std::string Metrics::RenderJobDurations() const {
+std::string Metrics::RenderJobDurations(const std::optional<std::string>& project) const {
+  // (kind, state) → histogram: one project's, or every project's summed.
+  std::map<std::pair<std::string, std::string>, Histogram<kJobBuckets.size()>> shown;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [key, h] : job_durations_) {
+      if (!project || key.project == *project) shown[{key.kind, key.state}].Add(h);
+    }
+  }
+  const std::string prefix = project ? "project=\"" + EscapeLabel(*project) + "\"," : "";
   std::ostringstream out;
-  std::lock_guard lock(mutex_);
   out << "# HELP cablessail_job_duration_seconds Run time of jobs finished by this process.\n"
          "# TYPE cablessail_job_duration_seconds histogram\n";
-  for (const auto& [key, h] : job_durations_) {
+  for (const auto& [key, h] : shown) {
     RenderHistogram(out, "cablessail_job_duration_seconds",
-                    "kind=\"" + key.first + "\",state=\"" + key.second + "\"", kJobBuckets, h);
+                    prefix + "kind=\"" + key.first + "\",state=\"" + key.second + "\"", kJobBuckets,
+                    h);
   }
   return out.str();
 }

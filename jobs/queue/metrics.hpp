@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 
 #include "jobs/store/store.hpp"
 
@@ -29,6 +31,11 @@ struct Histogram {
     ++total;
     sum += value;
   }
+  void Add(const Histogram& other) {
+    for (size_t i = 0; i < N; ++i) counts[i] += other.counts[i];
+    total += other.total;
+    sum += other.sum;
+  }
 };
 
 // Its _bucket (cumulative), _sum and _count lines; `labels` is `name="value",...` without braces.
@@ -47,12 +54,16 @@ void RenderHistogram(std::ostringstream& out, const std::string& name, const std
 
 class Metrics {
  public:
-  void ObserveJob(const std::string& kind, const std::string& final_state, double seconds);
+  void ObserveJob(const std::string& project, const std::string& kind,
+                  const std::string& final_state, double seconds);
   // Jobs by state and the queue depth; `jobs_by_state` comes from the store at scrape time (the
-  // store is the source of truth).
-  static std::string RenderJobGauges(const std::map<std::string, std::int64_t>& jobs_by_state);
-  // The job duration histogram of the jobs this process finished.
-  std::string RenderJobDurations() const;
+  // store is the source of truth). With `project` the series carry its label (a project's own
+  // view); without, they are the totals (an admin's).
+  static std::string RenderJobGauges(const std::map<std::string, std::int64_t>& jobs_by_state,
+                                     const std::optional<std::string>& project = std::nullopt);
+  // The job duration histogram of the jobs this process finished: of every project summed, or of
+  // `project` alone (labelled with it).
+  std::string RenderJobDurations(const std::optional<std::string>& project = std::nullopt) const;
 
   // Job run times span milliseconds (a small fit) to hours (a long training): buckets to 4 h.
   static constexpr std::array<double, 20> kJobBuckets = {
@@ -61,7 +72,13 @@ class Metrics {
 
  private:
   mutable std::mutex mutex_;
-  std::map<std::pair<std::string, std::string>, Histogram<kJobBuckets.size()>> job_durations_;
+  struct Key {
+    std::string project, kind, state;
+    bool operator<(const Key& o) const {
+      return std::tie(project, kind, state) < std::tie(o.project, o.kind, o.state);
+    }
+  };
+  std::map<Key, Histogram<kJobBuckets.size()>> job_durations_;
 };
 
 // Process metrics (Prometheus' standard process_* names) and build info, read from /proc/self.

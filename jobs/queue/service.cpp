@@ -356,7 +356,8 @@ void JobService::WorkerLoop() {
       continue;
     }
     if (ended) {
-      metrics_.ObserveJob(ended->kind, out.finished ? ended->label : "lost", ended->seconds);
+      metrics_.ObserveJob(ended->project, ended->kind, out.finished ? ended->label : "lost",
+                          ended->seconds);
       ended.reset();
     }
     if (out.next) {
@@ -474,8 +475,8 @@ void JobService::RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>&
   ahead = std::move(out.next);
   if (!finishing) return;
   if (!write_error) {
-    metrics_.ObserveJob(finishing->kind, out.finished ? finishing->label : "lost",
-                        finishing->seconds);
+    metrics_.ObserveJob(finishing->project, finishing->kind,
+                        out.finished ? finishing->label : "lost", finishing->seconds);
     return;
   }
   // The last job's finish was not written: write it now, before the one that just ran.
@@ -517,7 +518,8 @@ void JobService::FinishWithRetries(Ended& ended, std::exception_ptr error) {
       std::lock_guard lock(mutex_);
       running_.erase(ended.finish.id);
       idle_.notify_all();
-      metrics_.ObserveJob(ended.kind, done.finished ? ended.label : "lost", ended.seconds);
+      metrics_.ObserveJob(ended.project, ended.kind, done.finished ? ended.label : "lost",
+                          ended.seconds);
       return;
     } catch (...) {
       error = std::current_exception();
@@ -565,6 +567,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr
       start + std::chrono::duration<double>(std::min(job.timeout_s, options_.max_timeout_s));
   bool timed_out = false;
   Ended ended;
+  ended.project = job.project;
   ended.kind = job.kind;
   ended.finish.id = job.id;
   ended.finish.state = JobState::kFailed;

@@ -151,7 +151,7 @@ class JobService {
   void HeartbeatLoop();
   struct Ended {
     Store::Finish finish;
-    std::string kind, label;  // label: final state for metrics
+    std::string project, kind, label;  // label: final state for metrics
     double seconds = 0.0;
     bool retrying = false;  // its write failed for want of space and is being retried
   };

@@ -22,7 +22,7 @@ int CopyArtifacts(Connection& copy, const std::string& db_path, const std::strin
     // Read and checked whole: a damaged file is not copied as if it were the result.
     const auto text = from.Read(ref);
     if (!text) {
-      throw SqliteError("backup: result artifact " + from.PathOf(ref) +
+      throw SqliteError("backup: result artifact " + from.folder() + "/" + ref.file +
                         " is missing or damaged (purged during the backup? run it again)");
     }
     to.WriteAs(ref, *text);

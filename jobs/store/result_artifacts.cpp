@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -34,7 +35,33 @@ bool IsArtifactName(const std::string& name) {
   return name.size() > 5 && name.compare(name.size() - 5, 5, ".json") == 0;
 }
 
+bool AllOf(const std::string& s, size_t from, size_t count, const char* alphabet) {
+  if (s.size() < from + count) return false;
+  return s.find_first_not_of(alphabet, from) >= from + count;
+}
+
 }  // namespace
+
+bool ResultArtifacts::IsServerMadeName(const std::string& file) {
+  // NewId: a prefix letter, 10 time and 16 random characters of Crockford base32 (jobs/store/ids).
+  static constexpr char kIdAlphabet[] = "0123456789abcdefghjkmnpqrstvwxyz";
+  static constexpr size_t kId = 27, kRandom = 16;
+  return file.size() == kId + 1 + kRandom + 5 && file[0] >= 'a' && file[0] <= 'z' &&
+         AllOf(file, 1, kId - 1, kIdAlphabet) && file[kId] == '.' &&
+         AllOf(file, kId + 1, kRandom, "0123456789abcdef") &&
+         file.compare(kId + 1 + kRandom, 5, ".json") == 0;
+}
+
+std::optional<std::string> ResultArtifacts::PathOf(const ArtifactRef& ref) const {
+  if (!enabled()) return std::nullopt;
+  if (IsServerMadeName(ref.file)) return folder_ + "/" + ref.file;
+  // Only a database changed outside the server names such a file (a crafted backup restored).
+  std::fprintf(stderr,
+               "cablessail: integrity error: the database names result artifact \"%s\", not a "
+               "name this server makes; refused (nothing outside %s/ is read or removed)\n",
+               ref.file.c_str(), folder_.c_str());
+  return std::nullopt;
+}
 
 std::string ResultArtifacts::FolderFor(const std::string& db_path) {
   if (db_path.empty() || db_path == ":memory:") return "";
@@ -50,11 +77,13 @@ ArtifactRef ResultArtifacts::Write(const std::string& job_id, std::string_view t
 void ResultArtifacts::WriteAs(const ArtifactRef& ref, std::string_view text) const {
   if (!enabled()) throw SqliteError("result artifacts are disabled for an in-memory database");
   // 0700: results are readable by the service's user only, as the database file is (0600).
+  const auto path = PathOf(ref);
+  if (!path) throw SqliteError("result artifact name \"" + ref.file + "\" refused", SQLITE_CORRUPT);
   if (mkdir(folder_.c_str(), 0700) != 0 && errno != EEXIST) {
     throw SqliteError("cannot create " + folder_, errno == ENOSPC ? SQLITE_FULL : SQLITE_IOERR);
   }
   try {
-    WriteFileAtomically(PathOf(ref), text, 0600);
+    WriteFileAtomically(*path, text, 0600);
   } catch (const FileWriteError& e) {
     const bool full = e.error_number == ENOSPC || e.error_number == EDQUOT;
     throw SqliteError(std::string("result artifact: ") + e.what(),
@@ -63,7 +92,9 @@ void ResultArtifacts::WriteAs(const ArtifactRef& ref, std::string_view text) con
 }
 
 std::optional<std::string> ResultArtifacts::Read(const ArtifactRef& ref) const {
-  std::ifstream in(PathOf(ref), std::ios::binary);
+  const auto path = PathOf(ref);
+  if (!path) return std::nullopt;
+  std::ifstream in(*path, std::ios::binary);
   if (!in) return std::nullopt;
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (static_cast<std::int64_t>(text.size()) != ref.bytes || Sha256Hex(text) != ref.sha256) {
@@ -73,11 +104,13 @@ std::optional<std::string> ResultArtifacts::Read(const ArtifactRef& ref) const {
 }
 
 void ResultArtifacts::Touch(const std::string& file) const {
-  if (enabled() && !file.empty()) utimensat(AT_FDCWD, (folder_ + "/" + file).c_str(), nullptr, 0);
+  if (file.empty()) return;
+  if (const auto path = PathOf({file, "", 0})) utimensat(AT_FDCWD, path->c_str(), nullptr, 0);
 }
 
 void ResultArtifacts::Remove(const std::string& file) const {
-  if (enabled() && !file.empty()) unlink((folder_ + "/" + file).c_str());
+  if (file.empty()) return;
+  if (const auto path = PathOf({file, "", 0})) unlink(path->c_str());
 }
 
 int ResultArtifacts::RemoveUnreferenced(const std::set<std::string>& referenced,

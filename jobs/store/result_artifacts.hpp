@@ -32,21 +32,28 @@ class ResultArtifacts {
 
   bool enabled() const { return !folder_.empty(); }
   const std::string& folder() const { return folder_; }
-  std::string PathOf(const ArtifactRef& ref) const { return folder_ + "/" + ref.file; }
+  // A name as NewArtifactName makes it: "<job id>.<16 hex digits>.json" (no '/', no "..").
+  static bool IsServerMadeName(const std::string& file);
+  // The file's path inside the folder; nullopt for a name the server never makes (a damaged or
+  // crafted database: "../x" would reach outside), logged to stderr as an integrity error.
+  std::optional<std::string> PathOf(const ArtifactRef& ref) const;
 
   // Writes `text` as a new artifact of job `job_id`, durably. Throws SqliteError: artifacts are
   // part of the store, so a full disk (SQLITE_FULL) or another I/O error (SQLITE_IOERR) is
   // reported, and retried by the workers, as the store's own write errors are.
   ArtifactRef Write(const std::string& job_id, std::string_view text) const;
-  // Writes `text` under the name `ref` already has (a backup's copy). Throws as Write does.
+  // Writes `text` under the name `ref` already has (a backup's copy). Throws as Write does, and
+  // SqliteError(SQLITE_CORRUPT) for a name the server never makes.
   void WriteAs(const ArtifactRef& ref, std::string_view text) const;
   // The artifact's bytes; nullopt when the file is missing or its size or hash differ from the
-  // row's (never a damaged result passed on as if it were the computed one).
+  // row's, or its name is not one the server makes (never a damaged result passed on as if it
+  // were the computed one, nor a file outside the folder).
   std::optional<std::string> Read(const ArtifactRef& ref) const;
   // Marks a staged artifact as recent, so no store opening meanwhile takes it for an orphan while
   // its finish is being retried (a full disk can last longer than the orphans' age limit).
   void Touch(const std::string& file) const;
-  // Removes an artifact (its row is gone or was never committed); a missing file is not an error.
+  // Removes an artifact (its row is gone or was never committed); a missing file is not an error,
+  // a name the server never makes is refused (logged, nothing removed).
   void Remove(const std::string& file) const;
   // Removes files not in `referenced` that are older than `min_age_s` (a younger one may belong
   // to a finish another process has not committed yet). Returns how many were removed.

@@ -210,10 +210,15 @@ std::optional<StoredResult> SelectStoredResult(Connection& db, const std::string
   return StoredResultOf(s, 0);
 }
 
-std::map<std::string, std::int64_t> CountByStateIn(Connection& db) {
+std::map<std::string, std::int64_t> CountByStateIn(Connection& db, const Scope& scope) {
   std::map<std::string, std::int64_t> counts;  // every state, those with no job at 0
   for (JobState state : kJobStates) counts[std::string(StateName(state))] = 0;
-  auto s = db.Prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  Sql sql;
+  sql.Add("SELECT state, COUNT(*) FROM jobs WHERE 1");
+  AddScope(sql, scope);
+  sql.Add(" GROUP BY state");
+  auto s = db.Prepare(sql.text());
+  sql.BindAll(s);
   while (s.Step()) counts[s.Text(0)] = s.Int(1);
   return counts;
 }

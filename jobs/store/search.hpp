@@ -21,6 +21,6 @@ std::vector<JobRecord> ListJobsIn(Connection& db, const ListFilter& filter);
 std::optional<StoredResult> SelectStoredResult(Connection& db, const std::string& id,
                                                const Scope& scope);
 // Every state's count, those with no job at 0.
-std::map<std::string, std::int64_t> CountByStateIn(Connection& db);
+std::map<std::string, std::int64_t> CountByStateIn(Connection& db, const Scope& scope);
 
 }  // namespace cablessail::jobs

@@ -4,6 +4,7 @@
 #include "jobs/store/store.hpp"
 
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 
 #include <cstdio>
 #include <set>
@@ -69,11 +70,24 @@ StoreStats Store::Stats() const {
   stats.truncate_checkpoints = c.truncate_checkpoints;
   stats.full_commits = c.full_commits;
   stats.normal_commits = c.normal_commits;
-  stats.disk_full = c.disk_full;
+  stats.disk_full = disk_full();
   return stats;
 }
 
-bool Store::disk_full() const { return writer_->counters().disk_full; }
+bool Store::disk_full() const {
+  auto& full = writer_->counters().disk_full;
+  if (!full || path_.empty() || path_ == ":memory:") return full;
+  // Space came back without a durable write since (an idle server, an operator who cleaned up).
+  const auto slash = path_.rfind('/');
+  const std::string folder = slash == std::string::npos ? "." : path_.substr(0, slash + 1);
+  struct statvfs fs {};
+  if (statvfs(folder.c_str(), &fs) == 0 &&
+      static_cast<std::int64_t>(fs.f_bavail) * static_cast<std::int64_t>(fs.f_frsize) >=
+          options_.disk_free_bytes) {
+    full = false;
+  }
+  return full;
+}
 
 // --- jobs: submit, read, edit, purge
 
@@ -105,15 +119,15 @@ std::string Store::ResultText(StoredResult stored) const {
   if (!stored.artifact) return std::move(stored.text);
   auto text = artifacts_.Read(*stored.artifact);
   if (!text) {
-    throw SqliteError("result artifact " + artifacts_.PathOf(*stored.artifact) +
+    throw SqliteError("result artifact " + artifacts_.folder() + "/" + stored.artifact->file +
                           " is missing or does not match its stored size and SHA-256",
                       SQLITE_CORRUPT);
   }
   return std::move(*text);
 }
 
-std::map<std::string, std::int64_t> Store::CountByState() {
-  return Read([&](Connection& db) { return CountByStateIn(db); });
+std::map<std::string, std::int64_t> Store::CountByState(const Scope& scope) {
+  return Read([&](Connection& db) { return CountByStateIn(db, scope); });
 }
 
 PatchOutcome Store::Update(const std::string& id, const Scope& scope, const JobPatch& patch,

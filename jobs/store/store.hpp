@@ -217,6 +217,9 @@ struct StoreOptions {
   std::int64_t wal_size_limit_bytes = 4 << 20;
   // A result larger than this is kept in an artifact file beside the database, not in its row.
   std::size_t result_inline_bytes = 1u << 20;
+  // Once a write failed for want of space the disk counts as full (/healthz, /metrics) until a
+  // durable write succeeds or this much space is free again on the database's file system.
+  std::int64_t disk_free_bytes = 16ll << 20;
 };
 
 // What /metrics and /healthz show of the store.
@@ -226,7 +229,9 @@ struct StoreStats {
   // Commits that wrote to the WAL, by synchronous mode: FULL (fsynced before acknowledging) and
   // NORMAL (batches of workers' claims, heartbeats and finishes only).
   std::uint64_t full_commits = 0, normal_commits = 0;
-  bool disk_full = false;  // the last write failed for want of space (cleared by the next success)
+  // A write failed for want of space, and since then no durable write has succeeded nor has
+  // StoreOptions::disk_free_bytes come free.
+  bool disk_full = false;
 };
 
 class Store {
@@ -272,7 +277,8 @@ class Store {
   void Audit(const AuditEntry& entry);
   std::vector<AuditEntry> ListAudit(const Scope& scope, int limit,
                                     std::optional<std::int64_t> before_seq);
-  std::map<std::string, std::int64_t> CountByState();
+  // Jobs by state in `scope` (every state, those with none at 0).
+  std::map<std::string, std::int64_t> CountByState(const Scope& scope = Scope::All());
 
   // Worker side. Claims the oldest queued job for `owner` with a lease.
   std::optional<JobRecord> ClaimNext(const std::string& owner, double lease_s);

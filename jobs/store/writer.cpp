@@ -98,11 +98,17 @@ void Writer::Loop() {
     }
     // One durable write in the batch makes the whole commit durable (and, in WAL mode, every
     // earlier NORMAL commit with it).
-    SetBatchDurability(std::any_of(batch.begin(), batch.end(), [](const Pending& w) {
+    const bool durable = std::any_of(batch.begin(), batch.end(), [](const Pending& w) {
       return w.durability == Durability::kDurable;
-    }));
+    });
+    SetBatchDurability(durable);
     std::vector<std::exception_ptr> failures(batch.size());
-    counters_.disk_full = Commit(batch, failures);
+    const std::uint64_t commits_before = counters_.commits;
+    if (Commit(batch, failures)) {
+      counters_.disk_full = true;
+    } else if (durable && counters_.commits != commits_before) {
+      counters_.disk_full = false;  // new frames of a durable write found their space
+    }
     CheckpointIfFull();
     for (size_t i = 0; i < batch.size(); ++i) {
       if (failures[i]) {

@@ -33,7 +33,9 @@ struct WalCounters {
   std::atomic<std::uint64_t> commits{0};  // commits that wrote WAL frames
   std::atomic<std::uint64_t> full_commits{0}, normal_commits{0};
   std::atomic<std::uint64_t> passive_checkpoints{0}, truncate_checkpoints{0};
-  // The last write failed for want of space (cleared by the next batch that succeeds).
+  // A write failed for want of space. Cleared by a batch that holds a durable write and committed
+  // WAL frames (a claim, heartbeat or the reaper's no-op commit may fit in space the WAL already
+  // has while a new job cannot), or by Store once free space is back (Store::disk_full).
   std::atomic<bool> disk_full{false};
 };
 

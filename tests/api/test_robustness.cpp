@@ -157,9 +157,9 @@ TEST_F(RobustTest, WalStaysBoundedUnderTenThousandSubmissions) {
 // A small tmpfs that the test fills up. Needs root (mount); skipped otherwise.
 class FullDisk {
  public:
-  explicit FullDisk(const std::string& path) : path_(path) {
+  explicit FullDisk(const std::string& path, const std::string& size = "8m") : path_(path) {
     std::filesystem::create_directories(path);
-    mounted_ = mount("tmpfs", path.c_str(), "tmpfs", 0, "size=8m") == 0;
+    mounted_ = mount("tmpfs", path.c_str(), "tmpfs", 0, ("size=" + size).c_str()) == 0;
   }
   ~FullDisk() {
     if (mounted_) umount2(path_.c_str(), MNT_DETACH);
@@ -248,11 +248,40 @@ TEST_F(RobustTest, DiskFullWhileWritingAResultArtifactIsRetriedTheSameWay) {
       });
 }
 
+// After a 507 the disk stays reported full while no space comes back, though the reaper's,
+// claims' and heartbeats' commits succeed meanwhile; freeing space (past the 16 MiB threshold
+// on this 32 MiB disk) clears it without any write.
+TEST_F(RobustTest, DiskFullStaysReportedUntilSpaceComesBack) {
+  FullDisk disk(dir.File("small"), "32m");
+  if (!disk.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (not root?)";
+  ServerProcess server(dir.File("small") + "/full.db", {"--workers", "1"});
+  auto c = server.Client();
+  ASSERT_EQ(Post(c, "/v1/jobs", kSmallFit)->status, 202);
+  disk.Fill();
+  json other = kSmallFit;
+  other["name"] = "while full";
+  ASSERT_EQ(Post(c, "/v1/jobs", other)->status, 507);
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  int checks = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    const json health = Body(c.Get("/healthz"));
+    ASSERT_EQ(health["disk_full"], true) << "after " << checks << " checks: " << health;
+    ASSERT_EQ(health["status"], "degraded");
+    ++checks;
+    std::this_thread::sleep_for(250ms);
+  }
+  EXPECT_NE(c.Get("/metrics")->body.find("cablessail_disk_full 1"), std::string::npos);
+  disk.Free();
+  EXPECT_EQ(Body(c.Get("/healthz"))["disk_full"], false);
+  EXPECT_EQ(Body(c.Get("/healthz"))["status"], "ok");
+}
+
 TEST_F(RobustTest, ChunkedBodiesObeyTheBodyLimit) {
   ServerProcess server(db, {"--workers", "0", "--max-body-bytes", "100000"});
-  std::string request =
-      "POST /v1/jobs HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\n"
-      "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\n";
+  std::string request = "POST /v1/jobs HTTP/1.1\r\n" + host +
+                        "Content-Type: application/json\r\n"
+                        "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
   const std::string chunk(65536, ' ');
   for (int i = 0; i < 800; ++i) request += "10000\r\n" + chunk + "\r\n";  // 50 MiB
   request += "0\r\n\r\n";
@@ -266,10 +295,11 @@ TEST_F(RobustTest, ChunkedBodiesObeyTheBodyLimit) {
   const std::string body = kSmallFit.dump();
   char size[16];
   std::snprintf(size, sizeof size, "%zx", body.size());
-  const auto ok = Exchange(server.port(),
-                           "POST /v1/jobs HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\n"
-                           "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n" +
-                               std::string(size) + "\r\n" + body + "\r\n0\r\n\r\n");
+  const auto ok =
+      Exchange(server.port(), "POST /v1/jobs HTTP/1.1\r\n" + host +
+                                  "Content-Type: application/json\r\n"
+                                  "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n" +
+                                  std::string(size) + "\r\n" + body + "\r\n0\r\n\r\n");
   EXPECT_EQ(StatusOf(ok), 202) << ok;
 }
 
@@ -286,7 +316,8 @@ TEST_F(RobustTest, HostileBytesAreClean4xxProblems) {
     EXPECT_NE(response.find("Content-Type: application/problem+json"), std::string::npos) << what;
     return problem;
   };
-  const std::string end = " HTTP/1.1\r\nHost: t\r\nConnection: close\r\n";
+  const std::string end =
+      " HTTP/1.1\r\nHost: localhost:" + std::to_string(port) + "\r\nConnection: close\r\n";
   auto p = expect("GET /v1/jobs/%FF%FE" + end + "\r\n", 400, "bad UTF-8 in the path");
   EXPECT_EQ(p["errors"][0]["path"], "/path");
   p = expect("GET /v1/jobs?tag=%C3%28" + end + "\r\n", 400, "bad UTF-8 in the query");
@@ -327,7 +358,8 @@ TEST_F(RobustTest, MetricsLabelsAreBoundedAndEscaped) {
       method += "\"x HTTP/1.1\r\nConnection: close\r\n\r\n";
       Exchange(server.port(), method, 200ms);  // httplib may not answer a broken request line
       Exchange(server.port(), "GET /nowhere/" + std::to_string(i) +
-                                  " HTTP/1.1\r\nHost: t\r\nConnection: close\r\n\r\n");
+                                  " HTTP/1.1\r\nHost: localhost:" + std::to_string(server.port()) +
+                                  "\r\nConnection: close\r\n\r\n");
     }
     return c.Get("/metrics")->body;
   };

@@ -188,6 +188,49 @@ TEST_F(TeamTest, EveryEndpointAgainstEveryKindOfCaller) {
   EXPECT_EQ(unauthorized->get_header_value("WWW-Authenticate"), "Bearer realm=\"cablessail\"");
 }
 
+// /metrics shows a token its own project's jobs; only an admin sees the totals and the server's
+// own series (requests by route, the store, the process).
+TEST_F(TeamTest, MetricsShowATokenOnlyItsProjectAndAdminsTheTotals) {
+  const std::string p1 = Token("walt", "p1", "writer"), p2 = Token("wanda", "p2", "writer"),
+                    p2_reader = Token("rita", "p2", "reader"), admin = Token("ada", "p2", "admin");
+  ServerProcess server(db, {"--auth", "required", "--workers", "1"});
+  auto c = server.Client();
+  for (const auto* name : {"a", "b", "c"}) Wait(c, p1, Submit(c, p1, Fit(name, {})));
+  Wait(c, p2, Submit(c, p2, Fit("d", {})));
+  const auto scrape = [&](const std::string& token) {
+    auto r = c.Get("/metrics", Bearer(token));
+    EXPECT_EQ(r->status, 200);
+    return r->body;
+  };
+  // A job's duration is counted just after its finish is committed (and read as succeeded).
+  const std::string all_four =
+      "cablessail_job_duration_seconds_count{kind=\"poly_fit\",state=\"succeeded\"} 4\n";
+  for (int i = 0; i < 500 && scrape(admin).find(all_four) == std::string::npos; ++i) {
+    std::this_thread::sleep_for(10ms);
+  }
+  for (const auto& token : {p2, p2_reader}) {
+    const std::string text = scrape(token);
+    EXPECT_NE(text.find("cablessail_jobs{project=\"p2\",state=\"succeeded\"} 1\n"),
+              std::string::npos)
+        << text;
+    EXPECT_NE(text.find("cablessail_queue_depth{project=\"p2\"} 0\n"), std::string::npos);
+    EXPECT_NE(text.find("cablessail_job_duration_seconds_count{project=\"p2\",kind=\"poly_fit\","
+                        "state=\"succeeded\"} 1\n"),
+              std::string::npos)
+        << text;
+    EXPECT_EQ(text.find("p1"), std::string::npos) << text;
+    EXPECT_EQ(text.find("cablessail_jobs{state="), std::string::npos) << "the totals: " << text;
+    EXPECT_EQ(text.find("cablessail_http_requests_total"), std::string::npos) << text;
+    EXPECT_EQ(text.find("cablessail_wal_bytes"), std::string::npos) << text;
+  }
+  const std::string totals = scrape(admin);
+  EXPECT_NE(totals.find("cablessail_jobs{state=\"succeeded\"} 4\n"), std::string::npos) << totals;
+  EXPECT_NE(totals.find(all_four), std::string::npos) << totals;
+  EXPECT_NE(totals.find("cablessail_http_requests_total"), std::string::npos);
+  EXPECT_NE(scrape(p1).find("cablessail_jobs{project=\"p1\",state=\"succeeded\"} 3\n"),
+            std::string::npos);
+}
+
 TEST_F(TeamTest, TokensNeverAppearInLogsMetricsProblemsOrTheDatabase) {
   const std::string writer = Token("walt", "p1", "writer");
   const std::string log = dir.File("server.log");

@@ -4,7 +4,9 @@
 Starts `cablessail serve` on a temporary SQLite file (and, with --proxy, Debian's nginx with
 deploy/nginx/cablessail.conf, ports rewritten), then:
   * functional probes: 3 pipelined GETs answered, a chunked body over the limit refused with 413,
-    a raw '%' in Idempotency-Key refused (proxy);
+    a Host the server does not answer for refused with 421, a raw '%' in Idempotency-Key refused
+    (proxy), nginx's own refusals (a 9 KB URL, a garbage request line, a quote in the method, an
+    unknown /.problem/ path) answered as problem+json, X-Content-Type-Options sent once (proxy);
   * load probes: N idle connections and M slowloris connections (a header line per second,
     reconnecting when dropped) held open while /healthz is timed on fresh connections.
 Prints one JSON line of measurements; with --assert exits 1 unless every probe passed and every
@@ -108,6 +110,46 @@ def probe_percent_key(port):
     return int(m.group(1)) if m else None
 
 
+def head_of(response):
+    """(status, content type, how many X-Content-Type-Options headers) of a raw response."""
+    head = response.split(b"\r\n\r\n", 1)[0].decode("latin-1").split("\r\n")
+    m = re.match(r"HTTP/1\.1 (\d+)", head[0]) if head else None
+    fields = [line.split(":", 1) for line in head[1:] if ":" in line]
+    types = [v.strip() for k, v in fields if k.lower() == "content-type"]
+    nosniff = sum(1 for k, _ in fields if k.lower() == "x-content-type-options")
+    return {"status": int(m.group(1)) if m else None, "type": types[0] if types else None,
+            "nosniff": nosniff}
+
+
+def probe_misdirected(port):
+    """DNS rebinding: a page whose name points at this host sends its own name as Host."""
+    return head_of(exchange(port, b"GET /v1/jobs HTTP/1.1\r\nHost: attacker.example\r\n"
+                                  b"Connection: close\r\n\r\n"))
+
+
+# nginx's own refusals, some made before it has parsed the request line.
+NGINX_ERRORS = {
+    "long_url": (b"GET /" + b"a" * 9000 + b" HTTP/1.1\r\nHost: probe\r\n\r\n", 414),
+    "garbage_line": (b"\x01\x02 garbage\r\n\r\n", 400),
+    "quote_in_method": (b'GE"T / HTTP/1.1\r\nHost: probe\r\n\r\n', 400),
+    "internal_path": (b"GET /.problem/400 HTTP/1.1\r\nHost: probe\r\nConnection: close\r\n\r\n",
+                      404),
+    "proxied": (b"GET /healthz HTTP/1.1\r\nHost: probe\r\nConnection: close\r\n\r\n", 200),
+}
+
+
+def probe_nginx_errors(port):
+    return {name: head_of(exchange(port, data)) for name, (data, _) in NGINX_ERRORS.items()}
+
+
+def nginx_errors_ok(seen):
+    for name, (_, status) in NGINX_ERRORS.items():
+        want = "application/json" if status == 200 else "application/problem+json"
+        if seen[name] != {"status": status, "type": want, "nosniff": 1}:
+            return False
+    return True
+
+
 class Pressure:
     """Idle and slowloris connections held open in background threads."""
 
@@ -204,8 +246,10 @@ def main():
     args = ap.parse_args()
 
     tmp = tempfile.mkdtemp(prefix="cablessail-probe-")
+    # nginx passes Host on ($host: the name the client used, here "probe").
     server = subprocess.Popen([args.binary, "serve", "--db", os.path.join(tmp, "probe.db"), "--port",
-                               "0", "--workers", "1"], stdout=subprocess.PIPE, text=True)
+                               "0", "--workers", "1", "--allowed-hosts", "probe"],
+                              stdout=subprocess.PIPE, text=True)
     nginx = None
     try:
         line = server.stdout.readline()
@@ -214,9 +258,11 @@ def main():
             nginx, port = start_nginx(tmp, port)
         out = {"mode": "proxy" if args.proxy else "direct",
                "pipelined": probe_pipelining(port),
-               "chunked_over_limit": probe_chunked(port, 3 << 20)}
+               "chunked_over_limit": probe_chunked(port, 3 << 20),
+               "misdirected": probe_misdirected(port)}
         if args.proxy:
             out["percent_key_status"] = probe_percent_key(port)
+            out["nginx_errors"] = probe_nginx_errors(port)
         pressure = Pressure(port, args.idle, args.slow)
         out["idle_open"], out["slowloris"] = len(pressure.idle), args.slow
         time.sleep(1.5)  # let the slowloris connections take their places
@@ -225,7 +271,10 @@ def main():
         print(json.dumps(out))
         ok = (out["pipelined"]["answers"] == 3 and out["chunked_over_limit"]["status"] == 413 and
               out["healthz"]["failures"] == 0 and out["healthz"]["max_ms"] <= args.max_healthz_ms and
-              out["idle_open"] == args.idle and out.get("percent_key_status", 400) == 400)
+              out["idle_open"] == args.idle and out.get("percent_key_status", 400) == 400 and
+              out["misdirected"]["status"] == 421 and
+              out["misdirected"]["type"] == "application/problem+json" and
+              (not args.proxy or nginx_errors_ok(out["nginx_errors"])))
         return 0 if ok or not args.check else 1
     finally:
         if nginx:

@@ -43,6 +43,7 @@ struct Harness {
     ao.http_threads = 4;
     ao.read_timeout_s = 1;
     ao.keep_alive_timeout_s = 1;
+    ao.allowed_hosts = {"f"};  // the corpus' Host, so inputs reach the routes past the 421
     http = std::make_unique<api::HttpApi>(*service, ao);
     port = http->Bind("127.0.0.1", 0);
     if (port <= 0) std::abort();
