@@ -112,13 +112,16 @@ std::pair<std::string, std::string> SplitHost(std::string host) {
 std::vector<std::string> AllowedHosts(const std::vector<std::string>& configured,
                                       bool auth_required, const std::string& bind_host, int port) {
   if (!configured.empty() || auth_required) return configured;
-  const std::string at = ":" + std::to_string(port);
-  std::vector<std::string> out = {"localhost" + at, "127.0.0.1" + at, "[::1]" + at};
-  const std::string bind = bind_host.find(':') != std::string::npos && bind_host[0] != '['
-                               ? "[" + bind_host + "]"  // an IPv6 literal as Host writes it
-                               : bind_host;
-  if (!bind.empty() && std::find(out.begin(), out.end(), bind + at) == out.end()) {
-    out.push_back(bind + at);
+  const std::string at = std::string(":").append(std::to_string(port));
+  std::vector<std::string> out;
+  for (const char* name : {"localhost", "127.0.0.1", "[::1]"}) out.push_back(name + at);
+  std::string bind = bind_host;
+  if (bind.find(':') != std::string::npos && bind[0] != '[') {
+    bind.insert(0, 1, '[').push_back(']');  // an IPv6 literal as Host writes it
+  }
+  bind.append(at);
+  if (!bind_host.empty() && std::find(out.begin(), out.end(), bind) == out.end()) {
+    out.push_back(bind);
   }
   return out;
 }

@@ -66,7 +66,7 @@ TEST_F(NetworkEdgeTest, AnswersOnlyItsOwnNamesWithAuthOff) {
   EXPECT_EQ(cancel->status, 421);
   EXPECT_EQ(Body(c.Get(("/v1/jobs/" + id).c_str()))["state"], "queued");
   // How the CLI, the Python client, curl and a browser on this machine name it.
-  for (const std::string host :
+  for (const std::string& host :
        {"localhost:" + port, "127.0.0.1:" + port, "[::1]:" + port, "LocalHost:" + port}) {
     EXPECT_EQ(GetAs(server, host)->status, 200) << host;
   }

@@ -85,7 +85,7 @@ TEST_F(ArtifactTest, ALargeResultIsAFileTheRowNamesAndASmallOneStaysInline) {
   struct stat st {};
   ASSERT_EQ(stat(folder.c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0700u);
-  ASSERT_EQ(stat(store.artifacts().PathOf(*stored->artifact).c_str(), &st), 0);
+  ASSERT_EQ(stat(store.artifacts().PathOf(*stored->artifact)->c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0600u);
   EXPECT_EQ(Sql1(path,
                  "SELECT r.result FROM results r JOIN jobs j ON j.seq = r.job_seq WHERE "
@@ -104,12 +104,12 @@ TEST_F(ArtifactTest, ADamagedOrMissingFileIsAnErrorNeverAnotherResult) {
   const std::string id = Finished(store, R"({"n":1})", BigResult(5000, 1));
   const auto ref = *store.GetStoredResult(id, Scope::All())->artifact;
   {
-    std::fstream f(store.artifacts().PathOf(ref), std::ios::in | std::ios::out | std::ios::binary);
+    std::fstream f(*store.artifacts().PathOf(ref), std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(100);
     f.put('b');  // same size, other bytes
   }
   EXPECT_THROW(store.GetResult(id, Scope::All()), SqliteError);
-  fs::remove(store.artifacts().PathOf(ref));
+  fs::remove(*store.artifacts().PathOf(ref));
   EXPECT_THROW(store.GetResult(id, Scope::All()), SqliteError);
   // Nor is it offered for reuse: the child computes again.
   EXPECT_FALSE(store.FindReusable("hash{\"n\":1}", "test", "default"));
