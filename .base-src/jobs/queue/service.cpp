@@ -1,0 +1,682 @@
+#include "jobs/queue/service.hpp"
+
+#include <malloc.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <limits>
+#include <string_view>
+
+#include "jobs/core/canonical.hpp"
+#include "jobs/core/request.hpp"
+
+namespace cablessail::jobs {
+
+void KeepFreedMemoryForReuse() { mallopt(M_TRIM_THRESHOLD, 64 << 20); }
+
+namespace {
+
+std::string DefaultOwner() {
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  return std::string(host) + ":" + std::to_string(getpid());
+}
+
+}  // namespace
+
+JobService::JobService(Store& store, const KindRegistry& kinds, ServiceOptions options)
+    : store_(store), kinds_(kinds), options_(std::move(options)) {
+  if (options_.workers < 0) {
+    options_.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  }
+  if (options_.owner.empty()) options_.owner = DefaultOwner();
+}
+
+JobService::~JobService() { Stop(0.0); }
+
+void JobService::Start() {
+  const auto [requeued, failed] = store_.RecoverExpired(options_.max_attempts);
+  if (requeued + failed > 0) {
+    std::fprintf(stderr, "cablessail: recovered %d job(s) with expired leases, %d failed\n",
+                 requeued, failed);
+  }
+  for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this] { WorkerLoop(); });
+  heartbeat_ = std::thread([this] { HeartbeatLoop(); });
+  if (remote_) remote_->Start();
+}
+
+void JobService::AttachExecutor(std::unique_ptr<Executor> executor, ExecutorRouting routing) {
+  remote_ = std::move(executor);
+  routing_ = std::move(routing);
+  routing_.slurm_configured = remote_ != nullptr;
+}
+
+void JobService::Stop(double grace_s) {
+  {
+    std::unique_lock lock(mutex_);
+    if (stopped_) return;
+    stopped_ = true;
+    claiming_ = false;
+    wake_.notify_all();
+    idle_.wait_for(lock, std::chrono::duration<double>(grace_s),
+                   [this] { return running_.empty() && claims_in_flight_ == 0; });
+    abort_running_ = true;
+  }
+  wake_.notify_all();
+  for (auto& w : workers_) w.join();
+  if (heartbeat_.joinable()) heartbeat_.join();
+  if (remote_) remote_->Stop();  // what it handed out runs on; a restart re-attaches
+}
+
+std::variant<SubmitResult, Problem> JobService::Submit(
+    const json& request_body, const std::optional<std::string>& idempotency_key,
+    const Principal& who) {
+  json scratch;
+  const json& body = WithoutExecutor(request_body, scratch);
+  auto parsed = ParseJobRequest(body, kinds_);
+  if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
+  auto& request = std::get<JobRequest>(parsed);
+  auto executor = ChooseExecutor(request_body, request.kind->name(), 0, routing_);
+  if (auto* problem = std::get_if<Problem>(&executor)) return *problem;
+  NewJob job;
+  job.executor = std::get<std::string>(executor);
+  job.kind = request.kind->name();
+  job.spec = CanonicalJson(request.spec);
+  job.spec_hash = request.spec_hash;
+  job.engine_version = EngineVersion();
+  job.name = request.name;
+  job.tags = request.tags;
+  job.timeout_s = std::min(request.kind->default_timeout_s(), options_.max_timeout_s);
+  job.idempotency_key = idempotency_key;
+  job.request_hash = request.request_hash;
+  job.project = who.home_project();
+  job.created_by = who.user;
+  auto outcome = store_.Insert(job);
+  if (outcome.status == InsertOutcome::Status::kKeyConflict) {
+    return MakeProblem(Code::kUnprocessable,
+                       "Idempotency-Key was already used with a different request body",
+                       {{"", "differs from the request first sent with this Idempotency-Key"}});
+  }
+  if (outcome.status == InsertOutcome::Status::kCreated) Signal(job.executor);
+  return SubmitResult{std::move(outcome.job), outcome.status == InsertOutcome::Status::kCreated};
+}
+
+void JobService::Signal(const std::string& executor) {
+  if (executor == "local") {
+    SignalWork();
+  } else if (remote_) {
+    remote_->Wake();
+  }
+}
+
+void JobService::SignalWork() {
+  {
+    std::lock_guard lock(mutex_);
+    ++work_signals_;
+  }
+  wake_.notify_all();
+}
+
+std::vector<NewSweepChild> JobService::ToNewChildren(PreparedSweep& prepared,
+                                                     const std::string& project) {
+  std::vector<NewSweepChild> children;
+  children.reserve(prepared.children.size());
+  for (auto& c : prepared.children) {
+    children.push_back({c.index, c.values.dump(), std::move(c.spec), std::move(c.spec_hash),
+                        std::nullopt, std::nullopt});
+  }
+  prepared.children.clear();
+  if (prepared.definition.reuse) LinkReusable(prepared.definition, project, children);
+  return children;
+}
+
+void JobService::LinkReusable(const SweepDefinition& d, const std::string& project,
+                              std::vector<NewSweepChild>& children) {
+  const std::string version = EngineVersion();
+  for (auto& c : children) {
+    auto found = store_.FindReusable(c.spec_hash, version, project);
+    if (!found) continue;
+    c.reused_from = found->job_id;
+    c.collected = CollectValues(json::parse(found->result), d.collect).dump();
+  }
+}
+
+std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
+    const json& request_body, const std::optional<std::string>& idempotency_key,
+    const Principal& who) {
+  json scratch;
+  const json& body = WithoutExecutor(request_body, scratch);
+  auto parsed = ParseSweepRequest(body, kinds_, SweepLimits{options_.max_sweep_points});
+  if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
+  auto& prepared = std::get<PreparedSweep>(parsed);
+  auto executor = ChooseExecutor(request_body, prepared.definition.kind,
+                                 prepared.definition.PointCount(), routing_);
+  if (auto* problem = std::get_if<Problem>(&executor)) return *problem;
+  NewSweep sweep;
+  sweep.executor = std::get<std::string>(executor);
+  sweep.kind = prepared.definition.kind;
+  sweep.definition = prepared.definition.ToJson().dump();
+  sweep.engine_version = EngineVersion();
+  sweep.name = prepared.definition.name;
+  sweep.tags = prepared.definition.tags;
+  sweep.max_parallel = prepared.definition.max_parallel;
+  sweep.points = prepared.definition.PointCount();
+  sweep.timeout_s = std::min(prepared.timeout_s, options_.max_timeout_s);
+  sweep.idempotency_key = idempotency_key;
+  sweep.request_hash = prepared.request_hash;
+  sweep.project = who.home_project();
+  sweep.created_by = who.user;
+  sweep.children = ToNewChildren(prepared, sweep.project);
+  const size_t points = sweep.children.size();
+  auto outcome = store_.InsertSweep(sweep);
+  sweep.children = {};
+  // A large sweep's specs were built and freed in one burst; hand those pages back to the system
+  // rather than keep the high-water mark (glibc keeps freed heap otherwise).
+  if (points > 1000) malloc_trim(0);
+  if (outcome.status == SweepInsertOutcome::Status::kKeyConflict) {
+    return MakeProblem(Code::kUnprocessable,
+                       "Idempotency-Key was already used with a different request body",
+                       {{"", "differs from the request first sent with this Idempotency-Key"}});
+  }
+  const bool created = outcome.status == SweepInsertOutcome::Status::kCreated;
+  if (created) Signal(sweep.executor);
+  return SweepSubmitResult{std::move(*outcome.sweep), created};
+}
+
+std::optional<SweepTableData> JobService::SweepTable(const std::string& id, const Principal& who) {
+  const auto sweep = store_.GetSweep(id, who.scope());
+  if (!sweep) return std::nullopt;
+  SweepTableData data{SweepDefinition::FromJson(json::parse(sweep->definition)), {}};
+  for (auto& r : store_.SweepTable(id)) {
+    data.rows.push_back({r.index, std::move(r.point), std::move(r.state), std::move(r.job_id),
+                         std::move(r.collected), std::move(r.reason)});
+  }
+  return data;
+}
+
+std::variant<SweepRecord, Problem> JobService::SweepToChange(const std::string& id,
+                                                             const Principal& who) {
+  auto sweep = store_.GetSweep(id, who.scope());
+  if (!sweep) return MakeProblem(Code::kNotFound, "no sweep " + id);
+  const auto owner = who.owner_restriction();
+  if (owner && *owner != sweep->created_by) {
+    return MakeProblem(Code::kForbidden, "sweep " + id + " was created by " + sweep->created_by +
+                                             "; a writer may change only its own sweeps");
+  }
+  return *sweep;
+}
+
+std::variant<SweepRecord, Problem> JobService::CancelSweep(const std::string& id,
+                                                           const Principal& who) {
+  auto allowed = SweepToChange(id, who);
+  if (std::holds_alternative<Problem>(allowed)) return allowed;
+  const auto running = store_.CancelSweep(id);
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& job_id : running) {
+      if (auto it = running_.find(job_id); it != running_.end()) it->second->cancel = true;
+    }
+  }
+  if (remote_) remote_->Wake();  // scancel within one poll
+  return *store_.GetSweep(id, who.scope());
+}
+
+std::variant<SweepRecord, Problem> JobService::RetrySweep(const std::string& id,
+                                                          const Principal& who) {
+  auto allowed = SweepToChange(id, who);
+  if (std::holds_alternative<Problem>(allowed)) return allowed;
+  if (store_.RetrySweep(id) > 0) {
+    SignalWork();
+    if (remote_) remote_->Wake();
+  }
+  return *store_.GetSweep(id, who.scope());
+}
+
+std::variant<SweepRecord, Problem> JobService::ExtendSweep(const std::string& id, const json& body,
+                                                           const Principal& who) {
+  auto allowed = SweepToChange(id, who);
+  if (auto* problem = std::get_if<Problem>(&allowed)) return *problem;
+  const auto& record = std::get<SweepRecord>(allowed);
+  const auto current = SweepDefinition::FromJson(json::parse(record.definition));
+  auto parsed = jobs::ExtendSweep(current, body, kinds_, SweepLimits{options_.max_sweep_points});
+  if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
+  auto& prepared = std::get<PreparedSweep>(parsed);
+  NewSweep more;
+  more.definition = prepared.definition.ToJson().dump();
+  more.engine_version = EngineVersion();
+  more.points = prepared.definition.PointCount();
+  more.timeout_s = std::min(prepared.timeout_s, options_.max_timeout_s);
+  more.project = record.project;
+  more.created_by = record.created_by;
+  more.children = ToNewChildren(prepared, record.project);
+  ListFilter first;  // new points run where the sweep's first ones did
+  first.sweep = id;
+  first.limit = 1;
+  if (const auto rows = store_.List(first); !rows.empty()) more.executor = rows[0].executor;
+  if (!store_.ExtendSweep(id, record.points, more)) {
+    return MakeProblem(Code::kConflict,
+                       "sweep " + id + " was extended meanwhile; read it and retry");
+  }
+  Signal(more.executor);
+  return *store_.GetSweep(id, who.scope());
+}
+
+int JobService::SweepParallelism(const SweepDefinition& d) const {
+  const int workers = std::max(1, static_cast<int>(workers_.size()));
+  return d.max_parallel ? std::min(workers, *d.max_parallel) : workers;
+}
+
+std::optional<std::string> JobService::Collect(const JobRecord& job, const json& result) {
+  if (!job.sweep_id) return std::nullopt;
+  std::vector<std::pair<std::string, std::string>> columns;
+  {
+    std::lock_guard lock(collect_mutex_);
+    auto it = collect_by_sweep_.find(*job.sweep_id);
+    if (it != collect_by_sweep_.end()) columns = it->second;
+  }
+  if (columns.empty()) {
+    const auto text = store_.SweepDefinitionText(*job.sweep_id);
+    if (!text) return std::nullopt;
+    columns = SweepDefinition::FromJson(json::parse(*text)).collect;
+    std::lock_guard lock(collect_mutex_);
+    if (collect_by_sweep_.size() > 1000) collect_by_sweep_.clear();  // a bound, not an LRU
+    collect_by_sweep_[*job.sweep_id] = columns;
+  }
+  return CollectValues(result, columns).dump();
+}
+
+CancelOutcome JobService::Cancel(const std::string& id, const Principal& who) {
+  const CancelOutcome outcome =
+      store_.RequestCancel(id, who.scope(), who.owner_restriction(), who.user);
+  if (outcome == CancelOutcome::kRequested) {
+    std::lock_guard lock(mutex_);
+    if (auto it = running_.find(id); it != running_.end()) it->second->cancel = true;
+  }
+  if (remote_ && outcome != CancelOutcome::kNotFound) remote_->Wake();
+  return outcome;
+}
+
+void JobService::WorkerLoop() {
+  std::optional<Ended> ended;      // the job this worker just ran, to be finished
+  std::optional<JobRecord> ahead;  // claimed and registered, not run yet
+  double last_run_s = std::numeric_limits<double>::infinity();  // how long the last job ran
+  for (;;) {
+    std::uint64_t seen = 0;  // read before claiming, so a submission racing the claim is not missed
+    bool claim = false;
+    {
+      std::lock_guard lock(mutex_);
+      claim = claiming_;
+      seen = work_signals_;
+      if (!claim && !ended && !ahead) return;
+      if (claim && !ahead)
+        ++claims_in_flight_;  // Stop() waits for these too: a just-claimed job gets its grace
+    }
+    if (ahead && claim) {
+      RunAhead(ended, ahead, last_run_s);
+      continue;
+    }
+    if (ahead && !ended) {
+      // Shutting down: the job claimed ahead goes back to the queue, its attempt not counted.
+      ended.emplace();
+      ended->finish.id = ahead->id;
+      ended->finish.state = JobState::kQueued;
+      ended->kind = ahead->kind;
+      ended->label = "requeued";
+      ahead.reset();
+    }
+    Store::FinishOutcome out;
+    bool write_failed = false;
+    std::string given_up;  // a finish that can never be written: its lease is left to expire
+    try {
+      out = store_.FinishAndClaim(ended ? &ended->finish : nullptr, options_.owner,
+                                  options_.lease_s, claim);
+    } catch (const std::exception& e) {
+      write_failed = true;
+      if (ended && !KeepForRetry(*ended, e)) {
+        given_up = ended->finish.id;
+        ended.reset();
+      }
+      if (!ended) std::fprintf(stderr, "cablessail: claim failed: %s\n", e.what());
+    }
+    {
+      std::lock_guard lock(mutex_);
+      if (claim) --claims_in_flight_;
+      if (!given_up.empty()) running_.erase(given_up);
+      // A finish kept for retry stays registered, so the heartbeat keeps renewing its lease.
+      if (ended && !write_failed) running_.erase(ended->finish.id);
+      if (out.next) Register(*out.next);
+      idle_.notify_all();
+    }
+    if (write_failed) {
+      if (ended && !WaitToRetry(*ended)) ended.reset();
+      continue;
+    }
+    if (ended) {
+      metrics_.ObserveJob(ended->kind, out.finished ? ended->label : "lost", ended->seconds);
+      ended.reset();
+    }
+    if (out.next) {
+      ahead = std::move(out.next);  // run now (even if a shutdown began: it was claimed before)
+      RunAhead(ended, ahead, last_run_s);
+      continue;
+    }
+    if (!claim) continue;  // (returns at the top once nothing is left to finish)
+    std::unique_lock lock(mutex_);
+    // Submissions signal; the timeout catches jobs requeued by recovery or other processes.
+    wake_.wait_for(lock, std::chrono::milliseconds(250),
+                   [&] { return !claiming_ || work_signals_ != seen; });
+  }
+}
+
+std::shared_ptr<JobService::Running> JobService::Register(const JobRecord& job) {
+  auto running = std::make_shared<Running>();
+  running->cancel = job.cancel_requested;
+  running_[job.id] = running;
+  return running;
+}
+
+bool JobService::WaitToRetry(Ended& ended) {
+  std::unique_lock lock(mutex_);
+  wake_.wait_for(lock, std::chrono::duration<double>(options_.store_retry_s),
+                 [this] { return abort_running_.load(); });
+  if (!abort_running_) return true;
+  // Shutting down with the disk still full: the lease expires and the job reruns later.
+  std::fprintf(stderr, "cablessail: giving up writing job %s\n", ended.finish.id.c_str());
+  store_.DiscardStaged(ended.finish);
+  running_.erase(ended.finish.id);
+  idle_.notify_all();
+  return false;
+}
+
+void JobService::RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>& ahead,
+                          double& last_run_s) {
+  const JobRecord job = std::move(*ahead);
+  ahead.reset();
+  std::shared_ptr<Running> running;
+  // While this job runs, the writer finishes the last one and claims the job after this one, so
+  // the worker never waits for a commit. Only for short jobs (the job claimed waits for this one
+  // to end) and while at least one job per worker is queued (none held back from an idle worker).
+  int min_claimable = 0;
+  {
+    std::lock_guard lock(mutex_);
+    running = running_.at(job.id);
+    if (claiming_ && last_run_s < kClaimAheadMaxRunSeconds) {
+      min_claimable = options_.workers;
+      ++claims_in_flight_;
+    }
+  }
+  std::optional<Ended> finishing = std::move(ended);
+  ended.reset();
+  std::optional<Store::PendingFinish> pending;
+  std::exception_ptr write_error;
+  // The entry the claim ahead registered: a failed commit unregisters exactly that one (another
+  // worker may hold the same job by then).
+  auto registered = std::make_shared<std::shared_ptr<Running>>();
+  if (finishing || min_claimable > 0) {
+    try {
+      // The job claimed ahead is registered at once: its lease is renewed while this one runs.
+      pending = store_.FinishAndClaimAsync(finishing ? &finishing->finish : nullptr, options_.owner,
+                                           options_.lease_s, min_claimable,
+                                           [this, registered](const JobRecord& claimed) {
+                                             std::lock_guard lock(mutex_);
+                                             *registered = Register(claimed);
+                                           });
+    } catch (...) {  // staging a result artifact, or the store closing
+      write_error = std::current_exception();
+    }
+  }
+  Store::FinishOutcome out;
+  bool collected = false;
+  const auto collect = [&] {
+    if (collected || !pending) return;
+    collected = true;
+    try {
+      out = pending->Get();
+    } catch (...) {
+      write_error = std::current_exception();
+    }
+  };
+  // Once this job has run past the threshold, the job claimed ahead is not held behind it: it
+  // goes back to the queue (its attempt not counted) for an idle worker.
+  bool checked_hold = false;
+  const auto give_back_held = [&](double elapsed_s) {
+    if (checked_hold || min_claimable == 0 || elapsed_s < kClaimAheadMaxRunSeconds) return;
+    checked_hold = true;
+    collect();
+    GiveBack(out.next);
+  };
+  try {
+    ended = RunJob(job, running, give_back_held);
+  } catch (...) {  // (fatal for the worker; the writer must not keep `finishing` meanwhile)
+    collect();
+    std::lock_guard lock(mutex_);
+    if (min_claimable > 0) --claims_in_flight_;
+    throw;
+  }
+  last_run_s = ended->seconds;
+  collect();
+  {
+    std::lock_guard lock(mutex_);
+    if (min_claimable > 0) --claims_in_flight_;
+    // (unless the claim took the same job again: a requeued finish, then claimed once more)
+    const bool reclaimed = out.next && finishing && out.next->id == finishing->finish.id;
+    if (finishing && !write_error && !reclaimed) running_.erase(finishing->finish.id);
+    if (write_error && pending && pending->claimed()) {
+      const auto it = running_.find(pending->claimed()->id);
+      if (it != running_.end() && it->second == *registered) running_.erase(it);
+    }
+    idle_.notify_all();
+  }
+  ahead = std::move(out.next);
+  if (!finishing) return;
+  if (!write_error) {
+    metrics_.ObserveJob(finishing->kind, out.finished ? finishing->label : "lost",
+                        finishing->seconds);
+    return;
+  }
+  // The last job's finish was not written: write it now, before the one that just ran.
+  FinishWithRetries(*finishing, write_error);
+}
+
+void JobService::GiveBack(std::optional<JobRecord>& held) {
+  if (!held) return;
+  bool requeued = false;
+  try {
+    requeued = store_.Requeue(held->id, options_.owner);
+  } catch (const std::exception& e) {  // still ours: it runs after the job before it
+    std::fprintf(stderr, "cablessail: could not give back job %s: %s\n", held->id.c_str(),
+                 e.what());
+  }
+  if (!requeued) return;
+  std::lock_guard lock(mutex_);
+  running_.erase(held->id);
+  held.reset();
+  ++work_signals_;
+  wake_.notify_all();
+}
+
+void JobService::FinishWithRetries(Ended& ended, std::exception_ptr error) {
+  for (;;) {
+    try {
+      std::rethrow_exception(error);
+    } catch (const std::exception& e) {
+      if (!KeepForRetry(ended, e)) {
+        std::lock_guard lock(mutex_);
+        running_.erase(ended.finish.id);  // its lease expires and recovery requeues it
+        return;
+      }
+      if (!WaitToRetry(ended)) return;
+    }
+    try {
+      const auto done =
+          store_.FinishAndClaim(&ended.finish, options_.owner, options_.lease_s, false);
+      std::lock_guard lock(mutex_);
+      running_.erase(ended.finish.id);
+      idle_.notify_all();
+      metrics_.ObserveJob(ended.kind, done.finished ? ended.label : "lost", ended.seconds);
+      return;
+    } catch (...) {
+      error = std::current_exception();
+    }
+  }
+}
+
+bool JobService::KeepForRetry(Ended& ended, const std::exception& error) {
+  const auto* sqlite = dynamic_cast<const SqliteError*>(&error);
+  const bool transient = sqlite && (sqlite->disk_full() || sqlite->code == SQLITE_BUSY ||
+                                    sqlite->code == SQLITE_IOERR);
+  if (transient) {
+    if (!ended.retrying) {
+      std::fprintf(stderr, "cablessail: cannot write job %s (%s); keeping it and retrying\n",
+                   ended.finish.id.c_str(), error.what());
+    }
+    ended.retrying = true;
+    return true;
+  }
+  if (ended.finish.state == JobState::kSucceeded) {
+    // This result can never be written (e.g. too big for SQLite): fail the job once, saying why.
+    Problem p = MakeProblem(Code::kInternal,
+                            std::string("the result could not be stored: ") + error.what());
+    p.title = "Job failed";
+    p.reason = "error";
+    ended.finish.state = JobState::kFailed;
+    ended.label = StateName(JobState::kFailed);
+    store_.DiscardStaged(ended.finish);  // a failed job has no result: no row, no file
+    ended.finish.result.reset();
+    ended.finish.artifact.reset();
+    ended.finish.numbers.reset();
+    ended.finish.collected.reset();
+    ended.finish.error = p.ToJson().dump();
+    return true;
+  }
+  std::fprintf(stderr, "cablessail: finish of job %s failed: %s\n", ended.finish.id.c_str(),
+               error.what());
+  return false;  // the lease expires and recovery requeues the job
+}
+
+JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr<Running>& running,
+                                     const std::function<void(double)>& while_running) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline =
+      start + std::chrono::duration<double>(std::min(job.timeout_s, options_.max_timeout_s));
+  bool timed_out = false;
+  Ended ended;
+  ended.kind = job.kind;
+  ended.finish.id = job.id;
+  ended.finish.state = JobState::kFailed;
+  const auto fail = [&](Problem p) {
+    ended.finish.state = JobState::kFailed;
+    ended.finish.error = p.ToJson().dump();
+    ended.label = StateName(JobState::kFailed);
+  };
+  const JobKind* kind = kinds_.Find(job.kind);
+  if (kind == nullptr) {
+    Problem p = MakeProblem(Code::kInternal, "this server has no kind '" + job.kind + "'");
+    p.reason = "error";
+    fail(p);
+  } else {
+    RunContext context;
+    context.mission_memo = &mission_memo_;
+    context.progress = [&](double fraction) {
+      running->progress = std::clamp(fraction, 0.0, 1.0);
+      if (while_running)
+        while_running(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      if (std::chrono::steady_clock::now() > deadline) timed_out = true;
+      return !(running->cancel || abort_running_ || timed_out);
+    };
+    context.report = [&](const std::string& phase, const json& live) {
+      json doc = live.is_object() ? live : json::object();
+      doc["phase"] = phase;
+      std::lock_guard lock(running->live_mutex);
+      running->live = doc.dump();
+    };
+    RunOutcome outcome = kind->Run(json::parse(job.spec), context);
+    if (outcome.result) {
+      ended.finish.state = JobState::kSucceeded;
+      ended.label = StateName(JobState::kSucceeded);
+      ended.finish.result = outcome.result->dump();
+      if (ended.finish.result->size() > options_.max_result_bytes) {
+        const Problem p = ResultTooLarge(ended.finish.result->size(), options_.max_result_bytes);
+        ended.finish.result.reset();
+        fail(p);
+      } else {
+        ended.finish.numbers = Store::NumbersOf(*outcome.result);
+        try {
+          ended.finish.collected = Collect(job, *outcome.result);
+        } catch (const std::exception& e) {  // the result stands; its table row shows nulls
+          std::fprintf(stderr, "cablessail: collecting sweep columns failed: %s\n", e.what());
+        }
+      }
+    } else if (outcome.cancelled && running->cancel) {
+      ended.finish.state = JobState::kCancelled;
+      ended.label = StateName(JobState::kCancelled);
+    } else if (outcome.cancelled && timed_out) {
+      Problem p = MakeProblem(Code::kUnprocessable, "the job ran longer than its timeout of " +
+                                                        std::to_string(job.timeout_s) + " s");
+      p.title = "Job failed";
+      p.reason = "timeout";
+      fail(p);
+    } else if (outcome.cancelled) {
+      ended.finish.state = JobState::kQueued;  // server shutting down: back to the queue
+      ended.label = "requeued";
+    } else {
+      fail(outcome.error);
+    }
+  }
+  ended.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return ended;
+}
+
+void JobService::HeartbeatLoop() {
+  auto last_recovery = std::chrono::steady_clock::now();
+  bool heartbeat_failing = false;
+  for (;;) {
+    std::map<std::string, double> progress;
+    std::map<std::string, std::string> live;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait_for(lock, std::chrono::duration<double>(options_.heartbeat_s), [this] {
+        return abort_running_ || (!claiming_ && running_.empty() && claims_in_flight_ == 0);
+      });
+      // (a claim in flight may still register a job whose lease needs renewing)
+      if (!claiming_ && running_.empty() && claims_in_flight_ == 0) return;
+      for (const auto& [id, r] : running_) {
+        progress[id] = r->progress;
+        std::lock_guard live_lock(r->live_mutex);
+        if (!r->live.empty()) live[id] = r->live;
+      }
+    }
+    try {
+      const auto cancel = store_.Heartbeat(options_.owner, progress, options_.lease_s, live);
+      std::lock_guard lock(mutex_);
+      for (const auto& id : cancel) {
+        if (auto it = running_.find(id); it != running_.end()) it->second->cancel = true;
+      }
+      heartbeat_failing = false;
+    } catch (const std::exception& e) {
+      if (!heartbeat_failing) std::fprintf(stderr, "cablessail: heartbeat failed: %s\n", e.what());
+      heartbeat_failing = true;  // reported once per outage, not twice a second
+    }
+    if (std::chrono::steady_clock::now() - last_recovery > std::chrono::seconds(1)) {
+      last_recovery = std::chrono::steady_clock::now();
+      try {
+        if (store_.RecoverExpired(options_.max_attempts).first > 0) {
+          std::lock_guard lock(mutex_);
+          ++work_signals_;
+          wake_.notify_all();
+        }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "cablessail: recovery failed: %s\n", e.what());
+      }
+    }
+    std::lock_guard lock(mutex_);
+    if (abort_running_ && running_.empty()) return;
+  }
+}
+
+}  // namespace cablessail::jobs

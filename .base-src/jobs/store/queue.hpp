@@ -1,0 +1,40 @@
+// Internal to jobs/store/: the queue's SQL over the writer's connection — submit, claim (with the
+// claim-ahead rule), heartbeat, finish (conditional on the lease), cancel and the lease reaper.
+// The Store facade runs each in a write of the right durability.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "jobs/store/sqlite.hpp"
+#include "jobs/store/store.hpp"
+
+namespace cablessail::jobs {
+
+// A new queued job, or (same idempotency key) the existing one or a key conflict.
+InsertOutcome InsertJobIn(Connection& db, const NewJob& job);
+// Claims the oldest claimable job for `owner` with a lease. min_claimable: 1 claims a job if any
+// is queued, n > 1 only while at least n are (a worker claiming ahead leaves enough for the idle
+// ones).
+std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s,
+                                 int min_claimable);
+// Renews the leases `owner` holds; returns the ids whose cancellation was requested.
+std::vector<std::string> HeartbeatIn(Connection& db, const std::string& owner,
+                                     const std::map<std::string, double>& progress, double lease_s,
+                                     const std::map<std::string, std::string>& live);
+// Finishes (or requeues) a running job held by `owner`, with its result, its result_numbers and
+// its collected columns; false if the lease was lost. (Also the Slurm ingest's finish.)
+bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner);
+CancelOutcome RequestCancelIn(Connection& db, const std::string& id, const Scope& scope,
+                              const std::optional<std::string>& owner, const std::string& actor);
+// Expired leases back to queued, or failed as worker_lost after max_attempts: {requeued, failed}.
+std::pair<int, int> RecoverExpiredIn(Connection& db, int max_attempts);
+// A result's numeric leaves reached through object keys, by JSON pointer.
+Store::ResultNumbers ResultNumbersOf(const nlohmann::json& result);
+
+}  // namespace cablessail::jobs

@@ -1,0 +1,87 @@
+// The mission curve memo: runs that differ only in margin or requirements share curves and
+// warm-start shapes, and give the same numbers to the last bit as runs without the memo.
+#include <gtest/gtest.h>
+
+#include "engine/sail/mission.hpp"
+
+namespace cablessail::engine::mission {
+namespace {
+
+void ExpectIdentical(const MissionCheckResult& a, const MissionCheckResult& b) {
+  ASSERT_EQ(a.pitch_yaw.size(), b.pitch_yaw.size());
+  ASSERT_EQ(a.roll.size(), b.roll.size());
+  for (size_t i = 0; i < a.pitch_yaw.size(); ++i) {
+    const auto &x = a.pitch_yaw[i], &y = b.pitch_yaw[i];
+    EXPECT_EQ(x.reachable, y.reachable);
+    EXPECT_EQ(x.required_tension_n, y.required_tension_n) << x.name;  // exact, not near
+    EXPECT_EQ(x.cable_displacement_m, y.cable_displacement_m);
+    EXPECT_EQ(x.boom_displacement_m, y.boom_displacement_m);
+    EXPECT_EQ(x.normal_force_loss_pct, y.normal_force_loss_pct);
+    EXPECT_EQ(x.verdict.iterations, y.verdict.iterations);
+    EXPECT_EQ(x.verdict.message, y.verdict.message);
+    EXPECT_EQ(x.curve.rows.size(), y.curve.rows.size());
+    for (size_t k = 0; k < x.curve.rows.size() && k < y.curve.rows.size(); ++k) {
+      for (size_t j = 0; j < x.curve.rows[k].size(); ++j) {
+        const double u = x.curve.rows[k][j], v = y.curve.rows[k][j];
+        EXPECT_TRUE(u == v || (std::isnan(u) && std::isnan(v))) << x.name << " row " << k;
+      }
+    }
+  }
+  for (size_t i = 0; i < a.roll.size(); ++i) {
+    EXPECT_EQ(a.roll[i].required_twist_deg, b.roll[i].required_twist_deg);
+    EXPECT_EQ(a.roll[i].normal_force_loss_pct, b.roll[i].normal_force_loss_pct);
+  }
+  EXPECT_EQ(a.statics_solves, b.statics_solves);
+  EXPECT_EQ(a.summary, b.summary);
+}
+
+TEST(MissionMemo, MarginsAndRequirementSetsReuseCurvesBitForBit) {
+  MissionMemo memo;
+  const std::string key = "solar_cruiser/defaults";
+  int n = 0;
+  for (const char* set : {"combined", "sbir_2022", "ecf_2022"}) {
+    for (double margin : {1.0, 1.5, 2.0, 2.5}) {
+      MissionCheckSpec spec = SpecForSpacecraft("solar_cruiser");
+      spec.requirements = *NamedRequirements(set, "solar_cruiser");
+      spec.margin = margin;
+      const auto plain = RunMissionCheck(spec);
+      const auto memoised = RunMissionCheck(spec, {}, &memo, key);
+      ExpectIdentical(plain, memoised);
+      ++n;
+    }
+  }
+  const auto stats = memo.stats();
+  EXPECT_EQ(stats.entries, 1u);
+  EXPECT_EQ(stats.misses, 1u);
+  EXPECT_EQ(stats.hits, static_cast<std::uint64_t>(n - 1));
+}
+
+TEST(MissionMemo, UnreachableAndLargestSolvableCasesToo) {
+  // Solar Polar Imager with a search limit far past its full-circle limit: the curve stops early
+  // and the largest solvable tension is bisected; memoised runs must agree exactly.
+  MissionMemo memo;
+  for (double margin : {2.0, 4.0, 50.0}) {
+    MissionCheckSpec spec = SpecForSpacecraft("solar_polar_imager");
+    spec.max_tension_n = 10000.0;
+    spec.margin = margin;
+    ExpectIdentical(RunMissionCheck(spec), RunMissionCheck(spec, {}, &memo, "spi/10000"));
+  }
+  EXPECT_EQ(memo.stats().hits, 2u);
+}
+
+TEST(MissionMemo, StaysWithinItsByteBound) {
+  MissionMemo memo(1);  // smaller than any entry: only the newest stays
+  for (double length : {27.0, 28.0, 29.0}) {
+    MissionCheckSpec spec = SpecForSpacecraft("solar_cruiser");
+    spec.boom.length_m = length;
+    std::string key = "L";  // (built in two steps: GCC 12 warns falsely on "L" + to_string)
+    key += std::to_string(length);
+    RunMissionCheck(spec, {}, &memo, key);
+  }
+  EXPECT_EQ(memo.stats().entries, 1u);
+  EXPECT_EQ(memo.Find("L27.000000"), nullptr);
+  EXPECT_NE(memo.Find("L29.000000"), nullptr);
+}
+
+}  // namespace
+}  // namespace cablessail::engine::mission

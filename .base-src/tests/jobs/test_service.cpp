@@ -1,0 +1,237 @@
+// The worker pool against a real SQLite file, with a test kind whose run time we control.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "jobs/queue/service.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace cablessail::jobs {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Sleeps `steps` × `step_ms`, reporting progress each step, like a long sweep would.
+class SlowKind final : public JobKind {
+ public:
+  SlowKind(std::string name, double timeout_s)
+      : JobKind(std::move(name), "test kind", timeout_s, json::parse(R"({
+          "type": "object", "additionalProperties": false, "required": ["steps"],
+          "properties": {"steps": {"type": "integer", "minimum": 1},
+                         "step_ms": {"type": "number", "minimum": 0, "default": 10}}})"),
+                json::parse(R"({"type": "object"})")) {}
+
+ protected:
+  void DoNormalize(json&, engine::FieldErrors&) const override {}
+  json DoRun(const json& spec, const RunContext& context) const override {
+    const int steps = spec["steps"];
+    for (int i = 0; i < steps; ++i) {
+      std::this_thread::sleep_for(
+          std::chrono::duration<double, std::milli>(spec["step_ms"].get<double>()));
+      if (!context.progress((i + 1.0) / steps)) throw engine::Cancelled{};
+    }
+    return {{"steps", steps}, {"summary", "slept"}};
+  }
+};
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  ServiceTest() {
+    kinds.Add(std::make_unique<SlowKind>("slow", 60.0));
+    kinds.Add(std::make_unique<SlowKind>("slow_with_short_timeout", 0.5));
+  }
+
+  std::unique_ptr<JobService> MakeService(int workers = 2, double lease_s = 10) {
+    ServiceOptions options;
+    options.workers = workers;
+    options.lease_s = lease_s;
+    options.heartbeat_s = 0.05;
+    options.owner = "test-" + std::to_string(++services_made);
+    return std::make_unique<JobService>(*store, kinds, options);
+  }
+
+  std::string Submit(JobService& service, int steps, double step_ms = 10,
+                     const std::string& kind = "slow") {
+    auto out = service.Submit({{"kind", kind}, {"spec", {{"steps", steps}, {"step_ms", step_ms}}}},
+                              std::nullopt, Principal::Local());
+    return std::get<SubmitResult>(out).job.id;
+  }
+
+  JobRecord WaitFor(JobService& service, const std::string& id, JobState state,
+                    std::chrono::milliseconds limit = 5000ms) {
+    const auto until = std::chrono::steady_clock::now() + limit;
+    for (;;) {
+      auto job = service.Get(id, Principal::Local());
+      if (job->state == state || std::chrono::steady_clock::now() > until) return *job;
+      std::this_thread::sleep_for(5ms);
+    }
+  }
+
+  testing::TempDir dir;
+  std::unique_ptr<Store> store = std::make_unique<Store>(dir.File("jobs.db"));
+  KindRegistry kinds;
+  int services_made = 0;
+};
+
+TEST_F(ServiceTest, RunsJobsToSuccessWithProgress) {
+  auto service = MakeService();
+  service->Start();
+  const auto id = Submit(*service, 3);
+  const auto job = WaitFor(*service, id, JobState::kSucceeded);
+  EXPECT_EQ(job.state, JobState::kSucceeded);
+  EXPECT_EQ(job.progress, 1.0);
+  EXPECT_EQ(job.attempt, 1);
+  const auto result = json::parse(*service->Result(id, Principal::Local()));
+  EXPECT_EQ(result["steps"], 3);
+  EXPECT_EQ(result["spec_hash"], job.spec_hash);
+  EXPECT_TRUE(result["wall_time_s"].get<double>() >= 0.03);
+}
+
+TEST_F(ServiceTest, CancelsARunningJobWithinASecond) {
+  auto service = MakeService();
+  service->Start();
+  const auto id = Submit(*service, 1000, 5);  // would take 5 s
+  ASSERT_EQ(WaitFor(*service, id, JobState::kRunning).state, JobState::kRunning);
+  const auto asked = std::chrono::steady_clock::now();
+  EXPECT_EQ(service->Cancel(id, Principal::Local()), CancelOutcome::kRequested);
+  const auto job = WaitFor(*service, id, JobState::kCancelled);
+  EXPECT_EQ(job.state, JobState::kCancelled);
+  EXPECT_LT(std::chrono::steady_clock::now() - asked, 1s);
+  EXPECT_FALSE(service->Result(id, Principal::Local()));
+}
+
+TEST_F(ServiceTest, FailsAJobThatOutrunsItsTimeout) {
+  auto service = MakeService();
+  service->Start();
+  const auto id =
+      Submit(*service, 1000, 5, "slow_with_short_timeout");  // 5 s of work, 0.5 s allowed
+  const auto job = WaitFor(*service, id, JobState::kFailed);
+  ASSERT_EQ(job.state, JobState::kFailed);
+  const auto error = json::parse(*job.error);
+  EXPECT_EQ(error["reason"], "timeout");
+}
+
+TEST_F(ServiceTest, ShutdownRequeuesWhatDidNotFinishAndARestartCompletesIt) {
+  std::string id;
+  {
+    auto service = MakeService(1);
+    service->Start();
+    id = Submit(*service, 40, 10);  // 0.4 s, inside the timeout
+    ASSERT_EQ(WaitFor(*service, id, JobState::kRunning).state, JobState::kRunning);
+    service->Stop(0.0);  // no grace: stop it now
+    const auto job = *service->Get(id, Principal::Local());
+    EXPECT_EQ(job.state, JobState::kQueued);
+    EXPECT_EQ(job.attempt, 0) << "a shutdown is not a failed attempt";
+  }
+  auto restarted = MakeService(1);
+  restarted->Start();
+  const auto job = WaitFor(*restarted, id, JobState::kSucceeded);
+  EXPECT_EQ(job.state, JobState::kSucceeded);
+  EXPECT_EQ(job.attempt, 1);
+}
+
+TEST_F(ServiceTest, GracePeriodLetsRunningJobsFinish) {
+  auto service = MakeService(1);
+  service->Start();
+  const auto id = Submit(*service, 10, 10);
+  ASSERT_EQ(WaitFor(*service, id, JobState::kRunning).state, JobState::kRunning);
+  service->Stop(5.0);
+  EXPECT_EQ(service->Get(id, Principal::Local())->state, JobState::kSucceeded);
+}
+
+// A worker claims the job after the one it runs while short jobs keep coming (it never waits for
+// a commit). The job claimed ahead keeps its lease while it waits, and is given back to the queue
+// (attempt not counted) once the job before it has run past 0.5 s; a shutdown gives it back too.
+TEST_F(ServiceTest, AJobClaimedAheadIsGivenBackWhenTheJobBeforeItRunsLong) {
+  auto service = MakeService(1, 0.3);  // leases shorter than the long job
+  auto accept = MakeService(0);
+  // Queued before the worker starts, in this order: short jobs, a long one, the one after it.
+  for (int i = 0; i < 3; ++i) Submit(*accept, 1, 1);
+  const std::string long_job = Submit(*accept, 150, 10);  // 1.5 s, five leases
+  const std::string after = Submit(*accept, 1, 1);
+  service->Start();
+  ASSERT_EQ(WaitFor(*service, long_job, JobState::kRunning).state, JobState::kRunning);
+  std::this_thread::sleep_for(150ms);
+  auto held = *service->Get(after, Principal::Local());
+  EXPECT_EQ(held.state, JobState::kRunning) << "claimed ahead while the long job starts";
+  std::this_thread::sleep_for(700ms);  // past the lease (0.3 s) and the 0.5 s hold
+  held = *service->Get(after, Principal::Local());
+  EXPECT_EQ(held.state, JobState::kQueued) << "given back for an idle worker";
+  EXPECT_EQ(held.attempt, 0) << "its claim not counted";
+  const auto job = WaitFor(*service, after, JobState::kSucceeded);
+  EXPECT_EQ(job.state, JobState::kSucceeded);
+  EXPECT_EQ(job.attempt, 1) << "never recovered from an expired lease and rerun";
+  EXPECT_EQ(service->Get(long_job, Principal::Local())->attempt, 1);
+}
+
+TEST_F(ServiceTest, ShutdownGivesBackAJobClaimedAheadUncounted) {
+  auto service = MakeService(1);
+  std::vector<std::string> ids;
+  for (int i = 0; i < 200; ++i) ids.push_back(Submit(*service, 1, 1));
+  service->Start();
+  ASSERT_EQ(WaitFor(*service, ids[20], JobState::kSucceeded).state, JobState::kSucceeded);
+  service->Stop(0.0);
+  int queued = 0;
+  for (const auto& id : ids) {
+    const auto job = *service->Get(id, Principal::Local());
+    EXPECT_NE(job.state, JobState::kRunning) << id << ": nothing is left running";
+    if (job.state == JobState::kQueued) {
+      ++queued;
+      EXPECT_EQ(job.attempt, 0) << id;
+    }
+  }
+  EXPECT_GT(queued, 0);
+}
+
+TEST(StoreClaimAhead, TakesAJobOnlyWhileEnoughAreQueued) {
+  testing::TempDir dir;
+  Store store(dir.File("jobs.db"));
+  const auto add = [&](int n) {
+    NewJob job;
+    job.kind = "slow";
+    job.spec = "{\"n\":" + std::to_string(n) + "}";
+    job.spec_hash = job.request_hash = job.spec;
+    job.engine_version = "test";
+    job.timeout_s = 60;
+    return store.Insert(job).job.id;
+  };
+  const std::string a = add(1);
+  EXPECT_FALSE(store.FinishAndClaimAsync(nullptr, "w", 10, 2).Get().next)
+      << "one queued, two wanted: left for an idle worker";
+  const std::string b = add(2);
+  std::string told;
+  auto out =
+      store.FinishAndClaimAsync(nullptr, "w", 10, 2, [&](const JobRecord& j) { told = j.id; })
+          .Get();
+  ASSERT_TRUE(out.next);
+  EXPECT_EQ(out.next->id, a) << "oldest first";
+  EXPECT_EQ(told, a) << "on_claim heard of it";
+  EXPECT_FALSE(store.FinishAndClaimAsync(nullptr, "w", 10, 2).Get().next);
+  EXPECT_EQ(store.FinishAndClaimAsync(nullptr, "w", 10, 1).Get().next->id, b);
+}
+
+TEST_F(ServiceTest, AJobOfALostWorkerIsRetriedAfterItsLease) {
+  auto accept_only = MakeService(0);
+  const auto id = Submit(*accept_only, 2);
+  ASSERT_TRUE(store->ClaimNext("crashed-worker", 0.2));  // claimed, then the worker "dies"
+  auto service = MakeService(1);
+  service->Start();
+  const auto job = WaitFor(*service, id, JobState::kSucceeded);
+  EXPECT_EQ(job.state, JobState::kSucceeded);
+  EXPECT_EQ(job.attempt, 2);
+}
+
+TEST_F(ServiceTest, RejectsAnInvalidSpecBeforeQueueing) {
+  auto service = MakeService(0);
+  auto out = service->Submit({{"kind", "slow"}, {"spec", {{"steps", 0}}}}, std::nullopt,
+                             Principal::Local());
+  ASSERT_TRUE(std::holds_alternative<Problem>(out));
+  const auto& p = std::get<Problem>(out);
+  EXPECT_EQ(StoredStatus(p.code), 422);
+  ASSERT_EQ(p.errors.size(), 1u);
+  EXPECT_EQ(p.errors[0].path, "/spec/steps");
+  EXPECT_EQ(store->CountByState()["queued"], 0);
+}
+
+}  // namespace
+}  // namespace cablessail::jobs
