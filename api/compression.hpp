@@ -24,4 +24,9 @@ inline constexpr size_t kMaxCompressedBodyBytes = 4u << 20;
 // request is a non-const object of httplib's, handed to handlers as const.
 void LimitCompression(const httplib::Request& req, const httplib::Response& res);
 
+// Call after LimitCompression: an answer httplib could gzip varies on Accept-Encoding (Vary,
+// added to any Vary already set), and one it will gzip carries GzipETag of its ETag. A 304
+// names the variant its If-None-Match named.
+void MarkEncodedRepresentation(const httplib::Request& req, httplib::Response& res);
+
 }  // namespace cablessail::api

@@ -34,12 +34,13 @@ std::unique_ptr<httplib::Server> MakeServer(const ApiOptions& o) {
 // uncompressed (api/compression.hpp), and a Range header applies only to the 206 the result
 // route answers. httplib 0.11 slices any body by the request's ranges, whatever the status:
 // a Range header on GET /v1/jobs/{id} cut its JSON (with 200), and cut a 416 problem to nothing.
-void BeforeWrite(const httplib::Request& req, const httplib::Response& res) {
+void BeforeWrite(const httplib::Request& req, httplib::Response& res) {
   LimitCompression(req, res);
   auto& request = const_cast<httplib::Request&>(req);
   if (res.status != 206) request.ranges.clear();
   // httplib would gzip each range alone, under a Content-Range that counts unencoded bytes.
   if (res.status == 206) request.headers.erase("Accept-Encoding");
+  MarkEncodedRepresentation(req, res);
 }
 
 }  // namespace

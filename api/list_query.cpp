@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "jobs/auth/auth.hpp"
+#include "jobs/sweep/sweep.hpp"
 
 namespace cablessail::api {
 namespace {
@@ -245,8 +246,28 @@ struct ListQuery {
     }
   }
 
+  // A where= pointer must be one the kind's spec or result schema can hold (any kind's without
+  // kind=): a misspelt field would otherwise match nothing and look like an empty store.
+  bool KnownWherePointer(const std::string& text, const jobs::KindRegistry& kinds) {
+    const std::string pointer = text.substr(0, text.find_first_of("=!<>"));
+    const bool on_result = pointer.rfind("/result/", 0) == 0;
+    const std::string inner = pointer.substr(on_result ? 7 : 5);
+    const jobs::JobKind* only = filter.kind ? kinds.Find(*filter.kind) : nullptr;
+    if (filter.kind && only == nullptr) return true;  // kind= is reported already
+    for (const auto* kind : kinds.All()) {
+      if (only != nullptr && kind != only) continue;
+      const auto& schema = on_result ? kind->result_schema() : kind->spec_schema();
+      if (jobs::SchemaHasPath(schema.schema(), inner)) return true;
+    }
+    const std::string document = on_result ? " result" : " spec";
+    Bad("where", pointer + " is not a field of " +
+                     (only ? "any " + only->name() + document : "any kind's" + document) +
+                     " (GET /v1/kinds/{kind} has the schemas)");
+    return false;
+  }
+
   // tag and where, which may repeat.
-  void ParseRepeated() {
+  void ParseRepeated(const jobs::KindRegistry& kinds) {
     int n_tags = 0, n_where = 0;
     for (const auto& [name, value] : params) {
       if (name == "tag") {
@@ -265,7 +286,7 @@ struct ListQuery {
         std::string error;
         if (!ParseWhere(value, f, error)) {
           Bad("where", error);
-        } else {
+        } else if (KnownWherePointer(value, kinds)) {
           filter.where.push_back(std::move(f));
         }
       }
@@ -332,7 +353,7 @@ engine::FieldErrors ParseListQuery(const QueryParams& params, const jobs::KindRe
   q.ReadSingles();
   q.ParseFields(kinds);
   q.ParseTimes();
-  q.ParseRepeated();
+  q.ParseRepeated(kinds);
   q.ParseOrder();
   q.ParsePage(summary);
   return std::move(q.errors);

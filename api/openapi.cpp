@@ -284,7 +284,13 @@ void AddKindAndHealthSchemas(json& s) {
               {"required", {"name", "source", "value"}},
               {"properties",
                {{"name", Str("Preset name, as accepted in a spec's `preset` field")},
-                {"source", Str("Where the numbers come from")},
+                {"source",
+                 {{"oneOf",
+                   {{{"type", "string"}, {"description", "One reference for every number"}},
+                    {{"type", "object"},
+                     {"additionalProperties", {{"type", "string"}}},
+                     {"description", "Per field (motors): field name → its reference"}}}},
+                  {"description", "Where the numbers come from"}}},
                 {"value",
                  {{"type", "object"},
                   {"description", "The numbers the name stands for (SI units)"}}}}}}}}}}}}}};
@@ -353,7 +359,9 @@ json ListJobsParams() {
       Param("where", "query", {{"type", "array"}, {"maxItems", 16}, {"items", str}},
             "Field filters <JSON pointer><op><value>, pointer under /spec/ or /result/, op one of "
             "= != < <= > >=, value a number, true, false, null or a \"quoted\" string (repeat "
-            "?where= for each, at most 16, all must hold)",
+            "?where= for each, at most 16, all must hold); a pointer the kind's schema (without "
+            "kind=: "
+            "every kind's) cannot hold is a 422",
             false),
       Param("order_by", "query",
             {{"type", "string"}, {"pattern", "^-?(created_at|started_at|finished_at|/result/.+)$"}},
@@ -555,6 +563,7 @@ void AddServicePaths(json& paths) {
   AddSweepPaths(paths);
   AddTeamPaths(paths);
   AttachExamples(paths);
+  AddResponseHeaders(paths);
   // Every GET answers HEAD too (same headers, no body); OpenAPI lists it once per path here.
   for (auto& [path, item] : paths.items()) {
     (void)path;

@@ -2,6 +2,7 @@
 // api/openapi_sweeps.cpp: sweeps and the team routes). Internal to api/.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -58,8 +59,11 @@ inline json IdParam(const std::string& what) {
 }
 
 inline json IfNoneMatchParam() {
-  return Param("If-None-Match", "header", {{"type", "string"}},
-               "An ETag from an earlier response; the same ETag now gives 304 with no body", false);
+  return Param(
+      "If-None-Match", "header", {{"type", "string"}},
+      "ETags from earlier responses (a list; W/ tags and * too, RFC 9110 weak comparison): "
+      "one matching now gives 304 with no body",
+      false);
 }
 
 inline json IdempotencyKeyParam(const std::string& what) {
@@ -75,5 +79,7 @@ void AddTeamSchemas(json& schemas);
 // /v1/whoami.
 void AddSweepPaths(json& paths);
 void AddTeamPaths(json& paths);
+// The response headers the server sets (api/openapi_headers.cpp), on every operation in `paths`.
+void AddResponseHeaders(json& paths);
 
 }  // namespace cablessail::api::openapi

@@ -227,6 +227,9 @@ json SweepSchema() {
                           {"format", "date-time"},
                           {"description", "When the last point finished; null while any is live"}};
   props["cancel_requested"] = {{"type", "boolean"}, {"description", "A cancel was asked for"}};
+  props["project"] =
+      Str("The project the sweep and its points belong to (its submitter's token's)");
+  props["created_by"] = Str("The user whose token submitted it (local without auth)");
   props["links"] = SweepLinks();
   json required = json::array();
   for (const auto& [key, value] : props.items()) {
@@ -453,14 +456,16 @@ void AddTeamPaths(json& paths) {
   json patch = Operation(
       "updateJob", "Edit a job's name, tags or note (If-Match for optimistic concurrency)",
       {{"200", JsonResponse("The job as edited", Ref("Job"))},
-       {"400", ProblemResponse("Malformed JSON")},
+       {"400", ProblemResponse("Malformed JSON, or an empty If-Match")},
        {"403", ProblemResponse("A writer may edit only its own jobs")},
        {"404", ProblemResponse("No such job")},
        {"412", ProblemResponse("The job changed since the ETag in If-Match")},
        {"415", ProblemResponse("Not JSON")},
        {"422", ProblemResponse("A field is not editable or breaks its rule")}},
-      {id, Param("If-Match", "header", {{"type", "string"}},
-                 "The job's ETag from a GET: edit only if it has not changed since", false)});
+      {id, Param("If-Match", "header", {{"type", "string"}, {"minLength", 1}},
+                 "The job's ETag from a GET: edit only if it has not changed since (* : any "
+                 "version; empty: 400)",
+                 false)});
   patch["requestBody"] = {{"required", true}, {"content", JsonContent(Ref("JobPatch"))}};
   paths["/v1/jobs/{id}"]["patch"] = patch;
   paths["/v1/jobs/{id}/request"]["get"] = Operation(

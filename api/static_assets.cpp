@@ -2,11 +2,11 @@
 
 #include <httplib.h>
 
-#include <cctype>
 #include <fstream>
 #include <sstream>
 #include <system_error>
 
+#include "api/conditional.hpp"
 #include "jobs/core/canonical.hpp"
 #include "jobs/core/problem.hpp"
 
@@ -20,13 +20,6 @@ std::string ReadFile(const fs::path& p) {
   std::ostringstream out;
   out << in.rdbuf();
   return out.str();
-}
-
-std::string Trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
 }
 
 // Replaces the server-wide defaults (set_default_headers puts a `default-src 'none'` policy on
@@ -90,14 +83,7 @@ std::string StaticAssets::ContentType(const std::string& path) {
 }
 
 bool StaticAssets::NoneMatch(const std::string& header, const std::string& etag) {
-  std::stringstream list(header);
-  for (std::string tag; std::getline(list, tag, ',');) {
-    tag = Trim(tag);
-    if (tag == "*") return true;
-    if (tag.rfind("W/", 0) == 0) tag = tag.substr(2);
-    if (tag == etag) return true;
-  }
-  return false;
+  return ETagListMatches(header, etag);
 }
 
 bool StaticAssets::Serve(const httplib::Request& req, httplib::Response& res) const {

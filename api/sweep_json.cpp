@@ -48,6 +48,8 @@ nlohmann::json SweepToJson(const jobs::SweepRecord& sweep, int parallel) {
       {"created_at", sweep.created_at},
       {"finished_at", !live && c.last_finished_at ? json(*c.last_finished_at) : json(nullptr)},
       {"cancel_requested", sweep.cancel_requested},
+      {"project", sweep.project},
+      {"created_by", sweep.created_by},
       {"links",
        {{"self", self},
         {"table", self + "/table"},

@@ -1,5 +1,7 @@
 #include "api/handlers/handlers.hpp"
 
+#include <algorithm>
+
 #include "api/http_problem.hpp"
 #include "api/job_json.hpp"
 #include "api/request_checks.hpp"
@@ -34,6 +36,25 @@ bool ReadIdempotencyKey(Call& call, std::optional<std::string>& key) {
               jobs::MakeProblem(jobs::Code::kUnprocessable, std::string("Idempotency-Key ") + kRule,
                                 {{"/headers/Idempotency-Key", kRule}}));
   return false;
+}
+
+void SetNextLink(Call& call, const std::string& cursor) {
+  // The request's own query (as sent, still percent-encoded) with its cursor replaced; a
+  // base64url cursor needs no escaping.
+  const std::string& target = call.req.target;
+  const size_t q = target.find('?');
+  // Appended, not "<" + ...: GCC 12 warns falsely (-Wrestrict) on that inlined insert.
+  std::string link = "<";
+  link.append(target, 0, q);
+  link += '?';
+  for (size_t start = q == std::string::npos ? target.size() : q + 1; start < target.size();) {
+    const size_t amp = std::min(target.find('&', start), target.size());
+    const std::string item = target.substr(start, amp - start);
+    start = amp + 1;
+    if (item.empty() || item == "cursor" || item.rfind("cursor=", 0) == 0) continue;
+    link += item + "&";
+  }
+  call.res.set_header("Link", link + "cursor=" + cursor + ">; rel=\"next\"");
 }
 
 void InvalidQuery(Call& call, engine::FieldErrors errors) {

@@ -59,6 +59,8 @@ bool ReadIdempotencyKey(Call& call, std::optional<std::string>& key);
 // Appends an error for each query parameter not in `known`.
 void UnknownParams(const Call& call, const std::set<std::string>& known,
                    engine::FieldErrors& errors);
+// Link: <the same query with ?cursor=cursor>; rel="next" (RFC 8288), beside next_cursor.
+void SetNextLink(Call& call, const std::string& cursor);
 // 422 "invalid query parameters" with the errors.
 void InvalidQuery(Call& call, engine::FieldErrors errors);
 

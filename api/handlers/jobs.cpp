@@ -1,4 +1,5 @@
 // Jobs: submit, list, get, cancel, edit, and the request that reproduces one.
+#include "api/conditional.hpp"
 #include "api/handlers/handlers.hpp"
 #include "api/http_problem.hpp"
 #include "api/job_json.hpp"
@@ -53,6 +54,34 @@ void ParsePatchField(const std::string& key, const json& v, const jobs::KindRegi
   }
 }
 
+// If-Match (RFC 9110 §13.1.1): "*" (any current version: nullopt) or a list of the job's ETags,
+// compared strongly: the version one of them names if it is the current one, else -1 (412).
+// Anything else is a 400 rather than a condition silently dropped. (httplib 0.11 drops a header
+// with an empty value before any handler sees it, so an empty If-Match reads as none.)
+bool ReadIfMatch(Call& call, const std::string& id, std::optional<std::int64_t>& version) {
+  if (!call.req.has_header("If-Match")) return true;
+  const auto tags = ParseETagList(call.req.get_header_value("If-Match"));
+  if (!tags) {
+    SendProblem(
+        call.res,
+        MakeProblem(Code::kBadRequest,
+                    "If-Match must be * or a list of ETags as GET /v1/jobs/" + id + " gives them",
+                    {{"/headers/If-Match", "must be * or a list of quoted ETags"}}));
+    return false;
+  }
+  if (tags->front() == "*") return true;
+  version = -1;
+  if (tags->size() == 1) {
+    version = VersionInJobETag(id, tags->front());
+    return true;
+  }
+  const auto job = call.service().Get(id, call.who);
+  for (const auto& tag : *tags) {
+    if (job && VersionInJobETag(id, tag) == job->version) version = job->version;
+  }
+  return true;
+}
+
 }  // namespace
 
 void SubmitJob(Call& call) {
@@ -80,7 +109,10 @@ void ListJobs(Call& call) {
     body += JobJsonText(rows[i], summary);
   }
   json next = nullptr;
-  if (static_cast<int>(rows.size()) > limit) next = NextCursor(filter, rows[limit - 1], limit);
+  if (static_cast<int>(rows.size()) > limit) {
+    next = NextCursor(filter, rows[limit - 1], limit);
+    SetNextLink(call, next.get<std::string>());
+  }
   body += "],\"next_cursor\":" + next.dump() + "}";
   call.res.status = 200;
   call.res.set_content(body, kJson);
@@ -90,7 +122,7 @@ void GetJob(Call& call) {
   const auto job = call.service().Get(call.param(0), call.who);
   if (!job) return NotFoundJob(call, call.param(0));
   const std::string etag = JobETag(*job);
-  if (call.req.get_header_value("If-None-Match") == etag) {
+  if (IfNoneMatchHits(call.req, etag)) {
     call.res.status = 304;
     call.res.set_header("ETag", etag);
     if (jobs::IsLive(job->state)) call.res.set_header("Retry-After", "1");
@@ -130,9 +162,7 @@ void PatchJob(Call& call) {
                                              errors));
   }
   std::optional<std::int64_t> if_version;
-  if (call.req.has_header("If-Match")) {
-    if_version = VersionInJobETag(id, call.req.get_header_value("If-Match"));
-  }
+  if (!ReadIfMatch(call, id, if_version)) return;
   const auto out = call.service().Update(id, patch, if_version, call.who);
   using S = jobs::PatchOutcome::Status;
   if (out.status == S::kNotFound) return NotFoundJob(call, id);

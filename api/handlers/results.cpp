@@ -1,5 +1,6 @@
 // GET /v1/jobs/{id}/result: the stored result (inline or streamed from its artifact file) with a
 // strong ETag and Range support, or with ?table= the part of it at a JSON pointer (CSV on request).
+#include "api/conditional.hpp"
 #include "api/handlers/handlers.hpp"
 #include "api/http_problem.hpp"
 #include "api/result_stream.hpp"
@@ -36,14 +37,13 @@ httplib::Ranges SatisfiableRanges(const httplib::Ranges& ranges, std::int64_t si
 void SendResult(Call& call, const jobs::StoredResult& stored) {
   auto& res = call.res;
   const auto& artifact = stored.artifact;
-  const std::string etag =
-      "\"" + (artifact ? artifact->sha256 : jobs::Sha256Hex(stored.text)) + "\"";
+  const std::string etag = QuotedETag(artifact ? artifact->sha256 : jobs::Sha256Hex(stored.text));
   // (on a result sent or not modified only, never on a problem)
   const auto cacheable = [&] {
     res.set_header("ETag", etag);
     res.set_header("Cache-Control", "private, max-age=31536000, immutable");
   };
-  if (call.req.get_header_value("If-None-Match") == etag) {
+  if (IfNoneMatchHits(call.req, etag)) {
     cacheable();
     res.status = 304;
     return;
@@ -96,17 +96,32 @@ void SendTable(Call& call, const std::string& text) {
                        MakeProblem(Code::kUnprocessable, "no table at " + pointer,
                                    {{"/query/table", "is not a JSON pointer into the result"}}));
   }
+  // JSON or CSV by Accept, so caches key on it; each body's ETag is its SHA-256 (a result never
+  // changes, so neither does a part of it).
+  call.res.set_header("Vary", "Accept");
+  std::string body;
+  const char* type = kJson;
   if (call.req.get_header_value("Accept").find("text/csv") == std::string::npos) {
-    return SendJson(call.res, 200, table);
+    body = table.dump();
+  } else {
+    auto csv = jobs::TableToCsv(table);
+    if (auto* error = std::get_if<jobs::CsvError>(&csv)) {
+      return SendProblem(call.res, MakeProblem(Code::kUnprocessable, pointer + " " + error->message,
+                                               {{"/query/table", error->message}}));
+    }
+    body = std::move(std::get<std::string>(csv));
+    type = jobs::kCsvMediaType;
+    call.res.set_header("Content-Disposition", "attachment; filename=\"table.csv\"");
   }
-  auto csv = jobs::TableToCsv(table);
-  if (auto* error = std::get_if<jobs::CsvError>(&csv)) {
-    return SendProblem(call.res, MakeProblem(Code::kUnprocessable, pointer + " " + error->message,
-                                             {{"/query/table", error->message}}));
+  const std::string etag = QuotedETag(jobs::Sha256Hex(body));
+  call.res.set_header("ETag", etag);
+  call.res.set_header("Cache-Control", "private, max-age=31536000, immutable");
+  if (IfNoneMatchHits(call.req, etag)) {
+    call.res.status = 304;
+    return;
   }
   call.res.status = 200;
-  call.res.set_header("Content-Disposition", "attachment; filename=\"table.csv\"");
-  call.res.set_content(std::get<std::string>(csv), jobs::kCsvMediaType);
+  call.res.set_content(body, type);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "api/conditional.hpp"
 #include "api/http_problem.hpp"
 #include "api/list_query.hpp"
 #include "api/sweep_json.hpp"
@@ -26,7 +27,7 @@ void SendSweep(Call& call, int status, const jobs::SweepRecord& sweep) {
   const std::string etag = "W/\"" + jobs::Sha256Hex(body).substr(0, 32) + "\"";
   call.res.set_header("ETag", etag);
   if (sweep.counts.queued + sweep.counts.running > 0) call.res.set_header("Retry-After", "1");
-  if (status == 200 && call.req.get_header_value("If-None-Match") == etag) {
+  if (status == 200 && IfNoneMatchHits(call.req, etag)) {
     call.res.status = 304;
     return;
   }
@@ -138,6 +139,7 @@ void ListSweeps(Call& call) {
     std::string cursor = "s";
     cursor += std::to_string(*last_seq);
     next = jobs::Base64Url(cursor);
+    SetNextLink(call, next.get<std::string>());
   }
   SendJson(call.res, 200, {{"items", items}, {"next_cursor", next}});
 }
