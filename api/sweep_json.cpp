@@ -67,7 +67,7 @@ nlohmann::json SweepToJson(const jobs::SweepRecord& sweep, int parallel) {
 
 std::string SweepCsv(const jobs::SweepDefinition& definition,
                      const std::vector<jobs::SweepRow>& rows) {
-  // Straight from the rows (no JSON document in between); every field through jobs::CsvField.
+  // Straight from the rows (no JSON document in between); every record through jobs::CsvRecord.
   return jobs::SweepTableCsv(definition, rows);
 }
 

@@ -6,8 +6,6 @@ namespace cablessail::jobs {
 
 using nlohmann::json;
 
-namespace {
-
 bool IsScalarArray(const json& v) {
   if (!v.is_array()) return false;
   for (const auto& e : v) {
@@ -15,8 +13,6 @@ bool IsScalarArray(const json& v) {
   }
   return true;
 }
-
-}  // namespace
 
 std::string CsvField(const json& v) {
   std::string text;

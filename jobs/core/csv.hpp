@@ -16,6 +16,10 @@ namespace cablessail::jobs {
 inline constexpr const char* kCsvMediaType = "text/csv; charset=utf-8";
 
 std::string CsvField(const nlohmann::json& value);
+
+// An array none of whose elements is an array or object: one CSV column, or one leaf of a
+// compared spec (jobs/results/compare.cpp).
+bool IsScalarArray(const nlohmann::json& value);
 // The fields joined by commas, with the closing CRLF.
 std::string CsvRecord(const std::vector<nlohmann::json>& fields);
 

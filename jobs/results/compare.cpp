@@ -3,18 +3,11 @@
 #include <map>
 #include <set>
 
+#include "jobs/core/csv.hpp"
 #include "jobs/core/schema.hpp"
 
 namespace cablessail::jobs {
 namespace {
-
-bool IsScalarArray(const json& v) {
-  if (!v.is_array()) return false;
-  for (const auto& e : v) {
-    if (e.is_structured()) return false;
-  }
-  return true;
-}
 
 // Leaves of a spec by JSON pointer; arrays of scalars are one leaf (a whole series differs).
 void Flatten(const json& v, const std::string& pointer, std::map<std::string, json>& out) {

@@ -60,21 +60,23 @@ std::string SweepTableJson(const SweepDefinition& d, const std::vector<SweepRow>
 }
 
 std::string SweepTableCsv(const SweepDefinition& d, const std::vector<SweepRow>& rows) {
-  std::string out;
+  // Every record through the one CSV writer (jobs/core/csv.hpp: quoting, CRLF).
   const auto cols = TableColumns(d);
-  for (size_t i = 0; i < cols.size(); ++i) (out += i ? "," : "") += CsvField(cols[i]);
-  out += "\r\n";
+  std::string out = CsvRecord(std::vector<json>(cols.begin(), cols.end()));
+  std::vector<json> fields;
   for (const SweepRow& row : rows) {
-    out += std::to_string(row.index);
-    for (const auto& v : json::parse(row.point)) (out += ',') += CsvField(v);
+    fields.clear();
+    fields.push_back(row.index);
+    for (auto& v : json::parse(row.point)) fields.push_back(std::move(v));
     if (row.collected) {
-      for (const auto& v : json::parse(*row.collected)) (out += ',') += CsvField(v);
+      for (auto& v : json::parse(*row.collected)) fields.push_back(std::move(v));
     } else {
-      out.append(d.collect.size(), ',');
+      fields.resize(fields.size() + d.collect.size());  // null: the empty field
     }
-    out += ',' + CsvField(StateName(row.state)) + ',' + (row.reason ? CsvField(*row.reason) : "") +
-           ',' + CsvField(row.job_id);
-    out += "\r\n";
+    fields.push_back(std::string(StateName(row.state)));
+    fields.push_back(row.reason ? json(*row.reason) : json(nullptr));
+    fields.push_back(row.job_id);
+    out += CsvRecord(fields);
   }
   return out;
 }
