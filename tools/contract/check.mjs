@@ -246,11 +246,21 @@ async function sweepExchanges(url, doc, ajv) {
     ["POST", "/v1/sweeps", "/v1/sweeps", json({ ...request, axes: [{ path: request.axes[0].path, values: [-1] }] }), 422],
     ["POST", "/v1/sweeps", "/v1/sweeps", { headers: { "Content-Type": "application/json" }, body: JSON.stringify({ ...request, name: "x".repeat(2 << 20) }) }, 413],
     ["POST", "/v1/sweeps/{id}/extend", base + "/extend", json({ samples: 0 }), 422],
+    // issue 26: the presets against their own schema, and a where= pointer no kind has
+    ["GET", "/v1/presets", "/v1/presets", {}, 200],
+    ["GET", "/v1/jobs", "/v1/jobs?where=%2Fspec%2Fno_such_field%3D1", {}, 422],
   ];
   for (const [method, template, path, init, want] of problems) {
     const r = await exchange(method, template, path, init);
     if (r.status !== want) fail(`${method} ${path}: answered ${r.status}, expected ${want}`);
   }
+  // A header the server sends must be one the response declares.
+  const page = await exchange("GET", "/v1/sweeps", "/v1/sweeps?limit=1");
+  const declared = doc.paths["/v1/sweeps"].get.responses["200"].headers ?? {};
+  if (page.headers?.get("link") && !declared.Link) fail("GET /v1/sweeps sends Link but does not declare it");
+  for (const [template, op, code, name] of [["/v1/jobs/{id}", "get", "200", "ETag"], ["/v1/jobs", "post", "202", "Location"],
+                                            ["/v1/jobs/{id}/result", "get", "206", "Content-Range"]])
+    if (!doc.paths[template][op].responses[code].headers?.[name]) fail(`${op} ${template} ${code} does not declare ${name}`);
   console.log(`sweeps: ${exchange.count()} live exchanges, every status documented and every body valid against its schema`);
 }
 
