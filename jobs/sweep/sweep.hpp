@@ -4,8 +4,10 @@
 // children; the service glues them; api/ and the CLI only translate.
 //
 // Modes: grid = Cartesian product of the axes (first axis slowest), zip = the i-th value of every
-// axis, sample = `samples` points drawn over the axes (Latin hypercube or uniform random, seeded,
-// with a platform-independent generator so a seed gives the same points everywhere).
+// axis, sample = `samples` points drawn over the axes (Latin hypercube, uniform random,
+// scrambled Sobol' or a Saltelli A/B/AB_i design; seeded, with platform-independent generators so
+// a seed gives the same points everywhere). A sample axis is a range, a values list or a
+// distribution (engine/stats/distribution.hpp) mapped from the unit cube by its inverse CDF.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "engine/common/named_enum.hpp"
+#include "engine/stats/distribution.hpp"
 #include "jobs/core/job_state.hpp"
 #include "jobs/core/kind.hpp"
 #include "jobs/core/problem.hpp"
@@ -36,10 +39,14 @@ inline constexpr engine::NamedEnum<SweepMode, 3> kSweepModeNames({{
 }});
 static_assert(kSweepModeNames.IsDense(), "every SweepMode named, in declaration order");
 
-enum class Sampling { kLatinHypercube, kUniformRandom };
-inline constexpr engine::NamedEnum<Sampling, 2> kSamplingNames({{
+// saltelli: `samples` base samples, each (axes + 2) points A, B, AB_1..AB_d in that order
+// (engine/stats/sequences.hpp), for Sobol' sensitivity indices.
+enum class Sampling { kLatinHypercube, kUniformRandom, kSobol, kSaltelli };
+inline constexpr engine::NamedEnum<Sampling, 4> kSamplingNames({{
     {Sampling::kLatinHypercube, "latin_hypercube"},
     {Sampling::kUniformRandom, "uniform_random"},
+    {Sampling::kSobol, "sobol"},
+    {Sampling::kSaltelli, "saltelli"},
 }});
 static_assert(kSamplingNames.IsDense(), "every Sampling named, in declaration order");
 
@@ -53,6 +60,8 @@ struct SweepAxis {
   std::string path;                // JSON pointer into the spec
   std::vector<json> values;        // grid/zip: every value (a range is expanded into these)
   std::optional<AxisRange> range;  // as given; sample mode draws from it
+  // sample mode only: the value's distribution (relative_sd already turned into sd)
+  std::optional<engine::stats::Distribution> distribution;
 };
 
 // What a sweep is: stored (as JSON) with the sweep and enough to expand it again.
@@ -63,7 +72,9 @@ struct SweepDefinition {
   SweepMode mode = SweepMode::kGrid;
   Sampling sampling = Sampling::kLatinHypercube;
   std::uint64_t seed = 1;
-  std::vector<int> sample_batches;  // sample mode: one entry per submit/extend, in order
+  // sample mode: one entry per submit/extend, in order (saltelli: base samples, each axes + 2
+  // points)
+  std::vector<int> sample_batches;
   // grid mode: blocks of the product, one per submit/extend; each names a [begin, end) slice of
   // every axis' values, so extending an axis adds only the new combinations and old indices stay.
   std::vector<std::vector<std::pair<int, int>>> grid_blocks;
@@ -74,6 +85,8 @@ struct SweepDefinition {
   bool reuse = true;  // "if_succeeded"
 
   int PointCount() const;
+  // Points per sample (axes + 2 for a Saltelli design, else 1).
+  int PointsPerSample() const;
   json ToJson() const;
   static SweepDefinition FromJson(const json& j);
 };
@@ -133,6 +146,8 @@ std::string SweepTableCsv(const SweepDefinition& definition, const std::vector<S
 // Does the JSON Schema `schema` describe a value at `pointer` (through properties, items,
 // prefixItems, additionalProperties, $ref, oneOf/anyOf/allOf)?
 bool SchemaHasPath(const json& schema, const std::string& pointer);
+// Is a value at `pointer` a JSON Schema "number" (in some branch)? Distributions need one.
+bool SchemaPathIsNumber(const json& schema, const std::string& pointer);
 
 std::string_view SweepModeName(SweepMode mode);
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "jobs/sweep/sweep.hpp"
+#include "jobs/sweep/sweep_expand.hpp"
 
 namespace cablessail::jobs {
 
@@ -18,7 +19,8 @@ json SweepDefinition::ToJson() const {
       aj["range"] = {{"from", a.range->from}, {"to", a.range->to}, {"spacing", a.range->spacing}};
       if (a.range->points > 0) aj["range"]["points"] = a.range->points;
     }
-    if (mode != SweepMode::kSample || !a.range) aj["values"] = a.values;
+    if (a.distribution) aj["distribution"] = DistributionJson(*a.distribution);
+    if (mode != SweepMode::kSample || (!a.range && !a.distribution)) aj["values"] = a.values;
     axes_json.push_back(std::move(aj));
   }
   json collect_json = json::object();
@@ -59,6 +61,10 @@ SweepDefinition SweepDefinition::FromJson(const json& j) {
       r.points = aj["range"].value("points", 0);
       a.range = r;
     }
+    if (aj.contains("distribution")) {
+      engine::FieldErrors ignored;  // the stored form was checked when the sweep was made
+      a.distribution = ParseDistribution(aj["distribution"], "", ignored);
+    }
     d.axes.push_back(std::move(a));
   }
   for (auto it = j.at("collect").begin(); it != j.at("collect").end(); ++it) {
@@ -73,10 +79,8 @@ SweepDefinition SweepDefinition::FromJson(const json& j) {
   if (d.mode == SweepMode::kSample) {
     d.sample_batches = j.at("sample_batches").get<std::vector<int>>();
     d.seed = j.at("seed").get<std::uint64_t>();
-    // (a stored name other than uniform_random reads as a Latin hypercube)
-    d.sampling = kSamplingNames.Parse(j.value("sampling", "")) == Sampling::kUniformRandom
-                     ? Sampling::kUniformRandom
-                     : Sampling::kLatinHypercube;
+    // (a stored sweep without a known sampling name reads as a Latin hypercube)
+    d.sampling = kSamplingNames.Parse(j.value("sampling", "")).value_or(Sampling::kLatinHypercube);
   }
   if (d.mode == SweepMode::kGrid) {
     d.grid_blocks = j.at("grid_blocks").get<std::vector<std::vector<std::pair<int, int>>>>();

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "engine/fit/sampling.hpp"
+#include "engine/stats/sequences.hpp"
 #include "jobs/core/canonical.hpp"
 #include "jobs/core/thread_team.hpp"
 
@@ -48,6 +49,7 @@ namespace {
 double Unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 json SampleValue(const SweepAxis& axis, double u) {
+  if (axis.distribution) return engine::stats::DistributionQuantile(*axis.distribution, u);
   if (!axis.range) {
     const size_t k = std::min(axis.values.size() - 1, static_cast<size_t>(u * axis.values.size()));
     return axis.values[k];
@@ -59,10 +61,30 @@ json SampleValue(const SweepAxis& axis, double u) {
   return r.from + u * (r.to - r.from);
 }
 
-// Sample batch `batch` (0 = the first submit) of `count` points.
-void AppendSampleBatch(const SweepDefinition& d, size_t batch, int count, std::vector<json>& out) {
-  std::mt19937_64 rng(d.seed ^ (0x9e3779b97f4a7c15ULL * (batch + 1)));
+// The unit-cube rows of a Sobol' or Saltelli batch: the sequence continues over the batches
+// (`first` samples came before), so an extended sweep holds the same points as one long draw.
+std::vector<std::vector<double>> QuasiRandomRows(const SweepDefinition& d, std::uint64_t first,
+                                                 int count) {
+  const int n_axes = static_cast<int>(d.axes.size());
+  if (d.sampling == Sampling::kSaltelli) {
+    return engine::stats::SaltelliDesign(n_axes, first, count, d.seed);
+  }
+  return engine::stats::ScrambledSobolPoints(n_axes, first, count, d.seed);
+}
+
+// Sample batch `batch` (0 = the first submit) of `count` samples, `first` samples after the start.
+void AppendSampleBatch(const SweepDefinition& d, size_t batch, std::uint64_t first, int count,
+                       std::vector<json>& out) {
   const size_t n_axes = d.axes.size();
+  if (d.sampling == Sampling::kSobol || d.sampling == Sampling::kSaltelli) {
+    for (const auto& row : QuasiRandomRows(d, first, count)) {
+      json point = json::array();
+      for (size_t a = 0; a < n_axes; ++a) point.push_back(SampleValue(d.axes[a], row[a]));
+      out.push_back(std::move(point));
+    }
+    return;
+  }
+  std::mt19937_64 rng(d.seed ^ (0x9e3779b97f4a7c15ULL * (batch + 1)));
   std::vector<std::vector<double>> u(n_axes, std::vector<double>(count));
   for (size_t a = 0; a < n_axes; ++a) {
     if (d.sampling == Sampling::kLatinHypercube) {
@@ -115,6 +137,7 @@ std::string RequestPathFor(const SweepDefinition& d, const std::string& spec_pat
   for (size_t a = 0; a < d.axes.size(); ++a) {
     const std::string& p = d.axes[a].path;
     if (spec_path == p || spec_path.rfind(p + "/", 0) == 0) {
+      if (d.axes[a].distribution) return "/axes/" + std::to_string(a) + "/distribution";
       if (d.axes[a].range) return "/axes/" + std::to_string(a) + "/range";
       return "/axes/" + std::to_string(a) + "/values/" + std::to_string(value_index[a]);
     }
@@ -233,10 +256,16 @@ int SweepDefinition::PointCount() const {
       n = axes.empty() ? 0 : static_cast<long long>(axes[0].values.size());
       break;
     case SweepMode::kSample:
-      for (int b : sample_batches) n += b;
+      for (int b : sample_batches) n += static_cast<long long>(b) * PointsPerSample();
       break;
   }
   return static_cast<int>(n);
+}
+
+int SweepDefinition::PointsPerSample() const {
+  return mode == SweepMode::kSample && sampling == Sampling::kSaltelli
+             ? static_cast<int>(axes.size()) + 2
+             : 1;
 }
 
 std::vector<json> ExpandPoints(const SweepDefinition& d) {
@@ -253,8 +282,8 @@ std::vector<json> ExpandPoints(const SweepDefinition& d) {
       }
       break;
     case SweepMode::kSample:
-      for (size_t b = 0; b < d.sample_batches.size(); ++b) {
-        AppendSampleBatch(d, b, d.sample_batches[b], out);
+      for (size_t b = 0, first = 0; b < d.sample_batches.size(); first += d.sample_batches[b++]) {
+        AppendSampleBatch(d, b, first, d.sample_batches[b], out);
       }
       break;
   }

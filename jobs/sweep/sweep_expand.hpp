@@ -2,6 +2,8 @@
 // into normalised children, shared by the parser (a request's new points) and the definition.
 #pragma once
 
+#include <optional>
+#include <string>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -20,5 +22,11 @@ std::variant<std::vector<SweepChild>, Problem> MakeChildren(const SweepDefinitio
                                                             const JobKind& kind,
                                                             const std::vector<json>& points,
                                                             int first_index);
+
+// A sample axis' {"type", parameters} at request pointer `at` (jobs/sweep/sweep_distribution.cpp);
+// relative_sd is resolved into sd. The stored form (DistributionJson) parses back to the same.
+std::optional<engine::stats::Distribution> ParseDistribution(const json& j, const std::string& at,
+                                                             engine::FieldErrors& errors);
+json DistributionJson(const engine::stats::Distribution& d);
 
 }  // namespace cablessail::jobs

@@ -79,7 +79,7 @@ std::optional<AxisRange> ParseRange(const json& j, const std::string& path, Swee
   return r;
 }
 
-// One axis object {path, values | range} at request pointer `at`.
+// One axis object {path, values | range | distribution} at request pointer `at`.
 std::optional<SweepAxis> ParseAxis(const json& j, const std::string& at, SweepMode mode,
                                    const JobKind& kind, int max_points, FieldErrors& errors) {
   if (!j.is_object()) {
@@ -88,7 +88,8 @@ std::optional<SweepAxis> ParseAxis(const json& j, const std::string& at, SweepMo
   }
   const size_t before = errors.size();
   for (auto it = j.begin(); it != j.end(); ++it) {
-    if (it.key() != "path" && it.key() != "values" && it.key() != "range") {
+    if (it.key() != "path" && it.key() != "values" && it.key() != "range" &&
+        it.key() != "distribution") {
       errors.push_back({JsonPointerAppend(at, it.key()), "is not a known field"});
     }
   }
@@ -112,8 +113,23 @@ std::optional<SweepAxis> ParseAxis(const json& j, const std::string& at, SweepMo
     }
   }
   const bool has_values = j.contains("values"), has_range = j.contains("range");
-  if (has_values == has_range) {
-    errors.push_back({at, "needs exactly one of values and range"});
+  const bool has_distribution = j.contains("distribution");
+  if (static_cast<int>(has_values) + has_range + has_distribution != 1) {
+    errors.push_back({at, mode == SweepMode::kSample
+                              ? "needs exactly one of values, range and distribution"
+                              : "needs exactly one of values and range"});
+  } else if (has_distribution) {
+    if (mode != SweepMode::kSample) {
+      errors.push_back({at + "/distribution", "is only used in sample mode"});
+    } else {
+      axis.distribution = ParseDistribution(j["distribution"], at + "/distribution", errors);
+      if (!axis.path.empty() && SchemaHasPath(kind.spec_schema().schema(), axis.path) &&
+          !SchemaPathIsNumber(kind.spec_schema().schema(), axis.path)) {
+        errors.push_back({at + "/distribution", "needs a number field; " + axis.path +
+                                                    " is not a number in " + kind.name() +
+                                                    " specs"});
+      }
+    }
   } else if (has_values) {
     if (!j["values"].is_array() || j["values"].empty() ||
         j["values"].size() > static_cast<size_t>(max_points)) {
@@ -208,7 +224,7 @@ void ParseModeFields(const json& body, SweepDefinition& d, int max_points, Field
       if (const auto sampling = kSamplingNames.Parse(s)) {
         d.sampling = *sampling;
       } else {
-        errors.push_back({"/sampling", "must be latin_hypercube or uniform_random"});
+        errors.push_back({"/sampling", "must be one of " + kSamplingNames.Names()});
       }
     }
   } else {
@@ -219,6 +235,14 @@ void ParseModeFields(const json& body, SweepDefinition& d, int max_points, Field
 }
 
 void CheckPointCount(const SweepDefinition& d, int max_points, FieldErrors& errors) {
+  if (d.mode == SweepMode::kSample && d.PointsPerSample() > 1 &&
+      static_cast<long long>(d.sample_batches.at(0)) * d.PointsPerSample() > max_points) {
+    errors.push_back({"/samples", "a saltelli design has samples × (axes + 2) = " +
+                                      std::to_string(static_cast<long long>(d.sample_batches[0]) *
+                                                     d.PointsPerSample()) +
+                                      " points, over this server's limit of " +
+                                      std::to_string(max_points) + " (--max-sweep-points)"});
+  }
   if (d.mode == SweepMode::kZip) {
     for (size_t a = 1; a < d.axes.size(); ++a) {
       if (d.axes[a].values.size() != d.axes[0].values.size()) {
@@ -401,40 +425,39 @@ const json* ResolveRef(const json& root, const json& node) {
   return n;
 }
 
-bool HasPathFrom(const json& root, const json& node, const std::vector<std::string>& tokens,
-                 size_t at, int depth) {
-  if (depth > 64) return false;
+// Every schema node `pointer`'s tokens reach from `node` (through oneOf/anyOf/allOf branches).
+void NodesAt(const json& root, const json& node, const std::vector<std::string>& tokens, size_t at,
+             int depth, std::vector<const json*>& out) {
+  if (depth > 64) return;
   const json* n = ResolveRef(root, node);
-  if (n == nullptr) return false;
-  if (at == tokens.size()) return true;
-  if (!n->is_object()) return false;
+  if (n == nullptr) return;
+  if (at == tokens.size()) {
+    out.push_back(n);
+    return;
+  }
+  if (!n->is_object()) return;
   for (const char* combo : {"oneOf", "anyOf", "allOf"}) {
     if (n->contains(combo)) {
-      for (const auto& branch : (*n)[combo]) {
-        if (HasPathFrom(root, branch, tokens, at, depth + 1)) return true;
-      }
+      for (const auto& branch : (*n)[combo]) NodesAt(root, branch, tokens, at, depth + 1, out);
     }
   }
   const std::string& t = tokens[at];
   if (n->contains("properties") && (*n)["properties"].contains(t)) {
-    return HasPathFrom(root, (*n)["properties"][t], tokens, at + 1, depth + 1);
+    return NodesAt(root, (*n)["properties"][t], tokens, at + 1, depth + 1, out);
   }
   const bool numeric = !t.empty() && std::all_of(t.begin(), t.end(), ::isdigit) && t.size() < 7;
   if (numeric && n->contains("prefixItems") && std::stoul(t) < (*n)["prefixItems"].size()) {
-    return HasPathFrom(root, (*n)["prefixItems"][std::stoul(t)], tokens, at + 1, depth + 1);
+    return NodesAt(root, (*n)["prefixItems"][std::stoul(t)], tokens, at + 1, depth + 1, out);
   }
   if (numeric && n->contains("items") && (*n)["items"].is_object()) {
-    return HasPathFrom(root, (*n)["items"], tokens, at + 1, depth + 1);
+    return NodesAt(root, (*n)["items"], tokens, at + 1, depth + 1, out);
   }
   if (n->contains("additionalProperties") && (*n)["additionalProperties"].is_object()) {
-    return HasPathFrom(root, (*n)["additionalProperties"], tokens, at + 1, depth + 1);
+    return NodesAt(root, (*n)["additionalProperties"], tokens, at + 1, depth + 1, out);
   }
-  return false;
 }
 
-}  // namespace
-
-bool SchemaHasPath(const json& schema, const std::string& pointer) {
+std::vector<const json*> SchemaNodesAt(const json& schema, const std::string& pointer) {
   std::vector<std::string> tokens;
   try {
     const json::json_pointer p(pointer);
@@ -444,8 +467,23 @@ bool SchemaHasPath(const json& schema, const std::string& pointer) {
       walk.pop_back();
     }
   } catch (const json::exception&) {
-    return false;
+    return {};
   }
-  return !tokens.empty() && HasPathFrom(schema, schema, tokens, 0, 0);
+  std::vector<const json*> nodes;
+  if (!tokens.empty()) NodesAt(schema, schema, tokens, 0, 0, nodes);
+  return nodes;
+}
+
+}  // namespace
+
+bool SchemaHasPath(const json& schema, const std::string& pointer) {
+  return !SchemaNodesAt(schema, pointer).empty();
+}
+
+bool SchemaPathIsNumber(const json& schema, const std::string& pointer) {
+  for (const json* n : SchemaNodesAt(schema, pointer)) {
+    if (n->is_object() && n->value("type", json()) == "number") return true;
+  }
+  return false;
 }
 }  // namespace cablessail::jobs
