@@ -35,6 +35,7 @@ void AddRoutes(Router& r) {
   r.Add("GET", "/v1/sweeps/{id}", A::kReader, h::GetSweep);
   r.Add("GET", "/v1/sweeps/{id}/table", A::kReader, h::GetSweepTable);
   r.Add("GET", "/v1/sweeps/{id}/table.csv", A::kReader, h::GetSweepTableCsv);
+  r.Add("GET", "/v1/sweeps/{id}/statistics", A::kReader, h::GetSweepStatistics);
   r.Add("POST", "/v1/sweeps/{id}/cancel", A::kWriter, h::CancelSweep);
   r.Add("POST", "/v1/sweeps/{id}/retry", A::kWriter, h::RetrySweep);
   r.Add("POST", "/v1/sweeps/{id}/extend", A::kWriter, h::ExtendSweep, kJsonBody);

@@ -20,6 +20,7 @@
 #include "jobs/slurm/slurm_executor.hpp"
 #include "jobs/slurm/slurm_files.hpp"
 #include "jobs/sweep/sweep.hpp"
+#include "jobs/sweep/sweep_statistics.hpp"
 #include "server/admin.hpp"
 #include "server/client.hpp"
 #include "server/config.hpp"
@@ -33,6 +34,9 @@ constexpr const char* kUsage =
     "       cablessail run FILE|- [--csv] [--threads N]\n"
     "                                    run one job (or sweep) request in-process; result JSON\n"
     "                                    (or the sweep's table, JSON or CSV) on stdout\n"
+    "       cablessail run SWEEP --statistics COLUMN [--above X|--below X|--equals V]\n"
+    "                      [--quantiles 0.05,0.5,0.95] [--method wilson|clopper_pearson]\n"
+    "                                    a sweep's statistics of one column instead of its table\n"
     "       cablessail run-chunk DIR TASK   one Slurm array task: the children of "
     "DIR/task-TASK.json\n"
     "       cablessail submit|get|list|result|cancel|watch ...   client of a server (see: "
@@ -137,22 +141,43 @@ int Backup(const std::vector<std::string>& args) {
 }
 
 // A sweep request (`axes` and `base`) runs every point here on all cores and prints the table;
-// exit 0 when every point succeeded, 1 when any failed, 2 when the request is invalid.
-int RunSweep(const jobs::json& body, bool csv, int threads) {
+// exit 0 when every point succeeded, 1 when any failed, 2 when the request is invalid. With
+// `statistics` (column, above, ...) it prints the statistics document of GET
+// /v1/sweeps/{id}/statistics instead of the table.
+int RunSweep(const jobs::json& body, bool csv, int threads,
+             const std::map<std::string, std::string>& statistics) {
   auto parsed = jobs::ParseSweepRequest(body, jobs::BuiltinKinds(), jobs::SweepLimits{});
   if (auto* problem = std::get_if<jobs::Problem>(&parsed)) {
     std::cerr << problem->ToJson().dump(2) << "\n";
     return 2;
   }
   const auto& prepared = std::get<jobs::PreparedSweep>(parsed);
+  std::optional<jobs::StatisticsQuery> query;
+  if (!statistics.empty()) {
+    auto q = jobs::ParseStatisticsQuery(statistics, prepared.definition);
+    if (auto* problem = std::get_if<jobs::Problem>(&q)) {
+      std::cerr << problem->ToJson().dump(2) << "\n";
+      return 2;
+    }
+    query = std::get<jobs::StatisticsQuery>(q);
+  }
   std::function<void(int, int)> progress;
   if (isatty(STDERR_FILENO)) {
     progress = [](int done, int total) { std::fprintf(stderr, "\r%d/%d points", done, total); };
   }
   const auto rows = jobs::RunSweepLocally(prepared, jobs::BuiltinKinds(), threads, progress);
   if (progress) std::fprintf(stderr, "\n");
-  std::cout << (csv ? api::SweepCsv(prepared.definition, rows)
-                    : jobs::SweepTableJson(prepared.definition, rows) + "\n");
+  if (query) {
+    const auto s = jobs::SweepStatistics(prepared.definition, rows, *query);
+    if (auto* problem = std::get_if<jobs::Problem>(&s)) {
+      std::cerr << problem->ToJson().dump(2) << "\n";
+      return 2;
+    }
+    std::cout << std::get<jobs::json>(s).dump(2) << "\n";
+  } else {
+    std::cout << (csv ? api::SweepCsv(prepared.definition, rows)
+                      : jobs::SweepTableJson(prepared.definition, rows) + "\n");
+  }
   for (const auto& row : rows) {
     if (row.state != jobs::JobState::kSucceeded) return 1;
   }
@@ -162,8 +187,16 @@ int RunSweep(const jobs::json& body, bool csv, int threads) {
 int Run(std::vector<std::string> args) {
   bool csv = false;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // --statistics COLUMN and its companions become the statistics query's parameters.
+  static const std::map<std::string, std::string> kStatisticsFlags = {
+      {"--statistics", "column"}, {"--above", "above"},         {"--below", "below"},
+      {"--equals", "equals"},     {"--quantiles", "quantiles"}, {"--method", "method"}};
+  std::map<std::string, std::string> statistics;
   for (size_t i = 0; i < args.size();) {
-    if (args[i] == "--csv") {
+    if (kStatisticsFlags.count(args[i]) && i + 1 < args.size()) {
+      statistics[kStatisticsFlags.at(args[i])] = args[i + 1];
+      args.erase(args.begin() + static_cast<long>(i), args.begin() + static_cast<long>(i) + 2);
+    } else if (args[i] == "--csv") {
       csv = true;
       args.erase(args.begin() + static_cast<long>(i));
     } else if (args[i] == "--threads" && i + 1 < args.size()) {
@@ -200,7 +233,11 @@ int Run(std::vector<std::string> args) {
     return 2;
   }
   if (body.is_object() && body.contains("axes") && body.contains("base")) {
-    return RunSweep(body, csv, threads);
+    return RunSweep(body, csv, threads, statistics);
+  }
+  if (!statistics.empty()) {
+    std::cerr << "cablessail run: --statistics and its options need a sweep request\n";
+    return 2;
   }
   auto parsed = jobs::ParseJobRequest(body, jobs::BuiltinKinds());
   if (auto* problem = std::get_if<jobs::Problem>(&parsed)) {

@@ -33,6 +33,7 @@ void ListSweeps(Call& call);
 void GetSweep(Call& call);
 void GetSweepTable(Call& call);
 void GetSweepTableCsv(Call& call);
+void GetSweepStatistics(Call& call);
 void CancelSweep(Call& call);
 void RetrySweep(Call& call);
 void ExtendSweep(Call& call);

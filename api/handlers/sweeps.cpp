@@ -1,4 +1,4 @@
-// Sweeps: submit, list, get, the table (JSON or CSV), cancel, retry, extend.
+// Sweeps: submit, list, get, the table (JSON or CSV), its statistics, cancel, retry, extend.
 #include "api/handlers/handlers.hpp"
 
 #include <algorithm>
@@ -10,6 +10,7 @@
 #include "jobs/auth/auth.hpp"
 #include "jobs/core/canonical.hpp"
 #include "jobs/core/csv.hpp"
+#include "jobs/sweep/sweep_statistics.hpp"
 
 namespace cablessail::api::handlers {
 namespace {
@@ -150,6 +151,21 @@ void GetSweep(Call& call) {
 
 void GetSweepTable(Call& call) { SendSweepTable(call, false); }
 void GetSweepTableCsv(Call& call) { SendSweepTable(call, true); }
+
+// ?column=C[&above=X|&below=X|&equals=V][&quantiles=..][&method=..][&sobol=..]
+// (jobs/sweep/sweep_statistics.hpp); partial while children run.
+void GetSweepStatistics(Call& call) {
+  const std::string& id = call.param(0);
+  const auto table = call.service().SweepTable(id, call.who);
+  if (!table) return NotFoundSweep(call, id);
+  std::map<std::string, std::string> params(call.req.params.begin(), call.req.params.end());
+  const auto query = jobs::ParseStatisticsQuery(params, table->definition);
+  if (auto* problem = std::get_if<Problem>(&query)) return SendProblem(call.res, *problem);
+  const auto statistics =
+      jobs::SweepStatistics(table->definition, table->rows, std::get<jobs::StatisticsQuery>(query));
+  if (auto* problem = std::get_if<Problem>(&statistics)) return SendProblem(call.res, *problem);
+  SendJson(call.res, 200, std::get<json>(statistics));
+}
 
 void CancelSweep(Call& call) {
   SendChange(call, call.service().CancelSweep(call.param(0), call.who));
