@@ -74,6 +74,10 @@ void AddTeamSchemas(json& schemas);
 // /v1/sweeps..., and PATCH /v1/jobs/{id}, /v1/jobs/{id}/request, /v1/compare, /v1/audit,
 // /v1/whoami.
 void AddSweepPaths(json& paths);
+// A sample axis' distribution (SweepDistribution), the statistics document (SweepStatistics) and
+// GET /v1/sweeps/{id}/statistics (api/openapi_statistics.cpp).
+void AddStatisticsSchemas(json& schemas);
+void AddStatisticsPaths(json& paths);
 void AddTeamPaths(json& paths);
 
 }  // namespace cablessail::api::openapi

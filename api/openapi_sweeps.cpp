@@ -67,7 +67,8 @@ void AddAxisSchemas(json& s) {
         {"description",
          "The values the field takes, each valid where the path points (grid/zip: in this "
          "order; sample: picked among them)"}}},
-      {"range", Ref("SweepRange")}};
+      {"range", Ref("SweepRange")},
+      {"distribution", Ref("SweepDistribution")}};
   s["SweepAxisRequest"] = {
       {"type", "object"},
       {"additionalProperties", false},
@@ -75,7 +76,8 @@ void AddAxisSchemas(json& s) {
       {"minProperties", 2},
       {"maxProperties", 2},
       {"description",
-       "One axis: a spec field and its values, path and exactly one of values and range"},
+       "One axis: a spec field and its values, path and exactly one of values and range (sample "
+       "mode: or distribution)"},
       {"properties", axis_props}};
   axis_props["values"]["description"] =
       "The axis' values in order (a grid/zip range expanded into them; absent for a sampled "
@@ -109,7 +111,9 @@ json DefinitionProperties() {
          "grid: Cartesian product of the axes, last axis fastest; zip: the i-th value of every "
          "axis (equal lengths); sample: `samples` points drawn over the axes"}}},
       {"samples", Integer(1, jobs::kDefaultMaxSweepPoints,
-                          "sample mode only (required there): how many points to draw")},
+                          "sample mode only (required there): how many points to draw; "
+                          "saltelli: base samples, each axes + 2 points, so samples × (axes + "
+                          "2) must be within the limit")},
       {"seed",
        {{"type", "integer"},
         {"minimum", 0},
@@ -118,11 +122,13 @@ json DefinitionProperties() {
          "sample mode only: seed of the platform-independent generator (mt19937_64), so a "
          "seed gives the same points everywhere"}}},
       {"sampling",
-       {{"enum", {"latin_hypercube", "uniform_random"}},
+       {{"enum", {"latin_hypercube", "uniform_random", "sobol", "saltelli"}},
         {"default", "latin_hypercube"},
         {"description",
-         "sample mode only: latin_hypercube (one point per stratum of every axis) or "
-         "uniform_random"}}},
+         "sample mode only: latin_hypercube (one point per stratum of every axis), "
+         "uniform_random, sobol (Sobol' points with a seeded random digital shift; an extend "
+         "continues the sequence) or saltelli (the A, B, AB_1..AB_d design of Saltelli 2010 for "
+         "Sobol' indices: samples × (axes + 2) points)"}}},
       {"collect",
        {{"type", "object"},
         {"maxProperties", 64},
@@ -244,6 +250,7 @@ json SweepSchema() {
 
 void AddSweepSchemas(json& s) {
   AddAxisSchemas(s);
+  AddStatisticsSchemas(s);
   s["SweepRequest"] = {{"type", "object"},
                        {"additionalProperties", false},
                        {"required", {"kind", "base", "axes"}},
@@ -364,6 +371,7 @@ void AddSweepPaths(json& paths) {
   extend["responses"].update(body_problems);
   extend["requestBody"] = {{"required", true}, {"content", JsonContent(Ref("SweepExtend"))}};
   paths["/v1/sweeps/{id}/extend"]["post"] = extend;
+  AddStatisticsPaths(paths);
 }
 
 void AddTeamSchemas(json& s) {
