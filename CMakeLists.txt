@@ -220,6 +220,9 @@ if(CABLESSAIL_BUILD_BENCH)
       # bench_<component>_*.cpp links that component's library
       string(REGEX MATCH "^bench_([a-z]+)" _m ${name})
       set(lib cablessail_${CMAKE_MATCH_1})
+      if(name MATCHES "^bench_design_")  # design_search runs the kinds: the jobs library
+        set(lib cablessail_jobs)
+      endif()
       if(NOT TARGET ${lib})
         set(lib cablessail_engine)
       endif()

@@ -22,8 +22,9 @@ struct ApiOptions {
   bool auth_required = false;
   double auth_cache_s = 1.0;  // how long a verified token is trusted before it is re-read
   bool metrics_open = false;  // with auth: /metrics without a token
-  double submit_rate_per_s = 10.0, submit_burst = 100.0;  // per token; rate 0 = unlimited
-  std::string tls_cert, tls_key;                          // both set: serve HTTPS
+  double submit_rate_per_s = 10.0, submit_burst = 100.0;            // per token; rate 0 = unlimited
+  double sweep_submit_rate_per_s = 0.2, sweep_submit_burst = 10.0;  // sweeps (and extensions)
+  std::string tls_cert, tls_key;                                    // both set: serve HTTPS
   std::string web_root;  // the dashboard's built files, served at / (api/static_assets.hpp)
 };
 

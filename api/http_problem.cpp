@@ -75,6 +75,7 @@ void SendProblemJson(httplib::Response& res, int status, const json& body) {
 }
 
 void SendProblem(httplib::Response& res, const jobs::Problem& p) {
+  if (p.retry_after_s > 0) res.set_header("Retry-After", std::to_string(p.retry_after_s));
   SendProblemJson(res, HttpStatus(p.code), p.ToJson());
 }
 

@@ -33,7 +33,7 @@ bool Middleware::Run(const Route& route, Call& call) {
   if (!Identify(route, call, identity)) return false;
   if (ChangesState(call.req.method) && !PassesForgeryGuard(call)) return false;
   if (!Permits(route, call, identity)) return false;
-  if ((route.flags & kRateLimited) && !WithinRate(route, call)) return false;
+  if ((route.flags & (kRateLimited | kSweepRateLimited)) && !WithinRate(route, call)) return false;
   if ((route.flags & kJsonBody) && !ReadJsonBody(call)) return false;
   return true;
 }
@@ -107,16 +107,20 @@ bool Middleware::Permits(const Route& route, Call& call, Identity identity) {
   return false;
 }
 
-bool Middleware::WithinRate(const Route&, Call& call) {
+bool Middleware::WithinRate(const Route& route, Call& call) {
   if (call.who.token_id.empty()) return true;
-  const double wait_s = submit_limiter_.Take(call.who.token_id);
+  const bool sweep = (route.flags & kSweepRateLimited) != 0;
+  const double wait_s = (sweep ? sweep_limiter_ : submit_limiter_).Take(call.who.token_id);
   if (wait_s <= 0) return true;
   call.res.set_header("Retry-After", std::to_string(static_cast<int>(std::ceil(wait_s))));
-  SendProblem(call.res,
-              MakeHttpProblem(HttpCode::kTooManyRequests,
-                              "this token submits faster than its limit of " +
-                                  FormatNumber(options_.submit_rate_per_s) + " jobs/s (burst " +
-                                  FormatNumber(options_.submit_burst) + ")"));
+  const std::string limit = sweep ? FormatNumber(options_.sweep_submit_rate_per_s) +
+                                        " sweeps/s (burst " +
+                                        FormatNumber(options_.sweep_submit_burst) +
+                                        "; --sweep-submit-rate-per-s, --sweep-submit-burst)"
+                                  : FormatNumber(options_.submit_rate_per_s) + " jobs/s (burst " +
+                                        FormatNumber(options_.submit_burst) + ")";
+  SendProblem(call.res, MakeHttpProblem(HttpCode::kTooManyRequests,
+                                        "this token submits faster than its limit of " + limit));
   return false;
 }
 

@@ -5,7 +5,8 @@
 //   2. cross-site   a state-changing request needs a JSON body, X-Requested-With or a token
 //                   guard       (403, or 415 for another media type)
 //   3. access       a caller without a token → 401; a role below the route's → 403
-//   4. rate limit   routes flagged kRateLimited: the token's submission bucket (429, Retry-After)
+//   4. rate limit   routes flagged kRateLimited: the token's submission bucket (429, Retry-After);
+//                   kSweepRateLimited: its sweep submission bucket
 //   5. body         routes flagged kJsonBody: JSON media type (415) and JSON text (400), parsed
 //                   into Call::body
 // The byte limit on bodies (413, --max-body-bytes) holds before any of this: it is enforced while
@@ -25,7 +26,8 @@ class Middleware {
   Middleware(const ApiOptions& options, jobs::Authenticator& authenticator)
       : options_(options),
         authenticator_(authenticator),
-        submit_limiter_(options.submit_rate_per_s, options.submit_burst) {}
+        submit_limiter_(options.submit_rate_per_s, options.submit_burst),
+        sweep_limiter_(options.sweep_submit_rate_per_s, options.sweep_submit_burst) {}
 
   // Runs the chain for `route`; true when the handler may run (call.who and call.body are set).
   bool Run(const Route& route, Call& call);
@@ -46,6 +48,7 @@ class Middleware {
   const ApiOptions& options_;
   jobs::Authenticator& authenticator_;
   jobs::RateLimiter submit_limiter_;
+  jobs::RateLimiter sweep_limiter_;  // routes flagged kSweepRateLimited
 };
 
 }  // namespace cablessail::api

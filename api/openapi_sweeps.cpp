@@ -302,7 +302,11 @@ void AddSweepPaths(json& paths) {
       {"415", ProblemResponse("Not JSON")},
       {"422", ProblemResponse("Validation failed: errors[] names each field; a bad point names "
                               "the point and the axis value or base field, and nothing is "
-                              "queued")}};
+                              "queued; a point over the per-job work budget, or points adding up "
+                              "to more than --max-sweep-work per-job budgets (at /axes)")},
+      {"429", ProblemResponse("The project would have more than --max-queued-children sweep "
+                              "children queued, or this token submits sweeps faster than "
+                              "--sweep-submit-rate-per-s; Retry-After says when to try again")}};
   json submit = Operation(
       "submitSweep", "Submit a sweep: every point validated and queued as a job",
       {{"202", JsonResponse("Accepted; Location names the sweep", Ref("Sweep"))},

@@ -19,6 +19,8 @@ enum RouteFlags : unsigned {
   kNoFlags = 0,
   kJsonBody = 1u << 0,     // the body must be JSON; it is parsed into Call::body
   kRateLimited = 1u << 1,  // counts against the token's submission rate
+  // counts against the token's sweep submission rate (a bucket of its own: one sweep is many jobs)
+  kSweepRateLimited = 1u << 2,
 };
 
 struct Route {

@@ -30,14 +30,15 @@ void AddRoutes(Router& r) {
   r.Add("GET", "/metrics", A::kMetrics, h::Metrics);
   r.Add("GET", "/openapi.json", A::kOpen, h::OpenApi);
   // sweeps
-  r.Add("POST", "/v1/sweeps", A::kWriter, h::SubmitSweep, kJsonBody);
+  r.Add("POST", "/v1/sweeps", A::kWriter, h::SubmitSweep, kSweepRateLimited | kJsonBody);
   r.Add("GET", "/v1/sweeps", A::kReader, h::ListSweeps);
   r.Add("GET", "/v1/sweeps/{id}", A::kReader, h::GetSweep);
   r.Add("GET", "/v1/sweeps/{id}/table", A::kReader, h::GetSweepTable);
   r.Add("GET", "/v1/sweeps/{id}/table.csv", A::kReader, h::GetSweepTableCsv);
   r.Add("POST", "/v1/sweeps/{id}/cancel", A::kWriter, h::CancelSweep);
   r.Add("POST", "/v1/sweeps/{id}/retry", A::kWriter, h::RetrySweep);
-  r.Add("POST", "/v1/sweeps/{id}/extend", A::kWriter, h::ExtendSweep, kJsonBody);
+  r.Add("POST", "/v1/sweeps/{id}/extend", A::kWriter, h::ExtendSweep,
+        kSweepRateLimited | kJsonBody);
 }
 
 }  // namespace cablessail::api

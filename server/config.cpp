@@ -46,6 +46,15 @@ OptionTable ServiceOptions() {
       {"max-sweep-points",
        {[](Config& c, const std::string& v) { c.service.max_sweep_points = ToInt(v); },
         "most points one sweep may have (100000)"}},
+      {"max-sweep-work",
+       {[](Config& c, const std::string& v) { c.service.max_sweep_work = ToDouble(v); },
+        "most work one sweep may ask for, in per-job work budgets (300)"}},
+      {"max-queued-children",
+       {[](Config& c, const std::string& v) { c.service.max_queued_children = ToInt(v); },
+        "sweep children one project may have queued; more is a 429 (100000)"}},
+      {"max-search-evaluations",
+       {[](Config& c, const std::string& v) { c.service.work.max_search_evaluations = ToInt(v); },
+        "kind runs one design_search may ask for, max_evaluations x evaluations (2000)"}},
       {"max-attempts",
        {[](Config& c, const std::string& v) { c.service.max_attempts = ToInt(v); },
         "lost workers before a job fails as worker_lost (3)"}},
@@ -118,6 +127,12 @@ OptionTable HttpOptions() {
       {"submit-burst",
        {[](Config& c, const std::string& v) { c.api.submit_burst = ToDouble(v); },
         "submissions a token may make at once before the rate applies (100)"}},
+      {"sweep-submit-rate-per-s",
+       {[](Config& c, const std::string& v) { c.api.sweep_submit_rate_per_s = ToDouble(v); },
+        "sweep submissions (and extensions) per second per token; 0 = unlimited (0.2)"}},
+      {"sweep-submit-burst",
+       {[](Config& c, const std::string& v) { c.api.sweep_submit_burst = ToDouble(v); },
+        "sweeps a token may submit at once before the sweep rate applies (10)"}},
       {"tls-cert",
        {[](Config& c, const std::string& v) { c.api.tls_cert = v; },
         "PEM certificate (chain): serve HTTPS in-process (with --tls-key)"}},
@@ -256,11 +271,21 @@ std::string ParseServeArgs(const std::vector<std::string>& args, Config& config)
   if (config.service.lease_s <= 0) return "lease-s must be > 0";
   if (config.service.max_attempts < 1) return "max-attempts must be >= 1";
   if (config.service.max_sweep_points < 1) return "max-sweep-points must be >= 1";
+  if (!(config.service.max_sweep_work > 0)) return "max-sweep-work must be > 0";
+  if (config.service.max_queued_children < 1) return "max-queued-children must be >= 1";
+  if (config.service.work.max_search_evaluations < 2 ||
+      config.service.work.max_search_evaluations > jobs::kMaxSearchEvaluationsCeiling) {
+    return "max-search-evaluations must be 2.." +
+           std::to_string(jobs::kMaxSearchEvaluationsCeiling);
+  }
   if (config.service.max_timeout_s <= 0) return "max-timeout-s must be > 0";
   if (config.api.http_threads < 1) return "http-threads must be >= 1";
   if (config.api.auth_cache_s < 0) return "auth-cache-s must be >= 0";
   if (config.api.submit_rate_per_s < 0 || config.api.submit_burst < 1) {
     return "submit-rate-per-s must be >= 0 and submit-burst >= 1";
+  }
+  if (config.api.sweep_submit_rate_per_s < 0 || config.api.sweep_submit_burst < 1) {
+    return "sweep-submit-rate-per-s must be >= 0 and sweep-submit-burst >= 1";
   }
   if (config.api.tls_cert.empty() != config.api.tls_key.empty()) {
     return "--tls-cert and --tls-key go together";

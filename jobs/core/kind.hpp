@@ -20,6 +20,15 @@
 
 namespace cablessail::jobs {
 
+// Stored results a job may take instead of computing a spec again (implemented by the queue over
+// the store; none in `cablessail run` or on Slurm): the result of the latest stored succeeded job
+// of the running job's project with this spec hash and the running engine version, or nullopt.
+class StoredResults {
+ public:
+  virtual ~StoredResults() = default;
+  virtual std::optional<json> Find(const std::string& spec_hash) const = 0;
+};
+
 // What a running job may ask of its runner. `progress` returns false when the job must stop
 // (cancelled, timed out or the server is shutting down); kinds then throw engine::Cancelled.
 // `mission_memo`: shared mission_check curves (owned by the service or the in-process sweep
@@ -27,6 +36,8 @@ namespace cablessail::jobs {
 struct RunContext {
   engine::ProgressCallback progress = [](double) { return true; };
   engine::mission::MissionMemo* mission_memo = nullptr;
+  // Where a job that runs other kinds' specs (design_search) looks for their stored results.
+  const StoredResults* stored_results = nullptr;
   // What the job is doing now and its kind's live numbers (e.g. nn_fk: epoch and loss), shown
   // as the job's `phase` and `live` while it runs. Cheap: the runner keeps the latest only.
   std::function<void(const std::string& phase, const json& live)> report = [](const std::string&,

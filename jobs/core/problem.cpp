@@ -17,6 +17,7 @@ constexpr CodeInfo kCodes[] = {
     {Code::kNotFound, 404, "not-found", "Not found"},
     {Code::kConflict, 409, "conflict", "Conflict with the resource's state"},
     {Code::kUnprocessable, 422, "validation-error", "Request failed validation"},
+    {Code::kTooManyRequests, 429, "too-many-requests", "Too many requests"},
     {Code::kUnavailable, 503, "unavailable", "Service unavailable"},
     {Code::kInsufficientStorage, 507, "insufficient-storage", "Insufficient storage"},
     {Code::kInternal, 500, "internal", "Internal error"},

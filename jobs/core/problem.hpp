@@ -21,6 +21,7 @@ enum class Code {
   kNotFound,             // unknown id or kind (also: another project's job)
   kConflict,             // state does not allow the operation
   kUnprocessable,        // well-formed but violates the schema or a rule
+  kTooManyRequests,      // over a limit that clears with time (Problem::retry_after_s)
   kUnavailable,          // shutting down, or the database cannot be written for now
   kInsufficientStorage,  // the database's disk is full: retry later
   kInternal,
@@ -39,6 +40,7 @@ struct Problem {
   std::string detail;
   engine::FieldErrors errors;  // JSON pointers into the request
   std::string reason;          // for job errors: invalid_spec | error | timeout | worker_lost | ...
+  int retry_after_s = 0;       // > 0: answered with Retry-After (not part of the body)
 
   // RFC 9457 body: type, title, status, detail, errors[] {path, message}, and reason if set.
   json ToJson() const;

@@ -63,7 +63,8 @@ void ParseNameAndTags(const json& body, std::optional<std::string>& name,
   }
 }
 
-std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRegistry& kinds) {
+std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRegistry& kinds,
+                                                  const WorkLimits& limits) {
   engine::FieldErrors errors;
   if (!body.is_object()) {
     return MakeProblem(Code::kUnprocessable, "the request body must be a JSON object",
@@ -85,7 +86,7 @@ std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRe
   if (errors.empty() && kind != nullptr) {
     engine::FieldErrors spec_errors;
     auto normalized = kind->Normalize(CanonicalValue(body["spec"]), spec_errors);
-    if (normalized) spec_errors = CheckWorkBudget(kind->name(), *normalized);
+    if (normalized) spec_errors = CheckWorkBudget(kind->name(), *normalized, limits);
     engine::AppendErrors(errors, "/spec", spec_errors);
     if (normalized) request.spec = std::move(*normalized);
   }

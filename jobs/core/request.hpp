@@ -9,6 +9,7 @@
 
 #include "jobs/core/kind.hpp"
 #include "jobs/core/problem.hpp"
+#include "jobs/core/work_budget.hpp"
 
 namespace cablessail::jobs {
 
@@ -30,6 +31,8 @@ void ParseNameAndTags(const json& body, std::optional<std::string>& name,
 
 // Checks the envelope, finds the kind, validates and normalises the spec. Error paths are JSON
 // pointers into the request body ("/spec/x/3").
-std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRegistry& kinds);
+// `limits`: the server's work limits (jobs/core/work_budget.hpp).
+std::variant<JobRequest, Problem> ParseJobRequest(const json& body, const KindRegistry& kinds,
+                                                  const WorkLimits& limits = {});
 
 }  // namespace cablessail::jobs

@@ -58,9 +58,6 @@ struct DesignProblem {
   int threads = 2;
 };
 
-// The most kind runs one search may ask for (max_evaluations x evaluations).
-inline constexpr int kMaxSearchRuns = 2000;
-
 // Parses a schema-valid spec with defaults; errors name the spec field. `normalize` also checks
 // every variable path against each evaluated kind (a numeric field, kept by its normalisation)
 // and replaces each base by its normalised form.
@@ -71,8 +68,10 @@ std::optional<DesignProblem> ParseDesignSpec(json& spec, engine::FieldErrors& er
 json VariableValue(const engine::search::Variable& v, double x);
 
 // Evaluates design points: each evaluation's base with the variables set, normalised by its kind,
-// memoised by spec hash, distinct specs of a batch run in parallel on the job's threads. Records
-// every distinct point for the trace. Throws engine::Cancelled when the job must stop.
+// memoised by spec hash, taken from a stored job of the same hash when the runner has one
+// (RunContext::stored_results), else distinct specs of a batch run in parallel on the job's
+// threads. Records every distinct point for the trace. Throws engine::Cancelled when the job must
+// stop.
 class DesignEvaluator {
  public:
   DesignEvaluator(const DesignProblem& problem, const RunContext& context);
@@ -81,6 +80,7 @@ class DesignEvaluator {
   int points() const { return static_cast<int>(trace_rows_.size()); }
   int runs() const { return runs_; }
   int memo_hits() const { return memo_hits_; }
+  int reused() const { return reused_; }
   json Trace() const;
   // {evaluation: {column: value, summary, spec_hash}} at an evaluated point.
   json KeyOutputs(const std::vector<double>& x) const;
@@ -89,6 +89,7 @@ class DesignEvaluator {
   struct Run {
     std::shared_ptr<const json> result;  // null when the run failed
     std::string reason;
+    bool reused = false;  // taken from a stored job (RunContext::stored_results), not run
   };
   json PatchedSpec(int evaluation, const std::vector<double>& x, std::string& hash,
                    std::string& reason) const;
@@ -107,7 +108,7 @@ class DesignEvaluator {
   std::map<std::vector<double>, std::vector<std::string>> hashes_;  // point -> spec hashes
   std::map<std::vector<double>, size_t> trace_index_;
   std::vector<json> trace_rows_;
-  int runs_ = 0, memo_hits_ = 0;
+  int runs_ = 0, memo_hits_ = 0, reused_ = 0;
 };
 
 // The result document of a search (design_search_result.cpp).

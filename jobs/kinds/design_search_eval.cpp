@@ -99,6 +99,14 @@ std::vector<search::Evaluation> DesignEvaluator::operator()(
       done[k].reason = t.reason;
       return;
     }
+    // A stored succeeded job of this spec (same hash, engine version, project) is its answer.
+    if (context_.stored_results != nullptr) {
+      if (auto stored = context_.stored_results->Find(t.hash)) {
+        done[k].result = std::make_shared<const json>(std::move(*stored));
+        done[k].reused = true;
+        return;
+      }
+    }
     RunContext child;
     child.mission_memo = context_.mission_memo != nullptr ? context_.mission_memo : &own_memo_;
     child.progress = [&](double) {
@@ -116,7 +124,7 @@ std::vector<search::Evaluation> DesignEvaluator::operator()(
   });
   if (cancelled) throw engine::Cancelled{};
   for (size_t k = 0; k < tasks.size(); ++k) {
-    if (!tasks[k].spec.is_null()) ++runs_;
+    if (!tasks[k].spec.is_null()) ++(done[k].reused ? reused_ : runs_);
     memo_[tasks[k].hash] = std::move(done[k]);
   }
   std::vector<search::Evaluation> out;
@@ -133,7 +141,7 @@ std::vector<search::Evaluation> DesignEvaluator::operator()(
         std::min(0.99, static_cast<double>(points()) / std::max(1, problem_.max_evaluations));
     if (!context_.progress(f)) throw engine::Cancelled{};
   }
-  context_.report("searching", {{"evaluations", points()}, {"runs", runs_}});
+  context_.report("searching", {{"evaluations", points()}, {"runs", runs_}, {"reused", reused_}});
   return out;
 }
 

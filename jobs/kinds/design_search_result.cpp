@@ -196,6 +196,7 @@ json RunDesignSearch(const DesignProblem& p, const RunContext& context) {
   out["evaluations"] = ev.points();
   out["runs"] = ev.runs();
   out["memo_hits"] = ev.memo_hits();
+  out["reused"] = ev.reused();
   out["trace"] = ev.Trace();
   return out;
 }

@@ -391,13 +391,7 @@ std::optional<DesignProblem> ParseDesignSpec(json& spec, FieldErrors& errors, bo
   p.tolerance = spec["tolerance"];
   p.max_evaluations = spec["max_evaluations"];
   p.threads = spec["threads"];
-  const long long runs =
-      static_cast<long long>(p.max_evaluations) * static_cast<long long>(p.evaluations.size());
-  if (runs > kMaxSearchRuns)
-    errors.push_back({"/max_evaluations",
-                      "x " + std::to_string(p.evaluations.size()) +
-                          " evaluations = " + std::to_string(runs) + " runs: more than the " +
-                          std::to_string(kMaxSearchRuns) + " one search may ask for"});
+  // (max_evaluations x evaluations is bounded by --max-search-evaluations: jobs/core/work_budget)
   if (reliability) {
     const bool numeric = std::any_of(p.checks.begin(), p.checks.end(),
                                      [](const Check& c) { return c.op != Check::Op::kEquals; });

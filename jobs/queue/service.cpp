@@ -13,6 +13,7 @@
 
 #include "jobs/core/canonical.hpp"
 #include "jobs/core/request.hpp"
+#include "jobs/queue/stored_results.hpp"
 
 namespace cablessail::jobs {
 
@@ -77,7 +78,7 @@ std::variant<SubmitResult, Problem> JobService::Submit(
     const Principal& who) {
   json scratch;
   const json& body = WithoutExecutor(request_body, scratch);
-  auto parsed = ParseJobRequest(body, kinds_);
+  auto parsed = ParseJobRequest(body, kinds_, options_.work);
   if (auto* problem = std::get_if<Problem>(&parsed)) return *problem;
   auto& request = std::get<JobRequest>(parsed);
   auto executor = ChooseExecutor(request_body, request.kind->name(), 0, routing_);
@@ -170,7 +171,9 @@ std::variant<SweepSubmitResult, Problem> JobService::SubmitSweep(
   sweep.request_hash = prepared.request_hash;
   sweep.project = who.home_project();
   sweep.created_by = who.user;
+  const std::vector<double> work = ChildWork(prepared);
   sweep.children = ToNewChildren(prepared, sweep.project);
+  if (auto refused = AdmitSweepChildren(work, sweep.children, sweep.project)) return *refused;
   const size_t points = sweep.children.size();
   auto outcome = store_.InsertSweep(sweep);
   sweep.children = {};
@@ -252,7 +255,9 @@ std::variant<SweepRecord, Problem> JobService::ExtendSweep(const std::string& id
   more.timeout_s = std::min(prepared.timeout_s, options_.max_timeout_s);
   more.project = record.project;
   more.created_by = record.created_by;
+  const std::vector<double> work = ChildWork(prepared);
   more.children = ToNewChildren(prepared, record.project);
+  if (auto refused = AdmitSweepChildren(work, more.children, record.project)) return *refused;
   ListFilter first;  // new points run where the sweep's first ones did
   first.sweep = id;
   first.limit = 1;
@@ -581,6 +586,8 @@ JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr
   } else {
     RunContext context;
     context.mission_memo = &mission_memo_;
+    const StoreResults stored(store_, job.project);
+    context.stored_results = &stored;
     context.progress = [&](double fraction) {
       running->progress = std::clamp(fraction, 0.0, 1.0);
       if (while_running)

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "jobs/core/kind.hpp"
+#include "jobs/core/work_budget.hpp"
 #include "jobs/queue/executor.hpp"
 #include "jobs/queue/metrics.hpp"
 #include "jobs/store/store.hpp"
@@ -23,12 +24,21 @@
 
 namespace cablessail::jobs {
 
+inline constexpr double kDefaultMaxSweepWork = 300;
+inline constexpr long long kDefaultMaxQueuedChildren = 100000;
+
 struct ServiceOptions {
   int workers = -1;       // -1: one per hardware thread; 0: accept only (another process runs jobs)
   double lease_s = 10.0;  // a worker that misses heartbeats this long has lost its job
   double heartbeat_s = 0.5;  // progress and cancellation are synced at this interval
   int max_attempts = 3;      // lost workers tolerated before a job fails as worker_lost
   int max_sweep_points = kDefaultMaxSweepPoints;
+  // A sweep's work (its points' shares of the per-job work budget, jobs/core/work_budget.hpp):
+  // the default admits a 100,000-point mission_check grid at default resolution (244).
+  double max_sweep_work = kDefaultMaxSweepWork;
+  // Sweep children of one project that may wait queued at once; past it a sweep is a 429.
+  long long max_queued_children = kDefaultMaxQueuedChildren;
+  WorkLimits work;              // --max-search-evaluations
   double max_timeout_s = 3600;  // caps each kind's default timeout
   std::string owner;            // lease owner name; default host:pid
   // A result larger than this fails its job once (reason result_too_large) instead of being
@@ -142,6 +152,13 @@ class JobService {
                     std::vector<NewSweepChild>& children);
   // Moves the specs out; reuse looks only in `project`.
   std::vector<NewSweepChild> ToNewChildren(PreparedSweep& prepared, const std::string& project);
+  // --max-sweep-work and --max-queued-children on a sweep's new children (`work[i]` the share of
+  // the per-job budget of children[i]; reused children cost nothing): a 422 or a 429 naming the
+  // limit (jobs/queue/sweep_admission.cpp).
+  static std::vector<double> ChildWork(const PreparedSweep& prepared);
+  std::optional<Problem> AdmitSweepChildren(const std::vector<double>& work,
+                                            const std::vector<NewSweepChild>& children,
+                                            const std::string& project);
   // The sweep if `who` may change it: not found outside its project, 403 for another's sweep.
   std::variant<SweepRecord, Problem> SweepToChange(const std::string& id, const Principal& who);
   void SignalWork();

@@ -364,6 +364,8 @@ class Store {
   std::optional<ReusableResult> FindReusable(const std::string& spec_hash,
                                              const std::string& engine_version,
                                              const std::string& project);
+  // Sweep children of `project` waiting queued (the --max-queued-children admission check).
+  std::int64_t QueuedSweepChildren(const std::string& project);
   // Jobs whose lease expired go back to queued, or fail as worker_lost after max_attempts.
   // Returns how many were requeued and failed.
   std::pair<int, int> RecoverExpired(int max_attempts);

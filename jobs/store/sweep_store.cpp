@@ -302,4 +302,15 @@ std::optional<ReusableResult> Store::FindReusable(const std::string& spec_hash,
   return ReusableResult{job_id, std::move(*text)};
 }
 
+std::int64_t Store::QueuedSweepChildren(const std::string& project) {
+  return Read([&](Connection& db) {
+    static const std::string kQueued =
+        "SELECT COUNT(*) FROM jobs WHERE state = " + SqlState(JobState::kQueued) +
+        " AND sweep_id IS NOT NULL AND project = ?1";
+    auto s = db.Prepare(kQueued);
+    s.Bind(1, project);
+    return s.Step() ? s.Int(0) : std::int64_t{0};
+  });
+}
+
 }  // namespace cablessail::jobs

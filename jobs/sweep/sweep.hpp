@@ -84,6 +84,7 @@ struct SweepChild {
   json values = json::array();  // one per axis, in axis order
   std::string spec;             // canonical JSON of the normalised spec
   std::string spec_hash;
+  double work = 0.0;  // share of the per-job work budget (JobWork; --max-sweep-work sums it)
 };
 
 struct PreparedSweep {

@@ -13,6 +13,7 @@
 #include "engine/fit/sampling.hpp"
 #include "jobs/core/canonical.hpp"
 #include "jobs/core/thread_team.hpp"
+#include "jobs/core/work_budget.hpp"
 
 namespace cablessail::jobs {
 
@@ -183,12 +184,14 @@ std::variant<std::vector<SweepChild>, Problem> MakeChildren(const SweepDefinitio
     }
     std::optional<json> normalized;
     if (errors.empty()) normalized = kind.Normalize(CanonicalValue(spec), errors);
+    if (normalized) errors = CheckWorkBudget(kind.name(), *normalized);  // as for a job
     if (!errors.empty() || !normalized) return;
     SweepChild child;
     child.index = first_index + i;
     child.values = CanonicalValue(points[i]);
     child.spec = CanonicalJson(*normalized);
     child.spec_hash = SpecHashOfCanonical(kind.name(), child.spec);
+    child.work = JobWork(kind.name(), *normalized);
     made[i] = std::move(child);
   });
   std::vector<SweepChild> children;

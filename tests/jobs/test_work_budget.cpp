@@ -2,6 +2,8 @@
 // result SQLite cannot store) is a 422 naming the limit, at submission.
 #include <gtest/gtest.h>
 
+#include "jobs/core/work_budget.hpp"
+#include "jobs/queue/service.hpp"
 #include "tests/support/kind_requests.hpp"
 
 namespace cablessail {
@@ -43,6 +45,38 @@ TEST(WorkBudget, MotorRunOutputRowsAndTrainingAndSailAreBounded) {
   e = ErrorsOf(R"({"kind": "mission_check", "spec": {"spacecraft": "solar_cruiser",
       "control": "attitude", "elements": 100000, "curve_points": 1001}})");
   EXPECT_EQ(e.count("/spec/elements"), 1u);
+}
+
+// A sweep's work is its points' shares of the per-job budget (--max-sweep-work): the default
+// admits the 100,000-point mission_check grid at default resolution and refuses 1,000 points at
+// the per-job budget.
+TEST(WorkBudget, TheDefaultSweepWorkAdmitsTheMissionGridNotAThousandFullJobs) {
+  const auto* kind = jobs::BuiltinKinds().Find("mission_check");
+  engine::FieldErrors errors;
+  const auto spec = kind->Normalize(
+      nlohmann::json::parse(R"({"spacecraft": "solar_cruiser", "roll_method": "none"})"), errors);
+  ASSERT_TRUE(spec) << errors[0].path << " " << errors[0].message;
+  const double point = jobs::JobWork("mission_check", *spec);
+  EXPECT_NEAR(point, 580.0 * 21 / 5e6, 1e-12);
+  EXPECT_LE(100000 * point, jobs::kDefaultMaxSweepWork);
+  auto full = *spec;
+  full["elements"] = 100000;
+  full["curve_points"] = 50;
+  EXPECT_DOUBLE_EQ(jobs::JobWork("mission_check", full), 1.0);
+  EXPECT_TRUE(jobs::CheckWorkBudget("mission_check", full).empty());
+  EXPECT_GT(1000 * jobs::JobWork("mission_check", full), jobs::kDefaultMaxSweepWork);
+  EXPECT_EQ(jobs::JobWork("poly_fit", nlohmann::json::object()), 0.0);
+}
+
+TEST(WorkBudget, SearchEvaluationsFollowTheServersLimit) {
+  const auto spec = nlohmann::json::parse(R"({"max_evaluations": 600, "evaluate": [{}, {}]})");
+  EXPECT_TRUE(jobs::CheckWorkBudget("design_search", spec, jobs::WorkLimits{1200}).empty());
+  const auto errors = jobs::CheckWorkBudget("design_search", spec, jobs::WorkLimits{1199});
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].path, "/max_evaluations");
+  EXPECT_NE(errors[0].message.find("1200 runs; must be <= 1199 (--max-search-evaluations)"),
+            std::string::npos)
+      << errors[0].message;
 }
 
 }  // namespace
