@@ -27,8 +27,9 @@ struct ApiOptions {
   // localhost, 127.0.0.1, [::1] and the bind address with the bound port, or with auth required
   // any Host. An entry without a port matches that name on any port.
   std::vector<std::string> allowed_hosts;
-  double submit_rate_per_s = 10.0, submit_burst = 100.0;  // per token; rate 0 = unlimited
-  std::string tls_cert, tls_key;                          // both set: serve HTTPS
+  double submit_rate_per_s = 10.0, submit_burst = 100.0;            // per token; rate 0 = unlimited
+  double sweep_submit_rate_per_s = 0.2, sweep_submit_burst = 10.0;  // sweeps (and extensions)
+  std::string tls_cert, tls_key;                                    // both set: serve HTTPS
   std::string web_root;  // the dashboard's built files, served at / (api/static_assets.hpp)
 };
 
