@@ -27,37 +27,64 @@ json ByQuantile(const json& value, const std::string& description) {
       {"type", {"object", "null"}}, {"additionalProperties", value}, {"description", description}};
 }
 
-}  // namespace
-
-void AddStatisticsSchemas(json& s) {
+// A sample axis' distribution (jobs/sweep/sweep_distribution.cpp).
+json DistributionSchema() {
   const std::string unit = "of the field at the axis' path";
   auto param = [&](const std::string& d) {
     return json{{"type", "number"}, {"x-unit", unit}, {"description", d}};
   };
-  s["SweepDistribution"] = {
-      {"type", "object"},
-      {"required", {"type"}},
-      {"additionalProperties", false},
-      {"description",
-       "sample mode: the axis value's distribution, drawn by its inverse CDF (Boost.Math) from "
-       "the sampling's unit-cube coordinate. normal: mean, sd; lognormal: mean and sd OF THE "
-       "VALUE (not of its log); uniform: min, max; truncated_normal: mean, sd of the parent "
-       "normal and min, max; triangular: min, mode, max. relative_sd = sd / |mean| may stand "
-       "for sd. The field must be a number in the kind's schema"},
-      {"properties",
-       {{"type",
-         {{"enum", {"normal", "lognormal", "uniform", "truncated_normal", "triangular"}},
-          {"description", "The distribution"}}},
-        {"mean", param("Mean (lognormal: of the value; truncated_normal: of the parent)")},
-        {"sd", param("Standard deviation (> 0)")},
-        {"relative_sd",
-         {{"type", "number"},
-          {"exclusiveMinimum", 0},
-          {"x-unit", "1"},
-          {"description", "sd / |mean|, instead of sd; stored as sd"}}},
-        {"min", param("Lower end (min < max)")},
-        {"max", param("Upper end")},
-        {"mode", param("triangular: the most likely value, min ≤ mode ≤ max")}}}};
+  return {{"type", "object"},
+          {"required", {"type"}},
+          {"additionalProperties", false},
+          {"description",
+           "sample mode: the axis value's distribution, drawn by its inverse CDF (Boost.Math) from "
+           "the sampling's unit-cube coordinate. normal: mean, sd; lognormal: mean and sd OF THE "
+           "VALUE (not of its log); uniform: min, max; truncated_normal: mean, sd of the parent "
+           "normal and min, max; triangular: min, mode, max. relative_sd = sd / |mean| may stand "
+           "for sd. The field must be a number in the kind's schema"},
+          {"properties",
+           {{"type",
+             {{"enum", {"normal", "lognormal", "uniform", "truncated_normal", "triangular"}},
+              {"description", "The distribution"}}},
+            {"mean", param("Mean (lognormal: of the value; truncated_normal: of the parent)")},
+            {"sd", param("Standard deviation (> 0)")},
+            {"relative_sd",
+             {{"type", "number"},
+              {"exclusiveMinimum", 0},
+              {"x-unit", "1"},
+              {"description", "sd / |mean|, instead of sd; stored as sd"}}},
+            {"min", param("Lower end (min < max)")},
+            {"max", param("Upper end")},
+            {"mode", param("triangular: the most likely value, min ≤ mode ≤ max")}}}};
+}
+
+// The event's probability of a statistics document (with above, below or equals).
+json ExceedanceSchema() {
+  return {{"type", "object"},
+          {"additionalProperties", false},
+          {"required", {"events", "trials", "probability", "ci95", "method", "missing_counts_as"}},
+          {"description", "With above, below or equals: the event's probability"},
+          {"properties",
+           {{"above", Number("The threshold X of value > X")},
+            {"below", Number("The threshold X of value < X")},
+            {"equals", {{"type", "string"}, {"description", "The value V of value = V"}}},
+            {"events", {{"type", "integer"}, {"description", "Finished children with the event"}}},
+            {"trials", {{"type", "integer"}, {"description", "Finished children"}}},
+            {"probability", NullableNumber("events / trials (null with no trials)")},
+            {"ci95",
+             {{"type", {"array", "null"}},
+              {"items", {{"type", "number"}}},
+              {"description", "95 % interval (sound at 0 and 1)"}}},
+            {"method", {{"enum", {"wilson", "clopper_pearson"}}, {"description", "Interval"}}},
+            {"missing_counts_as",
+             {{"enum", {"event", "no_event"}},
+              {"description", "event for above; no_event for below and equals"}}}}}};
+}
+
+}  // namespace
+
+void AddStatisticsSchemas(json& s) {
+  s["SweepDistribution"] = DistributionSchema();
   const json interval = PairOf("95 % interval [low, high]");
   s["SweepStatistics"] = {
       {"type", "object"},
@@ -95,26 +122,7 @@ void AddStatisticsSchemas(json& s) {
                                   std::to_string(jobs::kStatisticsBootstrapResamples) + ")"}}},
             {"seed", {{"type", "integer"}, {"description", "The sweep's seed"}}},
             {"interval", {{"enum", {"percentile"}}, {"description", "Percentile interval"}}}}}}},
-        {"exceedance",
-         {{"type", "object"},
-          {"additionalProperties", false},
-          {"required", {"events", "trials", "probability", "ci95", "method", "missing_counts_as"}},
-          {"description", "With above, below or equals: the event's probability"},
-          {"properties",
-           {{"above", Number("The threshold X of value > X")},
-            {"below", Number("The threshold X of value < X")},
-            {"equals", {{"type", "string"}, {"description", "The value V of value = V"}}},
-            {"events", {{"type", "integer"}, {"description", "Finished children with the event"}}},
-            {"trials", {{"type", "integer"}, {"description", "Finished children"}}},
-            {"probability", NullableNumber("events / trials (null with no trials)")},
-            {"ci95",
-             {{"type", {"array", "null"}},
-              {"items", {{"type", "number"}}},
-              {"description", "95 % interval (sound at 0 and 1)"}}},
-            {"method", {{"enum", {"wilson", "clopper_pearson"}}, {"description", "Interval"}}},
-            {"missing_counts_as",
-             {{"enum", {"event", "no_event"}},
-              {"description", "event for above; no_event for below and equals"}}}}}}},
+        {"exceedance", ExceedanceSchema()},
         {"convergence",
          {{"type", "object"},
           {"additionalProperties", false},

@@ -116,7 +116,9 @@ std::pair<double, double> SobolOnce(const std::vector<double>& f_a, const std::v
   double var = 0.0, first = 0.0, total = 0.0;
   for (std::size_t j : rows) {
     var += (f_a[j] - mean) * (f_a[j] - mean) + (f_b[j] - mean) * (f_b[j] - mean);
-    first += f_b[j] * (f_abi[j] - f_a[j]);
+    // f(B) centred: the same expectation (Σ (f(AB_i) − f(A)) has mean zero), but without the
+    // mean² / variance inflation of the raw product when the output's mean is far from zero.
+    first += (f_b[j] - mean) * (f_abi[j] - f_a[j]);
     total += (f_a[j] - f_abi[j]) * (f_a[j] - f_abi[j]);
   }
   const double n = static_cast<double>(rows.size());

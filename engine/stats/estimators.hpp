@@ -7,7 +7,8 @@
 //   Empirical quantile:     linear interpolation between order statistics at h = (n−1)p
 //                           (Hyndman–Fan type 7).
 //   Sobol' indices (Saltelli et al. 2010, Table 2), with V = Var(f(A) ∪ f(B)):
-//     first order  S_i  = (1/N) Σ_j f(B)_j (f(AB^(i))_j − f(A)_j) / V        (Saltelli 2010)
+//     first order  S_i  = (1/N) Σ_j (f(B)_j − f̄) (f(AB^(i))_j − f(A)_j) / V  (Saltelli 2010,
+//                  with f(B) centred on the mean f̄ of f(A) ∪ f(B): same expectation, less variance)
 //     total        ST_i = (1/2N) Σ_j (f(A)_j − f(AB^(i))_j)² / V             (Jansen 1999)
 //   Bootstrap intervals are percentile intervals over `resamples` resamples (with replacement)
 //   of the sample (quantiles) or of the base samples j (Sobol' indices).
