@@ -8,6 +8,7 @@ import { buildRoute, Cell, distinct, heatmap, sweepLines, Table, formatEta, read
 import { plot } from '../plot';
 import { heatmapView } from '../heatmap';
 import { virtualTable } from '../vtable';
+import { statisticsPanel } from './sweep_statistics';
 import type { Ctx } from '../main';
 import type { Sweep, SweepList } from '../types';
 
@@ -140,9 +141,12 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
       ? window.setTimeout(() => dispatchEvent(new HashChangeEvent('hashchange')), 2000)
       : 0;
   ctx.onLeave(() => clearTimeout(timer));
+  // A sampling sweep: the statistics panel; its points are scattered (no heatmap, no lines per value).
+  const sampled = sweep.mode === 'sample';
+  if (sampled) out.append(await statisticsPanel(sweep, table, collected, p, set));
 
   const numericCols = collected.filter((c) => table.rows.some((r) => typeof r[col(c)] === 'number'));
-  if (axes.length >= 1 && numericCols.length) {
+  if (axes.length >= 1 && numericCols.length && !(sampled && axes.length > 1)) {
     // The default x axis is the last axis whose values are all numbers (a preset-name axis
     // on x draws nothing); the first other axis gives one line per value.
     const numericAxes = axes.filter((a) => table.rows.every((r) => typeof r[col(a)] === 'number'));
@@ -178,7 +182,7 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
       }),
     );
   }
-  if (axes.length >= 2 && collected.length) {
+  if (axes.length >= 2 && collected.length && !sampled) {
     const hx = pick('hx', axes[axes.length - 1])!,
       hy = pick(
         'hy',
