@@ -210,7 +210,7 @@ export function sobolSvg(title: string, bars: SobolBar[], measure: Measure = est
   const gw = Math.max(110, ...bars.map((b) => measure(b.name, 11) + 24));
   const note = '(error bars: 95 % interval)';
   const legendW = measure('first order', 11) + measure('total', 11) + measure(note, 11) + 80;
-  const W = Math.ceil(Math.max(left + gw * bars.length + right, left + legendW + right, 360));
+  const W = Math.ceil(Math.max(left + gw * bars.length + right, left + legendW + right, 640));
   const pw = W - left - right,
     cw = pw / Math.max(1, bars.length);
   const sy = (v: number) => top + ph - ((v - y[0]) / (y[1] - y[0] || 1)) * ph;
