@@ -7,6 +7,7 @@ import { mkdirSync, readFileSync, readdirSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
 import { startServer, client, browser, signedIn, repoDir, webDir } from './harness.mjs';
 import { checkPlots } from './plots.mjs';
+import { statisticsTests } from './statistics.mjs';
 
 const shots = join(webDir, 'tests', 'browser', 'out');
 mkdirSync(shots, { recursive: true });
@@ -628,6 +629,8 @@ await test('runs list polls a running job and cancels it', async (ctx) => {
   assert.equal((await api.get(`/v1/jobs/${long.id}`)).state, 'cancelled');
   clean(s);
 });
+
+await statisticsTests({ test, api, server, signedIn, shot, inkCount, clean, shots });
 
 await chrome.close();
 server.stop();
