@@ -47,42 +47,7 @@ export async function statisticsPanel(
   const values = column(table, col);
   const asked = Number(params.get('st') ?? NaN);
   const threshold = params.get('st') !== null && Number.isFinite(asked) ? asked : defaultThreshold(values);
-  out.append(
-    h(
-      'div',
-      { class: 'filters' },
-      field(
-        'sc',
-        'column',
-        h(
-          'select',
-          { id: 'sc', onchange: (e: Event) => set('sc', (e.target as HTMLSelectElement).value) },
-          ...numeric.map((c) => h('option', { value: c, selected: c === col, title: c }, readableName(c))),
-        ),
-      ),
-      field(
-        'sd',
-        'probability of',
-        h(
-          'select',
-          { id: 'sd', onchange: (e: Event) => set('sd', (e.target as HTMLSelectElement).value) },
-          h('option', { value: 'above', selected: side === 'above' }, 'value above'),
-          h('option', { value: 'below', selected: side === 'below' }, 'value below'),
-        ),
-      ),
-      field(
-        'st',
-        `threshold${unitOf(col) ? ` [${unitOf(col)}]` : ''}`,
-        h('input', {
-          id: 'st',
-          type: 'number',
-          step: 'any',
-          value: threshold === null ? '' : String(threshold),
-          onchange: (e: Event) => set('st', (e.target as HTMLInputElement).value),
-        }),
-      ),
-    ),
-  );
+  out.append(controls(numeric, col, side, threshold, set));
   const q = new URLSearchParams({ column: col });
   if (threshold !== null) q.set(side, String(threshold));
   let doc: StatisticsDoc;
@@ -126,6 +91,50 @@ export async function statisticsPanel(
     ),
   );
   return out;
+}
+
+// The column, the side and the threshold; a change goes to the URL (the page redraws from it).
+function controls(
+  numeric: string[],
+  col: string,
+  side: string,
+  threshold: number | null,
+  set: (k: string, v: string) => void,
+): HTMLElement {
+  return h(
+    'div',
+    { class: 'filters' },
+    field(
+      'sc',
+      'column',
+      h(
+        'select',
+        { id: 'sc', onchange: (e: Event) => set('sc', (e.target as HTMLSelectElement).value) },
+        ...numeric.map((c) => h('option', { value: c, selected: c === col, title: c }, readableName(c))),
+      ),
+    ),
+    field(
+      'sd',
+      'probability of',
+      h(
+        'select',
+        { id: 'sd', onchange: (e: Event) => set('sd', (e.target as HTMLSelectElement).value) },
+        h('option', { value: 'above', selected: side === 'above' }, 'value above'),
+        h('option', { value: 'below', selected: side === 'below' }, 'value below'),
+      ),
+    ),
+    field(
+      'st',
+      `threshold${unitOf(col) ? ` [${unitOf(col)}]` : ''}`,
+      h('input', {
+        id: 'st',
+        type: 'number',
+        step: 'any',
+        value: threshold === null ? '' : String(threshold),
+        onchange: (e: Event) => set('st', (e.target as HTMLInputElement).value),
+      }),
+    ),
+  );
 }
 
 function summary(doc: StatisticsDoc, col: string, side: string, threshold: number | null): HTMLElement {
