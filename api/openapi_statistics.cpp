@@ -6,20 +6,21 @@
 namespace cablessail::api::openapi {
 namespace {
 
-json Number(const std::string& description) {
-  return {{"type", "number"}, {"description", description}};
+// The unit of a statistic of a collected column: the column's own (the result field's x-unit in
+// the kind's result schema); probabilities and Sobol' indices are dimensionless ("1").
+const char* const kColumnUnit = "of the collected column (its result field's x-unit)";
+
+json Number(const std::string& description, const std::string& unit) {
+  return {{"type", "number"}, {"x-unit", unit}, {"description", description}};
 }
 
-json NullableNumber(const std::string& description) {
-  return {{"type", {"number", "null"}}, {"description", description}};
+json NullableNumber(const std::string& description, const std::string& unit) {
+  return {{"type", {"number", "null"}}, {"x-unit", unit}, {"description", description}};
 }
 
-json PairOf(const std::string& description) {
-  return {{"type", "array"},
-          {"items", {{"type", "number"}}},
-          {"minItems", 2},
-          {"maxItems", 2},
-          {"description", description}};
+json PairOf(const std::string& description, const std::string& unit) {
+  return {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2},
+          {"x-unit", unit},  {"description", description}};
 }
 
 json ByQuantile(const json& value, const std::string& description) {
@@ -65,15 +66,16 @@ json ExceedanceSchema() {
           {"required", {"events", "trials", "probability", "ci95", "method", "missing_counts_as"}},
           {"description", "With above, below or equals: the event's probability"},
           {"properties",
-           {{"above", Number("The threshold X of value > X")},
-            {"below", Number("The threshold X of value < X")},
+           {{"above", Number("The threshold X of value > X", kColumnUnit)},
+            {"below", Number("The threshold X of value < X", kColumnUnit)},
             {"equals", {{"type", "string"}, {"description", "The value V of value = V"}}},
             {"events", {{"type", "integer"}, {"description", "Finished children with the event"}}},
             {"trials", {{"type", "integer"}, {"description", "Finished children"}}},
-            {"probability", NullableNumber("events / trials (null with no trials)")},
+            {"probability", NullableNumber("events / trials (null with no trials)", "1")},
             {"ci95",
              {{"type", {"array", "null"}},
               {"items", {{"type", "number"}}},
+              {"x-unit", "1"},
               {"description", "95 % interval (sound at 0 and 1)"}}},
             {"method", {{"enum", {"wilson", "clopper_pearson"}}, {"description", "Interval"}}},
             {"missing_counts_as",
@@ -85,7 +87,7 @@ json ExceedanceSchema() {
 
 void AddStatisticsSchemas(json& s) {
   s["SweepDistribution"] = DistributionSchema();
-  const json interval = PairOf("95 % interval [low, high]");
+  const json interval = PairOf("95 % interval [low, high]", "1");
   s["SweepStatistics"] = {
       {"type", "object"},
       {"required",
@@ -104,12 +106,15 @@ void AddStatisticsSchemas(json& s) {
           {"minimum", 0},
           {"description", "Finished children whose value is null (failed children included)"}}},
         {"complete", {{"type", "boolean"}, {"description", "Every child has finished"}}},
-        {"mean", NullableNumber("Mean of the non-null values (null: none, or not numbers)")},
-        {"sd", NullableNumber("Sample standard deviation (n − 1) of the non-null values")},
-        {"quantiles", ByQuantile({{"type", "number"}},
+        {"mean",
+         NullableNumber("Mean of the non-null values (null: none, or not numbers)", kColumnUnit)},
+        {"sd",
+         NullableNumber("Sample standard deviation (n − 1) of the non-null values", kColumnUnit)},
+        {"quantiles", ByQuantile({{"type", "number"}, {"x-unit", kColumnUnit}},
                                  "{p: value}: linear interpolation between order statistics "
                                  "(type 7) of the non-null values")},
-        {"quantiles_ci95", ByQuantile(interval, "{p: [low, high]}: percentile bootstrap")},
+        {"quantiles_ci95", ByQuantile(PairOf("95 % interval [low, high]", kColumnUnit),
+                                      "{p: [low, high]}: percentile bootstrap")},
         {"bootstrap",
          {{"type", "object"},
           {"additionalProperties", false},
@@ -138,7 +143,8 @@ void AddStatisticsSchemas(json& s) {
             {"rows",
              {{"type", "array"},
               {"items", {{"type", "array"}, {"items", {{"type", "number"}}}}},
-              {"description", "One row per n"}}}}}}},
+              {"x-unit", "1"},
+              {"description", "One row per n (samples: a count; the others: probabilities)"}}}}}}},
         {"sobol",
          {{"type", {"object", "null"}},
           {"additionalProperties",
@@ -146,8 +152,8 @@ void AddStatisticsSchemas(json& s) {
             {"additionalProperties", false},
             {"required", {"first", "total", "first_ci95", "total_ci95"}},
             {"properties",
-             {{"first", Number("First-order index (Saltelli 2010 estimator)")},
-              {"total", Number("Total index (Jansen estimator)")},
+             {{"first", Number("First-order index (Saltelli 2010 estimator)", "1")},
+              {"total", Number("Total index (Jansen estimator)", "1")},
               {"first_ci95", interval},
               {"total_ci95", interval}}}}},
           {"description",
@@ -173,8 +179,10 @@ void AddStatisticsPaths(json& paths) {
                                "sobol=true on a design that is not saltelli)")}},
       {IdParam("Sweep id"),
        query("column", {{"type", "string"}}, "A collected column of the sweep", true),
-       query("above", {{"type", "number"}}, "The event value > X (nulls count as above)"),
-       query("below", {{"type", "number"}}, "The event value < X (one of above, below, equals)"),
+       query("above", {{"type", "number"}, {"x-unit", kColumnUnit}},
+             "The event value > X (nulls count as above)"),
+       query("below", {{"type", "number"}, {"x-unit", kColumnUnit}},
+             "The event value < X (one of above, below, equals)"),
        query("equals", {{"type", "string"}},
              "The event value = V (strings as text, numbers by value, true/false)"),
        query("quantiles", {{"type", "string"}, {"default", "0.05,0.5,0.95"}},
