@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <thread>
 
@@ -126,10 +127,13 @@ void BM_Cancel10k(benchmark::State& state) {
 BENCHMARK(BM_Cancel10k)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // Children per second: a 200-point mission_check sweep through the queue on 2 workers, against
-// the same 200 specs run by RunSweepLocally on 2 threads (the kind's raw throughput). Two sweeps:
+// the same 200 specs run by RunSweepLocally on 2 threads (the kind's raw throughput). Three sweeps:
 // /0 margins of one spacecraft, whose points share one set of curves through the memo (a child is
-// ~1 ms of engine, the queue's own cost shows); /1 cable radius x boom length, a full check per
-// child (~20 ms, as a design study over the hardware).
+// ~0.5 ms of engine, the queue's own cost shows); /1 cable radius x boom length, a full check per
+// child (~20 ms, as a design study over the hardware); /2 the margin sweep with 10,000 points.
+// cpu_ms_per_child is the process's CPU time per child over the run: on a machine shared with
+// other work the wall-clock rate is set by the share of the cores the benchmark gets, the CPU a
+// child costs is not (2000 / cpu_ms_per_child is the rate two idle cores would give).
 json MissionGeometry(int n) {
   const int lengths = 20;
   return {{"kind", "mission_check"},
@@ -146,9 +150,20 @@ json MissionGeometry(int n) {
           {"reuse", "never"}};
 }
 
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Points of a sweep by benchmark argument: /2 is the 10,000-point margin sweep.
+int SweepPoints(const benchmark::State& state) { return state.range(0) == 2 ? 10000 : 200; }
+
 json MissionMargins(int n) {
   json m = json::array();
-  for (int i = 0; i < n; ++i) m.push_back(1.0 + 0.01 * i);
+  // steps of 0.01 up to 200 points; more points share the margins 1.0 .. 3.0
+  const double step = n <= 200 ? 0.01 : 2.0 / n;
+  for (int i = 0; i < n; ++i) m.push_back(1.0 + step * i);
   return {{"kind", "mission_check"},
           {"base", {{"spacecraft", "solar_cruiser"}, {"roll_method", "trapezoid"}}},
           {"axes", {{{"path", "/margin"}, {"values", m}}}},
@@ -156,9 +171,14 @@ json MissionMargins(int n) {
           {"reuse", "never"}};
 }
 
+json ChildrenSweep(const benchmark::State& state) {
+  const int n = SweepPoints(state);
+  return state.range(0) == 1 ? MissionGeometry(n) : MissionMargins(n);
+}
+
 void BM_ChildrenThroughQueue(benchmark::State& state) {
-  const int n = 200;
-  double submit_s = 0.0, run_s = 0.0;
+  const int n = SweepPoints(state);
+  double submit_s = 0.0, run_s = 0.0, cpu_s = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     TempDb db;
@@ -169,8 +189,9 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
     service.Start();
     state.ResumeTiming();
     const auto t0 = std::chrono::steady_clock::now();
-    const auto out = service.SubmitSweep(state.range(0) ? MissionGeometry(n) : MissionMargins(n),
-                                         std::nullopt, Principal::Local());
+    const json request = ChildrenSweep(state);
+    const double cpu0 = ProcessCpuSeconds();
+    const auto out = service.SubmitSweep(request, std::nullopt, Principal::Local());
     const std::string id = std::get<SweepSubmitResult>(out).sweep.id;
     submit_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto t1 = std::chrono::steady_clock::now();
@@ -182,6 +203,7 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     run_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    cpu_s += ProcessCpuSeconds() - cpu0;
     state.PauseTiming();
     service.Stop(1.0);
     state.ResumeTiming();
@@ -194,29 +216,37 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
   // From the submission's commit to the last child done: the rate the raw figure below compares
   // with (it, too, starts from parsed specs).
   state.counters["queued_children_per_s"] = n * static_cast<double>(state.iterations()) / run_s;
+  state.counters["cpu_ms_per_child"] =
+      1000.0 * cpu_s / (n * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_ChildrenThroughQueue)
     ->Arg(0)
     ->Arg(1)
+    ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();
 
 void BM_ChildrenRawOnTwoThreads(benchmark::State& state) {
-  const int n = 200;
-  auto parsed = ParseSweepRequest(state.range(0) ? MissionGeometry(n) : MissionMargins(n),
-                                  BuiltinKinds(), {});
+  const int n = SweepPoints(state);
+  auto parsed = ParseSweepRequest(ChildrenSweep(state), BuiltinKinds(), {});
   const auto& prepared = std::get<PreparedSweep>(parsed);
+  double cpu_s = 0.0;
   for (auto _ : state) {
+    const double cpu0 = ProcessCpuSeconds();
     auto rows = RunSweepLocally(prepared, BuiltinKinds(), 2);
+    cpu_s += ProcessCpuSeconds() - cpu0;
     benchmark::DoNotOptimize(rows.data());
   }
   state.counters["children_per_s"] =
       benchmark::Counter(n * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["cpu_ms_per_child"] =
+      1000.0 * cpu_s / (n * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_ChildrenRawOnTwoThreads)
     ->Arg(0)
     ->Arg(1)
+    ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();
