@@ -150,11 +150,14 @@ json MissionGeometry(int n) {
           {"reuse", "never"}};
 }
 
-double ProcessCpuSeconds() {
+double CpuSeconds(clockid_t clock) {
   timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  clock_gettime(clock, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
+double ProcessCpuSeconds() { return CpuSeconds(CLOCK_PROCESS_CPUTIME_ID); }
+// The benchmark's own thread (it submits, then polls the sweep every 20 ms).
+double ThisThreadCpuSeconds() { return CpuSeconds(CLOCK_THREAD_CPUTIME_ID); }
 
 // Points of a sweep by benchmark argument: /2 is the 10,000-point margin sweep.
 int SweepPoints(const benchmark::State& state) { return state.range(0) == 2 ? 10000 : 200; }
@@ -178,7 +181,7 @@ json ChildrenSweep(const benchmark::State& state) {
 
 void BM_ChildrenThroughQueue(benchmark::State& state) {
   const int n = SweepPoints(state);
-  double submit_s = 0.0, run_s = 0.0, cpu_s = 0.0;
+  double submit_s = 0.0, run_s = 0.0, cpu_s = 0.0, service_cpu_s = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     TempDb db;
@@ -195,6 +198,7 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
     const std::string id = std::get<SweepSubmitResult>(out).sweep.id;
     submit_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto t1 = std::chrono::steady_clock::now();
+    const double process1 = ProcessCpuSeconds(), poller1 = ThisThreadCpuSeconds();
     for (;;) {
       const auto s = service.GetSweep(id, Principal::Local());
       if (s->counts.succeeded + s->counts.failed == n) break;
@@ -204,6 +208,7 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
     }
     run_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     cpu_s += ProcessCpuSeconds() - cpu0;
+    service_cpu_s += (ProcessCpuSeconds() - process1) - (ThisThreadCpuSeconds() - poller1);
     state.PauseTiming();
     service.Stop(1.0);
     state.ResumeTiming();
@@ -218,6 +223,12 @@ void BM_ChildrenThroughQueue(benchmark::State& state) {
   state.counters["queued_children_per_s"] = n * static_cast<double>(state.iterations()) / run_s;
   state.counters["cpu_ms_per_child"] =
       1000.0 * cpu_s / (n * static_cast<double>(state.iterations()));
+  // The same without the benchmark's thread and the submission: the workers', the writer's and
+  // the heartbeat's CPU per child from the submission's commit on. The poller's share grows with
+  // the run's wall time (a loaded machine), this does not: 2000 / service_cpu_ms_per_child is the
+  // rate two otherwise idle cores would give.
+  state.counters["service_cpu_ms_per_child"] =
+      1000.0 * service_cpu_s / (n * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_ChildrenThroughQueue)
     ->Arg(0)

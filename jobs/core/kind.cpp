@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 #include <stdexcept>
+#include <vector>
 
 #include "jobs/core/canonical.hpp"
 
@@ -99,19 +100,35 @@ std::optional<json> JobKind::Normalize(const json& spec, engine::FieldErrors& er
 
 namespace {
 
-// JSON pointer of the first non-finite number in `j` (nlohmann would print NaN as null).
-std::optional<std::string> FirstNonFinite(const json& j, const std::string& path) {
-  if (j.is_number_float() && !std::isfinite(j.get<double>())) return path.empty() ? "/" : path;
+// Whether `j` holds a non-finite number; `where` gets the JSON pointer's tokens to the first one,
+// innermost first. (Every result is checked: the pointer is built only for the one found.)
+bool FindNonFinite(const json& j, std::vector<std::string>& where) {
+  if (j.is_number_float()) return !std::isfinite(j.get<double>());
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it) {
-      if (auto p = FirstNonFinite(it.value(), JsonPointerAppend(path, it.key()))) return p;
+      if (!FindNonFinite(it.value(), where)) continue;
+      where.push_back(it.key());
+      return true;
     }
   } else if (j.is_array()) {
     for (size_t i = 0; i < j.size(); ++i) {
-      if (auto p = FirstNonFinite(j[i], path + "/" + std::to_string(i))) return p;
+      if (!FindNonFinite(j[i], where)) continue;
+      where.push_back(std::to_string(i));
+      return true;
     }
   }
-  return std::nullopt;
+  return false;
+}
+
+// JSON pointer of the first non-finite number in `j` (nlohmann would print NaN as null).
+std::optional<std::string> FirstNonFinite(const json& j) {
+  std::vector<std::string> where;
+  if (!FindNonFinite(j, where)) return std::nullopt;
+  std::string path;
+  for (auto token = where.rbegin(); token != where.rend(); ++token) {
+    path = JsonPointerAppend(path, *token);
+  }
+  return path.empty() ? "/" : path;
 }
 
 }  // namespace
@@ -122,7 +139,7 @@ RunOutcome JobKind::Run(const json& normalized_spec, const RunContext& context) 
   try {
     json result = DoRun(normalized_spec, context);
     // The last line of defence: a NaN or infinity never leaves the server.
-    if (auto where = FirstNonFinite(result, "")) {
+    if (auto where = FirstNonFinite(result)) {
       throw JobFailure{"error", "the computation produced a non-finite number at " + *where +
                                     " (overflow or an unstable solve); no result is stored"};
     }

@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <deque>
+#include <exception>
 #include <functional>
 #include <map>
 #include <memory>
@@ -160,12 +162,23 @@ class JobService {
                const std::function<void(double)>& while_running = nullptr);
   // Registers a claimed job as running here (its lease renewed, its cancel seen). Under mutex_.
   std::shared_ptr<Running> Register(const JobRecord& job);
-  // Runs `ahead` while the writer finishes `ended` and, for short jobs, claims the next one
-  // into `ahead` (the worker never waits for a commit).
-  void RunAhead(std::optional<Ended>& ended, std::optional<JobRecord>& ahead, double& last_run_s);
-  // A job claimed ahead, held behind one that ran past kClaimAheadMaxRunSeconds: back to the
-  // queue (its attempt not counted) for an idle worker; `held` is reset once it is.
-  void GiveBack(std::optional<JobRecord>& held);
+  // Runs the first of `ahead` (claimed, registered) and appends its end to `done`. As the last job
+  // of a batch starts, the writer finishes the batch (`done`) and, for short jobs, claims the
+  // next batch into `ahead` (the worker never waits for a commit).
+  void RunAhead(std::vector<Ended>& done, std::deque<JobRecord>& ahead, double& last_run_s);
+  // Jobs claimed ahead, held behind one that ran past kClaimAheadMaxRunSeconds: back to the queue
+  // (their attempts not counted) for an idle worker; `held` is emptied once they are.
+  void GiveBack(std::deque<JobRecord>& held);
+  static std::vector<Store::Finish*> FinishesOf(std::vector<Ended>& ended);
+  void ObserveFinished(const std::vector<Ended>& ended, const std::vector<bool>& finished);
+  static void LogWriteError(const char* what, const std::exception_ptr& error);
+  // After a batch's write failed with `error`: writes each of `ended` alone, with retries.
+  void FinishEach(std::vector<Ended>& ended, const std::exception_ptr& error);
+  // How many short jobs a worker claims at once: about kBatchSeconds of work (the first result
+  // of a batch is written that much later), 1 for jobs that long or longer.
+  static int BatchSize(double last_run_s);
+  static constexpr double kBatchSeconds = 0.05;
+  static constexpr int kMaxBatch = 64;
   // Writes `ended` after its finish failed with `error`, retrying as the worker loop does (given
   // up when the error can never succeed, or when the service aborts meanwhile).
   void FinishWithRetries(Ended& ended, std::exception_ptr error);

@@ -2,6 +2,8 @@
 // worker that lost its job can never write a second result (README "Design": leases).
 #include "jobs/store/queue.hpp"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "jobs/store/store_rows.hpp"
@@ -27,24 +29,28 @@ const std::string& SaturatedSweepsSql() {
   return sql;
 }
 
-// Moves a running job held by `owner` to a final state; false if the lease was lost.
-bool EndRunningJob(Connection& db, const std::string& id, const std::string& owner, JobState state,
-                   const std::optional<std::string>& error) {
+// Moves a running job held by `owner` to a final state, with its collected columns (if any);
+// its seq, or nullopt if the lease was lost.
+std::optional<std::int64_t> EndRunningJob(Connection& db, const Store::Finish& f,
+                                          const std::string& owner) {
   static const std::string sql =
       "UPDATE jobs SET state = ?1, finished_at = ?2, error = ?3, lease_owner = NULL, "
       "progress = CASE WHEN ?1 = " +
       SqlState(JobState::kSucceeded) +
-      " THEN 1 ELSE progress END, version = version + 1 "
+      " THEN 1 ELSE progress END, collected = COALESCE(?6, collected), version = version + 1 "
       "WHERE id = ?4 AND lease_owner = ?5 AND state = " +
-      SqlState(JobState::kRunning);
+      SqlState(JobState::kRunning) + " RETURNING seq";
   auto s = db.Prepare(sql);
-  s.Bind(1, std::string(StateName(state)))
+  s.Bind(1, std::string(StateName(f.state)))
       .Bind(2, Rfc3339Now())
-      .Bind(3, error)
-      .Bind(4, id)
-      .Bind(5, owner);
+      .Bind(3, f.error)
+      .Bind(4, f.id)
+      .Bind(5, owner)
+      .Bind(6, f.collected);
+  std::optional<std::int64_t> seq;
+  if (s.Step()) seq = s.Int(0);
   s.Run();
-  return db.Changes() == 1;
+  return seq;
 }
 
 bool RequeueIn(Connection& db, const std::string& id, const std::string& owner) {
@@ -128,28 +134,56 @@ InsertOutcome InsertJobIn(Connection& db, const NewJob& job) {
   return outcome;
 }
 
-std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s,
-                                 int min_claimable) {
+namespace {
+
+const std::string& ClaimableSql() {
+  static const std::string sql = "state = " + SqlState(JobState::kQueued) +
+                                 " AND executor = 'local' AND (sweep_id IS NULL OR sweep_id NOT "
+                                 "IN (" +
+                                 SaturatedSweepsSql() + "))";
+  return sql;
+}
+
+}  // namespace
+
+std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s) {
   std::optional<JobRecord> claimed;
-  const std::string claimable = "state = " + SqlState(JobState::kQueued) +
-                                " AND executor = 'local' AND (sweep_id IS NULL OR sweep_id NOT "
-                                "IN (" +
-                                SaturatedSweepsSql() + "))";
-  // A claim ahead takes a job only while at least `min_claimable` wait, so it never holds one
-  // back from an idle worker (the count stops at that many: no scan of a long queue).
-  const std::string enough = min_claimable > 1
-                                 ? " AND (SELECT count(*) FROM (SELECT 1 FROM jobs WHERE " +
-                                       claimable + " LIMIT ?4)) >= ?4"
-                                 : "";
-  auto s = db.Prepare("UPDATE jobs SET state = " + SqlState(JobState::kRunning) +
-                      ", attempt = attempt + 1, started_at = ?1, lease_owner = ?2, "
-                      "lease_expires_at = ?3, version = version + 1 WHERE seq = (SELECT seq FROM "
-                      "jobs WHERE " +
-                      claimable + " ORDER BY seq LIMIT 1)" + enough + " RETURNING " + kJobColumns);
+  static const std::string sql = "UPDATE jobs SET state = " + SqlState(JobState::kRunning) +
+                                 ", attempt = attempt + 1, started_at = ?1, lease_owner = ?2, "
+                                 "lease_expires_at = ?3, version = version + 1 WHERE seq = "
+                                 "(SELECT seq FROM jobs WHERE " +
+                                 ClaimableSql() + " ORDER BY seq LIMIT 1) RETURNING " + kJobColumns;
+  auto s = db.Prepare(sql);
   s.Bind(1, Rfc3339Now()).Bind(2, owner).Bind(3, UnixNow() + lease_s);
-  if (min_claimable > 1) s.Bind(4, min_claimable);
   if (s.Step()) claimed = ReadJob(s);
   s.Run();
+  return claimed;
+}
+
+std::vector<JobRecord> ClaimBatchIn(Connection& db, const std::string& owner, double lease_s,
+                                    int max_claims, int min_claimable,
+                                    const std::function<void(const JobRecord&)>& on_claim) {
+  std::vector<JobRecord> claimed;
+  if (max_claims <= 0 || min_claimable <= 0) return claimed;
+  int take = 1;
+  if (max_claims > 1 || min_claimable > 1) {
+    // At most one min_claimable-th of the jobs waiting: the others are left for the idle
+    // workers (the count stops at what could be taken: no scan of a long queue).
+    static const std::string count_sql =
+        "SELECT count(*) FROM (SELECT 1 FROM jobs WHERE " + ClaimableSql() + " LIMIT ?1)";
+    auto count = db.Prepare(count_sql);
+    count.Bind(1, static_cast<std::int64_t>(max_claims) * min_claimable);
+    const std::int64_t waiting = count.Step() ? count.Int(0) : 0;
+    count.Run();
+    take = static_cast<int>(std::min<std::int64_t>(max_claims, waiting / min_claimable));
+  }
+  // One job at a time: each claim sees the last, so a sweep's max_parallel holds within a batch.
+  for (int i = 0; i < take; ++i) {
+    auto job = ClaimIn(db, owner, lease_s);
+    if (!job) break;
+    if (on_claim) on_claim(*job);
+    claimed.push_back(std::move(*job));
+  }
   return claimed;
 }
 
@@ -175,24 +209,20 @@ std::vector<std::string> HeartbeatIn(Connection& db, const std::string& owner,
 
 bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) {
   if (f.state == JobState::kQueued) return RequeueIn(db, f.id, owner);
-  if (!EndRunningJob(db, f.id, owner, f.state, f.error)) return false;
+  const auto seq = EndRunningJob(db, f, owner);
+  if (!seq) return false;
   if (f.artifact) {
     auto s = db.Prepare(
         "INSERT INTO results (job_seq, result, artifact, artifact_bytes, artifact_sha256) "
-        "SELECT seq, '{}', ?1, ?2, ?3 FROM jobs WHERE id = ?4");
+        "VALUES (?4, '{}', ?1, ?2, ?3)");
     s.Bind(1, f.artifact->file).Bind(2, f.artifact->bytes).Bind(3, f.artifact->sha256);
-    s.Bind(4, f.id).Run();
+    s.Bind(4, *seq).Run();
     IndexResultNumbers(db, sqlite3_last_insert_rowid(db.raw()), f.numbers.value());
   } else if (f.result) {
-    auto s =
-        db.Prepare("INSERT INTO results (job_seq, result) SELECT seq, ?1 FROM jobs WHERE id = ?2");
-    s.Bind(1, *f.result).Bind(2, f.id).Run();
+    auto s = db.Prepare("INSERT INTO results (job_seq, result) VALUES (?2, ?1)");
+    s.Bind(1, *f.result).Bind(2, *seq).Run();
     IndexResultNumbers(db, sqlite3_last_insert_rowid(db.raw()),
                        f.numbers ? *f.numbers : ResultNumbersOf(nlohmann::json::parse(*f.result)));
-  }
-  if (f.collected) {
-    auto s = db.Prepare("UPDATE jobs SET collected = ?1 WHERE id = ?2");
-    s.Bind(1, *f.collected).Bind(2, f.id).Run();
   }
   return true;
 }

@@ -3,6 +3,7 @@
 // The Store facade runs each in a write of the right durability.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -18,11 +19,14 @@ namespace cablessail::jobs {
 
 // A new queued job, or (same idempotency key) the existing one or a key conflict.
 InsertOutcome InsertJobIn(Connection& db, const NewJob& job);
-// Claims the oldest claimable job for `owner` with a lease. min_claimable: 1 claims a job if any
-// is queued, n > 1 only while at least n are (a worker claiming ahead leaves enough for the idle
-// ones).
-std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s,
-                                 int min_claimable);
+// Claims the oldest claimable job for `owner` with a lease.
+std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s);
+// Claims up to `max_claims` jobs for `owner` in this transaction, oldest first; min_claimable
+// n > 1 takes at most one n-th of those queued (none while fewer than n are). on_claim is told of
+// each as it is claimed.
+std::vector<JobRecord> ClaimBatchIn(Connection& db, const std::string& owner, double lease_s,
+                                    int max_claims, int min_claimable,
+                                    const std::function<void(const JobRecord&)>& on_claim);
 // Renews the leases `owner` holds; returns the ids whose cancellation was requested.
 std::vector<std::string> HeartbeatIn(Connection& db, const std::string& owner,
                                      const std::map<std::string, double>& progress, double lease_s,

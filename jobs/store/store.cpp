@@ -165,7 +165,7 @@ std::vector<AuditEntry> Store::ListAudit(const Scope& scope, int limit,
 
 std::optional<JobRecord> Store::ClaimNext(const std::string& owner, double lease_s) {
   std::optional<JobRecord> claimed;
-  writer_->Write([&](Connection& db) { claimed = ClaimIn(db, owner, lease_s, 1); },
+  writer_->Write([&](Connection& db) { claimed = ClaimIn(db, owner, lease_s); },
                  Durability::kRecoverable);
   return claimed;
 }
@@ -186,29 +186,60 @@ Store::FinishOutcome Store::FinishAndClaim(Finish* finish, const std::string& ow
   return FinishAndClaimAsync(finish, owner, lease_s, claim ? 1 : 0).Get();
 }
 
-Store::PendingFinish Store::FinishAndClaimAsync(Finish* finish, const std::string& owner,
-                                                double lease_s, int min_claimable,
-                                                std::function<void(const JobRecord&)> on_claim) {
-  if (finish) StageResult(*finish);
-  PendingFinish pending;
+Store::PendingBatch Store::FinishAndClaimBatchAsync(
+    std::vector<Finish*> finishes, const std::string& owner, double lease_s, int max_claims,
+    int min_claimable, std::function<void(const JobRecord&)> on_claim) {
+  for (Finish* f : finishes) StageResult(*f);
+  PendingBatch pending;
   pending.store_ = this;
-  pending.finish_ = finish;
-  pending.out_ = std::make_shared<FinishOutcome>();
+  pending.finishes_ = finishes;
+  pending.out_ = std::make_shared<BatchOutcome>();
+  const int claims = min_claimable > 0 ? max_claims : 0;
   pending.done_ = writer_->Submit(
-      [finish, owner, lease_s, min_claimable, on_claim = std::move(on_claim),
-       out = pending.out_](Connection& db) {
-        if (finish) out->finished = FinishIn(db, *finish, owner);
-        if (min_claimable > 0) out->next = ClaimIn(db, owner, lease_s, min_claimable);
-        if (out->next && on_claim) on_claim(*out->next);
+      [finishes = std::move(finishes), owner, lease_s, claims, min_claimable,
+       on_claim = std::move(on_claim), out = pending.out_](Connection& db) {
+        out->finished.assign(finishes.size(), false);
+        for (size_t i = 0; i < finishes.size(); ++i) {
+          out->finished[i] = FinishIn(db, *finishes[i], owner);
+        }
+        if (claims > 0) {
+          out->next = ClaimBatchIn(db, owner, lease_s, claims, min_claimable, on_claim);
+        }
       },
       Durability::kRecoverable);
   return pending;
 }
 
-Store::FinishOutcome Store::PendingFinish::Get() {
-  done_.get();  // rethrows the write's error (the staged artifact stays for the retry)
-  if (finish_ && !out_->finished) store_->DiscardStaged(*finish_);
+Store::BatchOutcome Store::PendingBatch::Get() {
+  done_.get();  // rethrows the write's error (the staged artifacts stay for the retry)
+  for (size_t i = 0; i < finishes_.size(); ++i) {
+    if (!out_->finished[i]) store_->DiscardStaged(*finishes_[i]);
+  }
   return std::move(*out_);
+}
+
+Store::PendingFinish Store::FinishAndClaimAsync(Finish* finish, const std::string& owner,
+                                                double lease_s, int min_claimable,
+                                                std::function<void(const JobRecord&)> on_claim) {
+  PendingFinish pending;
+  pending.has_finish_ = finish != nullptr;
+  pending.batch_ =
+      FinishAndClaimBatchAsync(finish ? std::vector<Finish*>{finish} : std::vector<Finish*>{},
+                               owner, lease_s, 1, min_claimable, std::move(on_claim));
+  return pending;
+}
+
+Store::FinishOutcome Store::PendingFinish::Get() {
+  BatchOutcome batch = batch_.Get();
+  FinishOutcome out;
+  out.finished = has_finish_ && batch.finished.at(0);
+  if (!batch.next.empty()) out.next = std::move(batch.next.front());
+  return out;
+}
+
+std::optional<JobRecord> Store::PendingFinish::claimed() const {
+  if (batch_.claimed().empty()) return std::nullopt;
+  return batch_.claimed().front();
 }
 
 void Store::StageResult(Finish& f) {

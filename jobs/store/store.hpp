@@ -305,23 +305,47 @@ class Store {
   // finish retried after a failed write does not write its artifact again.
   FinishOutcome FinishAndClaim(Finish* finish, const std::string& owner, double lease_s,
                                bool claim);
-  // The same without waiting: the write is queued and Get() waits for it. `finish` must live until
-  // then. min_claimable: 0 claims nothing, 1 claims a job if any is queued, n > 1 only while at
-  // least n are (a worker claiming ahead leaves enough for the idle ones). `on_claim` runs on the
-  // writer's thread as soon as a job is claimed (before the commit), so the caller can renew its
-  // lease while it still runs another job; it must not call the store.
-  class PendingFinish {
+  // A worker's group commit: finishes every one of `finishes` and claims up to `max_claims` jobs,
+  // oldest first, in one write (one transaction), so K short jobs cost one commit, not K. Each
+  // finish applies only if `owner` still holds that job's lease. Nothing is acknowledged before
+  // the commit: a crash before it leaves the jobs running until their leases expire and they are
+  // rerun, and a finish whose lease was lost writes nothing. The write is queued and Get() waits
+  // for it; the finishes must live until then. min_claimable: 0 claims nothing, 1 claims jobs if
+  // any is queued, n > 1 only while at least n are, and then at most one n-th of those queued
+  // (a worker claiming ahead leaves enough for the idle ones). `on_claim` runs on the writer's
+  // thread as soon as each job is claimed (before the commit), so the caller can renew its lease
+  // while it still runs another job; it must not call the store.
+  struct BatchOutcome {
+    std::vector<bool> finished;   // per finish: false if its lease was lost
+    std::vector<JobRecord> next;  // claimed, oldest first
+  };
+  class PendingBatch {
    public:
-    FinishOutcome Get();  // rethrows the write's error
-    // After Get() threw: the job on_claim was told of, whose claim did not commit, if any.
-    const std::optional<JobRecord>& claimed() const { return out_->next; }
+    BatchOutcome Get();  // rethrows the write's error (no finish of the batch was written)
+    // After Get() threw: the jobs on_claim was told of, whose claims did not commit.
+    const std::vector<JobRecord>& claimed() const { return out_->next; }
 
    private:
     friend class Store;
     Store* store_ = nullptr;
-    Finish* finish_ = nullptr;
-    std::shared_ptr<FinishOutcome> out_;
+    std::vector<Finish*> finishes_;
+    std::shared_ptr<BatchOutcome> out_;
     std::future<void> done_;
+  };
+  PendingBatch FinishAndClaimBatchAsync(std::vector<Finish*> finishes, const std::string& owner,
+                                        double lease_s, int max_claims, int min_claimable,
+                                        std::function<void(const JobRecord&)> on_claim = nullptr);
+  // The batch of one finish and at most one claim.
+  class PendingFinish {
+   public:
+    FinishOutcome Get();  // rethrows the write's error
+    // After Get() threw: the job on_claim was told of, whose claim did not commit, if any.
+    std::optional<JobRecord> claimed() const;
+
+   private:
+    friend class Store;
+    PendingBatch batch_;
+    bool has_finish_ = false;
   };
   PendingFinish FinishAndClaimAsync(Finish* finish, const std::string& owner, double lease_s,
                                     int min_claimable,

@@ -271,5 +271,66 @@ TEST_F(SweepApiTest, KillNineMidSweepLosesNoChildAndRunsNoneTwice) {
   sqlite3_close(raw);
 }
 
+// Group commit (a worker finishes a batch of short children in one transaction): kill -9 twice in
+// the middle of an 800-child sweep, each time right after reading which children the API
+// reported succeeded. Every child ends with exactly one job row and one result, and none the API
+// had acknowledged is lost or run again (its attempt stays 1, its collected value unchanged).
+TEST_F(SweepApiTest, KillNineDuringGroupCommitsLosesNoAcknowledgedChildAndDuplicatesNone) {
+  std::vector<double> last_y;
+  for (int i = 0; i < 400; ++i) last_y.push_back(9.0 + 0.01 * i);
+  const int points = 800;
+  std::string id;
+  std::map<std::string, json> acknowledged;  // job id -> its r2, as reported before a kill
+  for (const int kill_after : {150, 450}) {
+    ServerProcess server(db, {"--workers", "2", "--lease-s", "1"});
+    auto c = server.Client();
+    if (id.empty()) id = Body(Post(c, "/v1/sweeps", FitSweep(last_y, {1, 2})))["id"];
+    const auto until = std::chrono::steady_clock::now() + 60s;
+    while (GetSweep(c, id)["counts"]["succeeded"] < kill_after &&
+           std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(5ms);
+    }
+    const json table = Body(c.Get(("/v1/sweeps/" + id + "/table").c_str()));
+    server.Kill();
+    for (const auto& row : table["rows"]) {
+      if (row[5] == "succeeded") acknowledged[row[7].get<std::string>()] = row[4];
+    }
+  }
+  ASSERT_GE(acknowledged.size(), 450u);
+  ASSERT_LT(acknowledged.size(), static_cast<size_t>(points));  // the kills came mid-sweep
+  ServerProcess server(db, {"--workers", "2", "--lease-s", "1"});
+  auto c = server.Client();
+  const json done = WaitForSweep(c, id, {"succeeded", "failed"}, 120s);
+  EXPECT_EQ(done["state"], "succeeded") << done.dump(2);
+  EXPECT_EQ(done["counts"]["succeeded"], points);
+  const json table = Body(c.Get(("/v1/sweeps/" + id + "/table").c_str()));
+  std::map<std::string, json> r2_now;
+  for (const auto& row : table["rows"]) r2_now[row[7].get<std::string>()] = row[4];
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(raw,
+                     "SELECT j.id, j.attempt, (SELECT COUNT(*) FROM results r WHERE r.job_seq = "
+                     "j.seq) FROM jobs j WHERE j.sweep_id = ?1",
+                     -1, &st, nullptr);
+  sqlite3_bind_text(st, 1, id.c_str(), -1, SQLITE_TRANSIENT);
+  int rows = 0;
+  std::set<std::string> ids;
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    ++rows;
+    const std::string job = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    ids.insert(job);
+    EXPECT_EQ(sqlite3_column_int(st, 2), 1) << job << ": one stored result per child";
+    if (acknowledged.count(job)) {
+      EXPECT_EQ(sqlite3_column_int(st, 1), 1) << job << " was acknowledged, then run again";
+      EXPECT_EQ(r2_now[job], acknowledged[job]) << job;
+    }
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(raw);
+  EXPECT_EQ(rows, points);
+  EXPECT_EQ(ids.size(), static_cast<size_t>(points));
+}
+
 }  // namespace
 }  // namespace cablessail

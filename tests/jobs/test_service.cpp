@@ -233,5 +233,102 @@ TEST_F(ServiceTest, RejectsAnInvalidSpecBeforeQueueing) {
   EXPECT_EQ(store->CountByState()["queued"], 0);
 }
 
+// Group commit, at the store: a worker's batch of finishes is one write and one commit, and each
+// finish applies only where the worker still holds the lease (the others write nothing).
+TEST(StoreGroupCommit, FinishesABatchInOneCommitAndOnlyWhereTheLeaseIsHeld) {
+  testing::TempDir dir;
+  Store store(dir.File("jobs.db"));
+  std::vector<std::string> ids;
+  for (int i = 0; i < 6; ++i) {
+    NewJob job;
+    job.kind = "slow";
+    job.spec = "{\"n\":" + std::to_string(i) + "}";
+    job.spec_hash = job.request_hash = job.spec;
+    job.engine_version = "test";
+    job.timeout_s = 60;
+    ids.push_back(store.Insert(job).job.id);
+  }
+  for (int i = 0; i < 5; ++i) ASSERT_EQ(store.ClaimNext("w", 10)->id, ids[i]);
+  // The last one's lease expires and another worker holds it by the time "w" finishes it.
+  ASSERT_EQ(store.ClaimNext("w", -1)->id, ids[5]);
+  ASSERT_EQ(store.RecoverExpired(3).first, 1);
+  ASSERT_EQ(store.ClaimNext("other", 10)->id, ids[5]);
+  std::vector<Store::Finish> finishes(ids.size());
+  std::vector<Store::Finish*> batch;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    finishes[i].id = ids[i];
+    finishes[i].state = JobState::kSucceeded;
+    finishes[i].result = "{\"x\":" + std::to_string(i) + "}";
+    batch.push_back(&finishes[i]);
+  }
+  const auto commits = store.Stats().normal_commits;
+  const auto out = store.FinishAndClaimBatchAsync(batch, "w", 10, 0, 0).Get();
+  EXPECT_EQ(store.Stats().normal_commits, commits + 1) << "six finishes, one commit";
+  ASSERT_EQ(out.finished.size(), ids.size());
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_TRUE(out.finished[i]) << i;
+    EXPECT_EQ(store.Get(ids[i], Scope::All())->state, JobState::kSucceeded) << i;
+    EXPECT_EQ(*store.GetResult(ids[i], Scope::All()), "{\"x\":" + std::to_string(i) + "}");
+  }
+  EXPECT_FALSE(out.finished[5]) << "its lease was lost: nothing written";
+  const auto lost = *store.Get(ids[5], Scope::All());
+  EXPECT_EQ(lost.state, JobState::kRunning);
+  EXPECT_EQ(lost.lease_owner, "other");
+  EXPECT_FALSE(store.GetResult(ids[5], Scope::All()));
+}
+
+// A batch of claims takes the oldest jobs, at most max_claims, and at most one n-th of the queue
+// for min_claimable n (the rest is left for the idle workers).
+TEST(StoreGroupCommit, ABatchOfClaimsLeavesAShareForTheOtherWorkers) {
+  testing::TempDir dir;
+  Store store(dir.File("jobs.db"));
+  std::vector<std::string> ids;
+  for (int i = 0; i < 9; ++i) {
+    NewJob job;
+    job.kind = "slow";
+    job.spec = "{\"n\":" + std::to_string(i) + "}";
+    job.spec_hash = job.request_hash = job.spec;
+    job.engine_version = "test";
+    job.timeout_s = 60;
+    ids.push_back(store.Insert(job).job.id);
+  }
+  std::vector<std::string> told;
+  auto out = store
+                 .FinishAndClaimBatchAsync({}, "w", 10, 3, 1,
+                                           [&](const JobRecord& j) { told.push_back(j.id); })
+                 .Get();
+  ASSERT_EQ(out.next.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(out.next[i].id, ids[i]) << "oldest first";
+  EXPECT_EQ(told, (std::vector<std::string>{ids[0], ids[1], ids[2]}));
+  // Six queued, two workers: at most three, and with max_claims 10 still three.
+  EXPECT_EQ(store.FinishAndClaimBatchAsync({}, "w", 10, 10, 2).Get().next.size(), 3u);
+  // Three queued, two workers: one.
+  EXPECT_EQ(store.FinishAndClaimBatchAsync({}, "w", 10, 10, 2).Get().next.size(), 1u);
+  EXPECT_EQ(store.CountByState()["queued"], 2);
+}
+
+// Group commit, through the workers: short jobs are finished many to a commit (one commit per job
+// before), each once.
+TEST_F(ServiceTest, ShortJobsAreFinishedManyToACommit) {
+  auto accept = MakeService(0);
+  const int jobs = 300;
+  std::vector<std::string> ids;
+  for (int i = 0; i < jobs; ++i) ids.push_back(Submit(*accept, 1, 0));
+  const auto before = store->Stats();
+  auto service = MakeService(2);
+  service->Start();
+  ASSERT_EQ(WaitFor(*service, ids.back(), JobState::kSucceeded).state, JobState::kSucceeded);
+  for (const auto& id : ids) {
+    const auto job = WaitFor(*service, id, JobState::kSucceeded);
+    EXPECT_EQ(job.state, JobState::kSucceeded) << id;
+    EXPECT_EQ(job.attempt, 1) << id;
+  }
+  const auto after = store->Stats();
+  const auto commits =
+      (after.normal_commits - before.normal_commits) + (after.full_commits - before.full_commits);
+  EXPECT_LT(commits, static_cast<std::uint64_t>(jobs / 5))
+      << "claims, finishes and heartbeats of " << jobs << " short jobs";
+}
+
 }  // namespace
 }  // namespace cablessail::jobs
