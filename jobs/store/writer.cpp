@@ -21,6 +21,11 @@ bool IsDiskFull(const std::exception_ptr& error) {
   }
 }
 
+// The writer's page cache. A batch of finishes and claims (group commit) dirties a few MB; with
+// SQLite's default of 2 MB it spilled pages to the WAL mid-transaction and re-read the rows it
+// needed next (docs/benchmarks.md, group commit).
+constexpr std::int64_t kWriterCacheBytes = 32ll << 20;
+
 }  // namespace
 
 void CreatePrivateFile(const std::string& path) {
@@ -36,6 +41,7 @@ Writer::Writer(const std::string& path, const StoreOptions& options) : options_(
   SetBatchDurability(true);
   db_->Exec("PRAGMA foreign_keys=ON");
   db_->Exec("PRAGMA wal_autocheckpoint=0");
+  db_->Exec("PRAGMA cache_size=-" + std::to_string(kWriterCacheBytes / 1024));
   db_->Exec("PRAGMA journal_size_limit=" + std::to_string(options_.wal_size_limit_bytes));
   // Called after each commit that wrote frames: the WAL's frame count (the checkpoint threshold)
   // and the sign of activity that postpones the idle TRUNCATE. (Commits that change nothing,
