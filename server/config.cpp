@@ -250,7 +250,8 @@ std::string LoadConfigFile(const std::string& path, Config& config) {
       value.clear();
       for (const auto& item : *it) {
         if (!item.is_string()) return path + ": " + key + " must be a list of strings";
-        value += (value.empty() ? "" : ",") + item.get<std::string>();
+        if (!value.empty()) value += ',';
+        value += item.get<std::string>();
       }
     }
     if (auto err = Apply(config, key, value); !err.empty()) return path + ": " + err;
