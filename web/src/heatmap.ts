@@ -2,11 +2,19 @@
 // labels, a legend (categories or the colour ramp's range) and PNG/SVG/CSV export.
 import { h, download, downloadText, fmt } from './dom';
 import { Heat, rampColor, categoryColor, toCsv, Cell } from './shape';
-import { heatmapLayout, heatmapSvg } from './svg';
+import { HeatAxes, heatmapLayout, heatmapSvg, markStyle, overlayLegend, overlayMarks } from './svg';
 import { measureText } from './plot';
 
-export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: string, file: string): HTMLElement {
-  const { cw, ch, left, top, legendH, W, H } = heatmapLayout(heat, xLabel, yLabel, vLabel, measureText);
+export function heatmapView(
+  heat: Heat,
+  xLabel: string,
+  yLabel: string,
+  vLabel: string,
+  file: string,
+  axes: HeatAxes = {},
+): HTMLElement {
+  const overlay = axes.overlay ?? null;
+  const { cw, ch, left, top, legendH, W, H } = heatmapLayout(heat, xLabel, yLabel, vLabel, measureText, overlay);
   const canvas = h('canvas', {
     width: W,
     height: H,
@@ -66,6 +74,25 @@ export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: 
     ctx.textAlign = 'left';
     ctx.fillText(`${fmt(heat.max)}  ${vLabel}`, left + 268, ly + 11);
   }
+  // A design search's evaluations and answer over the same axes.
+  const marks = overlayMarks(heat, overlay, cw, ch, left, top);
+  const dot = (x: number, y: number, kind: string, shrink = 0) => {
+    const st = markStyle(kind);
+    ctx.beginPath();
+    ctx.arc(x, y, st.r - shrink, 0, 2 * Math.PI);
+    ctx.fillStyle = st.fill;
+    ctx.fill();
+    ctx.lineWidth = shrink ? 1.5 : st.width;
+    ctx.strokeStyle = st.stroke;
+    ctx.stroke();
+  };
+  for (const m of marks) dot(m.x, m.y, m.kind);
+  if (overlay) {
+    dot(left + 7, ly + 27, 'answer', 2);
+    ctx.fillStyle = '#24292f';
+    ctx.textAlign = 'left';
+    ctx.fillText(overlayLegend(overlay), left + 24, ly + 31);
+  }
   const rows: Cell[][] = [];
   heat.ys.forEach((y, yi) =>
     heat.xs.forEach((x, xi) => {
@@ -75,7 +102,7 @@ export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: 
   );
   const fig = h(
     'figure',
-    { class: 'plot', 'data-cells': cells, 'data-title': `${vLabel} heatmap` },
+    { class: 'plot', 'data-cells': cells, 'data-marks': marks.length, 'data-title': `${vLabel} heatmap` },
     h('figcaption', {}, h('strong', {}, `${vLabel}`), ` over ${xLabel} × ${yLabel}`),
     canvas,
     h(
@@ -87,7 +114,11 @@ export function heatmapView(heat: Heat, xLabel: string, yLabel: string, vLabel: 
         {
           type: 'button',
           onclick: () =>
-            downloadText(`${file}.svg`, heatmapSvg(heat, xLabel, yLabel, vLabel, color, measureText), 'image/svg+xml'),
+            downloadText(
+              `${file}.svg`,
+              heatmapSvg(heat, xLabel, yLabel, vLabel, color, measureText, axes),
+              'image/svg+xml',
+            ),
         },
         'SVG',
       ),

@@ -4,7 +4,19 @@ import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import { h, download, downloadText } from './dom';
 import { alignedCsv, Aligned } from './shape';
-import { Box, equalRanges, placeLabel, plotSvg, textBox } from './svg';
+import {
+  Box,
+  decimate,
+  equalRanges,
+  hlineCandidates,
+  leader,
+  markerCandidates,
+  placeLabel,
+  plotSvg,
+  Polyline,
+  Region,
+  textBox,
+} from './svg';
 import { logTicks, niceTicks, tickCount, tickLabels } from './axis';
 
 export const COLORS = ['#0969da', '#bf3989', '#1a7f37', '#8250df', '#bc4c00', '#57606a', '#0a3069', '#6e7781'];
@@ -33,6 +45,7 @@ export interface PlotSpec {
   equal?: boolean; // one unit as long on both axes (a boom's shape)
   xRange?: [number, number]; // fixed ranges (a zoomed panel)
   yRange?: [number, number];
+  regions?: Region[]; // shaded rectangles under the data (a feasible region)
 }
 
 // The canvas's ticks: round values (axis.ts) labelled to their step's precision; the ticks
@@ -186,6 +199,16 @@ export function plot(spec: PlotSpec): HTMLElement {
           drawStart = performance.now();
         },
       ],
+      drawAxes: [
+        (u: uPlot) => {
+          for (const r of spec.regions ?? []) {
+            const [a, b] = [u.valToPos(r.x0, 'x', true), u.valToPos(r.x1, 'x', true)].sort((p, q) => p - q),
+              [c, d] = [u.valToPos(r.y0, 'y', true), u.valToPos(r.y1, 'y', true)].sort((p, q) => p - q);
+            u.ctx.fillStyle = r.color;
+            u.ctx.fillRect(a, c, b - a, d - c);
+          }
+        },
+      ],
       draw: [
         (u: uPlot) => {
           const ctx = u.ctx;
@@ -198,14 +221,19 @@ export function plot(spec: PlotSpec): HTMLElement {
           ctx.textAlign = 'left';
           ctx.textBaseline = 'alphabetic';
           ctx.font = `${12 * dpr}px sans-serif`;
-          const place = (text: string, color: string, cands: [number, number][]) => {
+          const curves = drawnCurves(u, spec);
+          const leaders: [string, [number, number, number, number]][] = [];
+          const place = (text: string, color: string, cands: [number, number][], dot?: [number, number]) => {
             const w = ctx.measureText(text).width;
             const box = placeLabel(
               taken,
               cands.map(([x, b]) => textBox(x, b, w, 12 * dpr)),
               area,
+              curves,
             );
             if (box) labels.push([text, color, box.x, box.y + 12 * dpr]);
+            const l = box && dot ? leader(dot[0], dot[1], box, 22 * dpr) : null;
+            if (l) leaders.push([color, l]);
           };
           const markers = (spec.markers ?? [])
             .map((m) => ({ ...m, px: u.valToPos(m.x, 'x', true), py: u.valToPos(m.y, 'y', true) }))
@@ -225,15 +253,7 @@ export function plot(spec: PlotSpec): HTMLElement {
             // Labels of close lines (an equilibrium next to its statics value) and markers are
             // placed where they overlap nothing; one that finds no room is in the caption only.
             const w = ctx.measureText(l.label).width;
-            const xs = [
-              u.bbox.left + 6 * dpr,
-              u.bbox.left + u.bbox.width - w - 6 * dpr,
-              u.bbox.left + (u.bbox.width - w) / 2,
-            ];
-            place(l.label, l.color ?? LINE_RED, [
-              ...xs.map((x): [number, number] => [x, y - 4 * dpr]),
-              ...xs.map((x): [number, number] => [x, y + 15 * dpr]),
-            ]);
+            place(l.label, l.color ?? LINE_RED, hlineCandidates(u.bbox.left, u.bbox.width, y, w, 4 * dpr));
             drawn.push(y);
           }
           for (const m of markers) {
@@ -243,17 +263,15 @@ export function plot(spec: PlotSpec): HTMLElement {
             ctx.fill();
             if (!m.label) continue;
             const w = ctx.measureText(m.label).width;
-            const [x, y, d] = [m.px, m.py, 8 * dpr];
-            place(m.label, m.color ?? LINE_RED, [
-              [x + d, y + 18 * dpr],
-              [x - d - w, y + 18 * dpr],
-              [x + d, y - d],
-              [x - d - w, y - d],
-              [x + d, y + 34 * dpr],
-              [x - d - w, y + 34 * dpr],
-              [x + d, y - 24 * dpr],
-              [x - d - w, y - 24 * dpr],
-            ]);
+            place(m.label, m.color ?? LINE_RED, markerCandidates(m.px, m.py, w, dpr), [m.px, m.py]);
+          }
+          ctx.lineWidth = dpr;
+          for (const [color, [x0, y0, x1, y1]] of leaders) {
+            ctx.strokeStyle = color;
+            ctx.beginPath();
+            ctx.moveTo(x0, y0);
+            ctx.lineTo(x1, y1);
+            ctx.stroke();
           }
           for (const [text, color, x, y] of labels) {
             ctx.fillStyle = color;
@@ -290,6 +308,40 @@ export function plot(spec: PlotSpec): HTMLElement {
   return fig;
 }
 
+// The series as the canvas draws them, in canvas px (a long one decimated per px column): a
+// line series joins its gaps (spanGaps), a points-only one is a small box per dot.
+function drawnCurves(u: uPlot, spec: PlotSpec): Polyline[] {
+  const out: Polyline[] = [];
+  const xs = spec.data[0];
+  const [x0, x1] = [u.scales.x.min ?? 0, u.scales.x.max ?? 1];
+  spec.series.forEach((s, i) => {
+    const samples = decimate(xs, spec.data[i + 1] ?? [], x0, x1, Math.max(1, Math.round(u.bbox.width)));
+    const pts: Polyline = [];
+    for (const [x, y] of samples) {
+      if (y === null) continue;
+      const px = u.valToPos(x, 'x', true),
+        py = u.valToPos(y, 'y', true);
+      if (Number.isFinite(px) && Number.isFinite(py)) pts.push(px, py);
+    }
+    if (s.width !== 0) out.push(pts);
+    else {
+      const r = 3 * devicePixelRatio;
+      for (let k = 0; k + 1 < pts.length; k += 2)
+        out.push([
+          pts[k] - r,
+          pts[k + 1] - r,
+          pts[k] + r,
+          pts[k + 1] + r,
+          pts[k] - r,
+          pts[k + 1] + r,
+          pts[k] + r,
+          pts[k + 1] - r,
+        ]);
+    }
+  });
+  return out;
+}
+
 // The same plot as vectors, over the axis ranges the canvas shows now (zoom included).
 function exportSvg(u: uPlot, spec: PlotSpec): string {
   return plotSvg(
@@ -314,6 +366,7 @@ function exportSvg(u: uPlot, spec: PlotSpec): string {
       xLog: spec.xLog,
       yLog: spec.yLog,
       equal: spec.equal,
+      regions: spec.regions,
     },
     measureText,
   );

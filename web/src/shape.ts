@@ -151,6 +151,29 @@ export function heatmap(t: Table, x: string, y: string, v: string, fixed: Record
   return { xs, ys, values, categories, min: isFinite(min) ? min : 0, max: isFinite(max) ? max : 1 };
 }
 
+// Where `v` falls on a heatmap axis of sorted numeric values: a fractional cell index (0 at the
+// first cell's centre), linear between neighbouring values; null off the axis, or on an axis
+// with a value that is not a number (preset names).
+export function cellPosition(values: Cell[], v: number): number | null {
+  if (!isNum(v) || !values.length || !values.every(isNum)) return null;
+  const xs = values as number[];
+  if (xs.length === 1) return v === xs[0] ? 0 : null;
+  for (let i = 0; i + 1 < xs.length; ++i)
+    if (v >= xs[i] && v <= xs[i + 1]) return i + (v - xs[i]) / (xs[i + 1] - xs[i] || 1);
+  return null;
+}
+
+// Points drawn over a heatmap (a design search's evaluations and its answer), in axis values.
+export interface HeatMark {
+  x: number;
+  y: number;
+  kind: 'feasible' | 'infeasible' | 'answer';
+}
+export interface HeatOverlay {
+  label: string; // e.g. "search r01…: optimum and evaluations"
+  marks: HeatMark[];
+}
+
 // Viridis-like ramp, t in [0, 1].
 const RAMP = [
   [68, 1, 84],

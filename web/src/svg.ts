@@ -1,7 +1,8 @@
 // SVG export of a plot and of a heatmap: vector files for papers and slides, built from the same
 // data and the same axis ranges as the canvas (pure functions; the DOM only downloads the text).
 import { fmt } from './dom';
-import type { Aligned, Heat } from './shape';
+import type { Aligned, Heat, HeatOverlay } from './shape';
+import { cellPosition } from './shape';
 import { logTicks, niceTicks, tickCount, tickLabels } from './axis';
 
 export interface SvgSeries {
@@ -26,6 +27,15 @@ export interface SvgPlot {
   xLog?: boolean;
   yLog?: boolean;
   equal?: boolean; // one unit as long on both axes (a boom's shape)
+  regions?: Region[]; // shaded rectangles under the data (a feasible region)
+}
+// A shaded rectangle in data coordinates.
+export interface Region {
+  x0: number;
+  x1: number;
+  y0: number;
+  y1: number;
+  color: string;
 }
 
 export function escapeXml(s: string): string {
@@ -99,12 +109,74 @@ export function overlaps(a: Box, b: Box, pad = 1): boolean {
   return a.x < b.x + b.w + pad && b.x < a.x + a.w + pad && a.y < b.y + b.h + pad && b.y < a.y + a.h + pad;
 }
 const inside = (a: Box, b: Box) => a.x >= b.x && a.y >= b.y && a.x + a.w <= b.x + b.w && a.y + a.h <= b.y + b.h;
-// The first candidate box inside `bounds` that overlaps nothing already taken (and takes it),
-// or null when none fits.
-export function placeLabel(taken: Box[], candidates: Box[], bounds: Box): Box | null {
-  const ok = candidates.find((c) => inside(c, bounds) && !taken.some((t) => overlaps(c, t)));
+
+// A drawn curve in pixels, [x0, y0, x1, y1, ...]: what a label must not sit on.
+export type Polyline = number[];
+// Whether the segment (x0, y0)–(x1, y1) passes through box `b` (Liang–Barsky clipping).
+export function segmentHitsBox(x0: number, y0: number, x1: number, y1: number, b: Box): boolean {
+  const dx = x1 - x0,
+    dy = y1 - y0;
+  let t0 = 0,
+    t1 = 1;
+  const edges: [number, number][] = [
+    [-dx, x0 - b.x],
+    [dx, b.x + b.w - x0],
+    [-dy, y0 - b.y],
+    [dy, b.y + b.h - y0],
+  ];
+  for (const [pp, q] of edges) {
+    if (pp === 0) {
+      if (q < 0) return false;
+      continue;
+    }
+    const t = q / pp;
+    if (pp < 0) t0 = Math.max(t0, t);
+    else t1 = Math.min(t1, t);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+export function hitsCurve(b: Box, curves: Polyline[]): boolean {
+  for (const c of curves)
+    for (let i = 0; i + 3 < c.length; i += 2) {
+      const [x0, y0, x1, y1] = [c[i], c[i + 1], c[i + 2], c[i + 3]];
+      if (Math.max(x0, x1) < b.x || Math.min(x0, x1) > b.x + b.w) continue;
+      if (Math.max(y0, y1) < b.y || Math.min(y0, y1) > b.y + b.h) continue;
+      if (segmentHitsBox(x0, y0, x1, y1, b)) return true;
+    }
+  return false;
+}
+// The first candidate box inside `bounds` that overlaps nothing already taken and no curve (and
+// takes it), or null when none fits.
+export function placeLabel(taken: Box[], candidates: Box[], bounds: Box, curves: Polyline[] = []): Box | null {
+  const ok = candidates.find((c) => inside(c, bounds) && !taken.some((t) => overlaps(c, t)) && !hitsCurve(c, curves));
   if (ok) taken.push(ok);
   return ok ?? null;
+}
+
+// Where a reference line's label may go, best first: the left end, the right end, the middle,
+// then every tenth of the width, above the line and then below it. `y` is the line's row.
+export function hlineCandidates(left: number, width: number, y: number, w: number, gap = 4): [number, number][] {
+  const xs = [left + 6, left + width - w - 6, left + (width - w) / 2];
+  for (let k = 1; k < 10; ++k) xs.push(left + 6 + (k * (width - w - 12)) / 10);
+  return [
+    ...xs.map((x): [number, number] => [x, y - gap]),
+    ...xs.map((x): [number, number] => [x, y + 15 * (gap / 4)]),
+  ];
+}
+// Where a marker's label may go, best first: beside the dot, then further out above and below
+// (a label moved away from its dot gets a leader line). `d` is the px unit (devicePixelRatio).
+export function markerCandidates(x: number, y: number, w: number, d = 1): [number, number][] {
+  const out: [number, number][] = [];
+  for (const dy of [18, -8, 34, -24, 50, -40, 70, -60, 95, -85, 125, -115])
+    for (const dx of [8, -8 - w / d, 40, -40 - w / d]) out.push([x + dx * d, y + dy * d]);
+  return out;
+}
+// A leader from the dot at (x, y) to the nearest point of the label's box, when the box is not beside it.
+export function leader(x: number, y: number, b: Box, near: number): [number, number, number, number] | null {
+  const cx = Math.min(Math.max(x, b.x), b.x + b.w),
+    cy = Math.min(Math.max(y, b.y), b.y + b.h);
+  return Math.hypot(cx - x, cy - y) > near ? [x, y, cx, cy] : null;
 }
 
 // Width of `text` at `size` px: measured where a canvas exists (the browser, whose sans-serif
@@ -188,6 +260,16 @@ export function plotSvg(p: SvgPlot, measure: Measure = estimate): string {
     `<clipPath id="area"><rect x="${left}" y="${top}" width="${pw}" height="${ph}"/></clipPath><g clip-path="url(#area)">`,
   );
   const visible = (x: number, y: number) => Number.isFinite(sx(x)) && Number.isFinite(sy(y));
+  for (const r of p.regions ?? []) {
+    const [a, b] = [sx(r.x0), sx(r.x1)].sort((u, v) => u - v),
+      [c, d] = [sy(r.y0), sy(r.y1)].sort((u, v) => u - v);
+    if ([a, b, c, d].every(Number.isFinite))
+      body.push(
+        `<rect class="region" x="${num(a)}" y="${num(c)}" width="${num(b - a)}" height="${num(d - c)}" fill="${escapeXml(r.color)}"/>`,
+      );
+  }
+  // The curves as drawn, in px: labels are placed off them.
+  const curves: Polyline[] = [];
   p.series.forEach((s, i) => {
     const samples = decimate(p.data[0], p.data[i + 1] ?? [], x0, x1, pw).map(([x, y]): [number, number | null] => [
       x,
@@ -195,24 +277,33 @@ export function plotSvg(p: SvgPlot, measure: Measure = estimate): string {
     ]);
     if (s.width === 0) {
       // a points-only series (the disks along a backbone, measured set points)
-      const dots = samples
-        .filter(([, y]) => y !== null)
-        .map(([x, y]) => `<circle cx="${num(sx(x))}" cy="${num(sy(y as number))}" r="${s.size ?? 3.5}"/>`);
+      const shown = samples.filter(([, y]) => y !== null);
+      const rad = s.size ?? 3.5;
+      for (const [x, y] of shown) {
+        const [cx, cy] = [sx(x), sy(y as number)];
+        curves.push([cx - rad, cy - rad, cx + rad, cy + rad, cx - rad, cy + rad, cx + rad, cy - rad]);
+      }
+      const dots = shown.map(([x, y]) => `<circle cx="${num(sx(x))}" cy="${num(sy(y as number))}" r="${rad}"/>`);
       body.push(
         `<g class="series" data-label="${escapeXml(s.label)}" fill="${escapeXml(s.color)}">${dots.join('')}</g>`,
       );
       return;
     }
     let d = '',
-      pen = false;
+      pen = false,
+      line: Polyline = [];
     for (const [x, y] of samples) {
       if (y === null) {
         pen = false;
+        if (line.length) curves.push(line);
+        line = [];
         continue;
       }
       d += `${pen ? 'L' : 'M'}${num(sx(x))} ${num(sy(y))}`;
+      line.push(sx(x), sy(y));
       pen = true;
     }
+    if (line.length) curves.push(line);
     const dash = s.dash?.length ? ` stroke-dasharray="${s.dash.join(' ')}"` : '';
     body.push(
       `<path class="series" data-label="${escapeXml(s.label)}" d="${d}" fill="none" stroke="${escapeXml(s.color)}" stroke-width="${s.width ?? 1.5}"${dash}/>`,
@@ -231,28 +322,31 @@ export function plotSvg(p: SvgPlot, measure: Measure = estimate): string {
     taken.push({ x: sx(m.x) - 5, y: sy(m.y) - 5, w: 10, h: 10 });
   }
   const labelled: string[] = [];
-  const placeText = (text: string, color: string, cands: [number, number][]) => {
+  const placeText = (text: string, color: string, cands: [number, number][], dot?: [number, number]) => {
     const w = measure(text, 12);
     const box = placeLabel(
       taken,
       cands.map(([x, b]) => textBox(x, b, w, 12)),
       area,
+      curves,
     );
     if (!box) notes.push({ text, color });
-    else
+    else {
       labelled.push(
         `<text x="${num(box.x)}" y="${num(box.y + 12)}" fill="${escapeXml(color)}" font-size="12">${escapeXml(text)}</text>`,
       );
+      if (dot) {
+        const l = leader(dot[0], dot[1], box, 22);
+        if (l)
+          labelled.push(
+            `<line class="leader" x1="${num(l[0])}" y1="${num(l[1])}" x2="${num(l[2])}" y2="${num(l[3])}" stroke="${escapeXml(color)}" stroke-width="1"/>`,
+          );
+      }
+    }
   };
   for (const l of p.hlines ?? []) {
     if (!(l.value >= Math.min(y0, y1) && l.value <= Math.max(y0, y1))) continue;
-    const y = sy(l.value),
-      w = measure(l.label, 12);
-    const xs = [left + 6, left + pw - w - 6, left + pw / 2 - w / 2];
-    placeText(l.label, l.color, [
-      ...xs.map((x): [number, number] => [x, y - 4]),
-      ...xs.map((x): [number, number] => [x, y + 15]),
-    ]);
+    placeText(l.label, l.color, hlineCandidates(left, pw, sy(l.value), measure(l.label, 12)));
   }
   const dots: string[] = [];
   for (const m of p.markers ?? []) {
@@ -261,17 +355,7 @@ export function plotSvg(p: SvgPlot, measure: Measure = estimate): string {
       y = sy(m.y);
     dots.push(`<circle cx="${num(x)}" cy="${num(y)}" r="5" fill="${escapeXml(m.color)}"/>`);
     if (!m.label) continue;
-    const w = measure(m.label, 12);
-    placeText(m.label, m.color, [
-      [x + 8, y + 18],
-      [x - 8 - w, y + 18],
-      [x + 8, y - 8],
-      [x - 8 - w, y - 8],
-      [x + 8, y + 34],
-      [x - 8 - w, y + 34],
-      [x + 8, y - 24],
-      [x - 8 - w, y - 24],
-    ]);
+    placeText(m.label, m.color, markerCandidates(x, y, measure(m.label, 12)), [x, y]);
   }
   body.push(`<g class="hline">${lines.join('')}</g>`, `<g class="marker">${dots.join('')}</g>`, '</g>');
   body.push(`<g class="labels">${labelled.join('')}</g>`);
@@ -328,7 +412,14 @@ export function plotSvg(p: SvgPlot, measure: Measure = estimate): string {
 }
 
 // Cell size and margins of a heatmap, shared by the canvas (heatmap.ts) and the SVG export.
-export function heatmapLayout(heat: Heat, xLabel = '', yLabel = '', vLabel = '', measure: Measure = estimate) {
+export function heatmapLayout(
+  heat: Heat,
+  xLabel = '',
+  yLabel = '',
+  vLabel = '',
+  measure: Measure = estimate,
+  overlay: HeatOverlay | null = null,
+) {
   const cw = Math.max(24, Math.min(80, Math.floor(560 / Math.max(1, heat.xs.length))));
   // Rows tall enough for the rotated y label; a left margin for the widest y value.
   const ch = Math.max(
@@ -339,13 +430,55 @@ export function heatmapLayout(heat: Heat, xLabel = '', yLabel = '', vLabel = '',
   const left = Math.ceil(Math.max(110, 34 + Math.max(0, ...heat.ys.map((y) => measure(fmt(y), 11))))),
     top = 16,
     bottom = 56,
-    legendH = 28;
+    legendH = overlay ? 48 : 28;
   // Wide enough for the x label and the legend (the ramp and "max  value", or the categories).
   const legendW = heat.categories
     ? heat.categories.reduce((w, c) => w + 36 + measure(c, 11), 0)
     : 268 + measure(`${fmt(heat.max)}  ${vLabel}`, 11);
-  const W = Math.ceil(Math.max(left + cw * heat.xs.length + 20, left + legendW + 12, left + measure(xLabel, 12) + 20));
+  const W = Math.ceil(
+    Math.max(
+      left + cw * heat.xs.length + 20,
+      left + legendW + 12,
+      left + measure(xLabel, 12) + 20,
+      overlay ? left + 24 + measure(overlayLegend(overlay), 11) + 12 : 0,
+    ),
+  );
   return { cw, ch, left, top, bottom, legendH, W, H: top + ch * heat.ys.length + bottom + legendH };
+}
+
+// The overlay's legend line.
+export const overlayLegend = (o: HeatOverlay) => `${o.label}: ● feasible, ○ infeasible, large: the answer`;
+
+// The overlay's marks in heatmap px (cell centres at the axis values), those on the axes' range.
+export function overlayMarks(
+  heat: Heat,
+  overlay: HeatOverlay | null,
+  cw: number,
+  ch: number,
+  left: number,
+  top: number,
+): { x: number; y: number; kind: string }[] {
+  const out: { x: number; y: number; kind: string }[] = [];
+  for (const m of overlay?.marks ?? []) {
+    const fx = cellPosition(heat.xs, m.x),
+      fy = cellPosition(heat.ys, m.y);
+    if (fx === null || fy === null) continue;
+    out.push({ x: left + (fx + 0.5) * cw, y: top + (heat.ys.length - 1 - fy + 0.5) * ch, kind: m.kind });
+  }
+  // the answer last, on top
+  return [...out.filter((m) => m.kind !== 'answer'), ...out.filter((m) => m.kind === 'answer')];
+}
+// How a mark is drawn: radius, fill, stroke, stroke width.
+export function markStyle(kind: string): { r: number; fill: string; stroke: string; width: number } {
+  if (kind === 'answer') return { r: 7, fill: '#ffd33d', stroke: '#24292f', width: 2.5 };
+  if (kind === 'feasible') return { r: 3.5, fill: '#24292f', stroke: '#fff', width: 1 };
+  return { r: 3.5, fill: '#fff', stroke: '#24292f', width: 1.5 };
+}
+
+export interface HeatAxes {
+  xCategorical?: boolean; // an axis of names: its label carries no unit
+  yCategorical?: boolean;
+  overlay?: HeatOverlay | null;
 }
 
 export function heatmapSvg(
@@ -355,8 +488,11 @@ export function heatmapSvg(
   vLabel: string,
   color: (v: number) => string,
   measure: Measure = estimate,
+  axes: HeatAxes = {},
 ): string {
-  const { cw, ch, left, top, W, H } = heatmapLayout(heat, xLabel, yLabel, vLabel, measure);
+  const overlay = axes.overlay ?? null;
+  const { cw, ch, left, top, legendH, W, H } = heatmapLayout(heat, xLabel, yLabel, vLabel, measure, overlay);
+  const ly = H - legendH + 8;
   const parts = [
     `<svg xmlns="http://www.w3.org/2000/svg" width="${W}" height="${H}" viewBox="0 0 ${W} ${H}" font-family="sans-serif" font-size="11">`,
     `<title>${escapeXml(`${vLabel} over ${xLabel} and ${yLabel}`)}</title><rect width="${W}" height="${H}" fill="#fff"/>`,
@@ -381,27 +517,38 @@ export function heatmapSvg(
     ),
   );
   parts.push(
-    `<text class="x-label" x="${left + (cw * heat.xs.length) / 2}" y="${top + heat.ys.length * ch + 34}" text-anchor="middle" font-size="12">${escapeXml(xLabel)}</text>`,
+    `<text class="x-label" x="${left + (cw * heat.xs.length) / 2}" y="${top + heat.ys.length * ch + 34}" text-anchor="middle" font-size="12" data-categorical="${!!axes.xCategorical}">${escapeXml(xLabel)}</text>`,
   );
   parts.push(
-    `<text class="y-label" transform="translate(12 ${top + (heat.ys.length * ch) / 2}) rotate(-90)" text-anchor="middle" font-size="12">${escapeXml(yLabel)}</text>`,
+    `<text class="y-label" transform="translate(12 ${top + (heat.ys.length * ch) / 2}) rotate(-90)" text-anchor="middle" font-size="12" data-categorical="${!!axes.yCategorical}">${escapeXml(yLabel)}</text>`,
   );
   if (heat.categories) {
     let x = left;
     heat.categories.forEach((c, i) => {
       parts.push(
-        `<rect x="${x}" y="${H - 20}" width="14" height="14" fill="${escapeXml(color(i))}"/><text x="${x + 18}" y="${H - 9}">${escapeXml(c)}</text>`,
+        `<rect x="${x}" y="${ly}" width="14" height="14" fill="${escapeXml(color(i))}"/><text x="${x + 18}" y="${ly + 11}">${escapeXml(c)}</text>`,
       );
       x += 36 + textWidthEstimate(c);
     });
   } else {
-    parts.push(`<text x="${left + 54}" y="${H - 9}" text-anchor="end">${escapeXml(fmt(heat.min))}</text>`);
+    parts.push(`<text x="${left + 54}" y="${ly + 11}" text-anchor="end">${escapeXml(fmt(heat.min))}</text>`);
     for (let i = 0; i < 50; ++i) {
       parts.push(
-        `<rect x="${left + 60 + i * 4}" y="${H - 20}" width="4" height="14" fill="${escapeXml(color(heat.min + ((heat.max - heat.min) * i) / 49))}"/>`,
+        `<rect x="${left + 60 + i * 4}" y="${ly}" width="4" height="14" fill="${escapeXml(color(heat.min + ((heat.max - heat.min) * i) / 49))}"/>`,
       );
     }
-    parts.push(`<text x="${left + 268}" y="${H - 9}">${escapeXml(`${fmt(heat.max)}  ${vLabel}`)}</text>`);
+    parts.push(`<text x="${left + 268}" y="${ly + 11}">${escapeXml(`${fmt(heat.max)}  ${vLabel}`)}</text>`);
+  }
+  if (overlay) {
+    const marks = overlayMarks(heat, overlay, cw, ch, left, top).map((m) => {
+      const st = markStyle(m.kind);
+      return `<circle class="mark ${m.kind}" cx="${num(m.x)}" cy="${num(m.y)}" r="${st.r}" fill="${st.fill}" stroke="${st.stroke}" stroke-width="${st.width}"/>`;
+    });
+    const st = markStyle('answer');
+    parts.push(
+      `<g class="overlay">${marks.join('')}</g>`,
+      `<circle cx="${left + 7}" cy="${ly + 27}" r="${st.r - 2}" fill="${st.fill}" stroke="${st.stroke}" stroke-width="1.5"/><text x="${left + 24}" y="${ly + 31}">${escapeXml(overlayLegend(overlay))}</text>`,
+    );
   }
   parts.push('</svg>');
   return parts.join('\n');
