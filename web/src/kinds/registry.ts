@@ -12,6 +12,7 @@ import { nnFkView } from './nn_fk';
 import { assumedModesView } from './assumed_modes';
 import { prototypeCompareView } from './prototype_compare';
 import { polyFitView } from './poly_fit';
+import { designSearchView } from './design_search';
 
 // One curve of a run, for the compare overlay: [xLabel, yLabel] and the samples.
 export interface Curve {
@@ -19,6 +20,9 @@ export interface Curve {
   yLabel: string;
   x: (number | null)[];
   y: (number | null)[];
+  // The run's reference lines and marked points over the same axes (a requirement, a found value).
+  hlines?: { value: number; label: string }[];
+  markers?: { x: number; y: number; label: string }[];
 }
 
 export interface KindView<R> {
@@ -50,6 +54,7 @@ const VIEWS: { [K in KindName]?: KindView<ResultOf<K>> } = {
   assumed_modes: assumedModesView,
   prototype_compare: prototypeCompareView,
   poly_fit: polyFitView,
+  design_search: designSearchView,
 };
 
 const REGISTRY = new Map<string, KindView<unknown>>(

@@ -9,10 +9,13 @@ import { plot } from '../plot';
 import { heatmapView } from '../heatmap';
 import { virtualTable } from '../vtable';
 import type { Ctx } from '../main';
-import type { Sweep, SweepList } from '../types';
+import type { Job, JobList, JobResult, Sweep, SweepList } from '../types';
+import { searchOverlay, searchSpec, SearchResult } from '../kinds/design_search';
 
-// An axis name with its unit, [-] when it has none.
-const plotName = (name: string) => (unitOf(name) ? readableName(name) : `${readableName(name)} [-]`);
+// An axis name with its unit, [-] when it is a dimensionless number; an axis of names (presets,
+// requirement sets) has no unit at all.
+const plotName = (name: string, categorical = false) =>
+  unitOf(name) || categorical ? readableName(name) : `${readableName(name)} [-]`;
 
 export async function sweepsPage(_ctx: Ctx): Promise<HTMLElement> {
   const list = await api<SweepList>('/v1/sweeps?limit=100');
@@ -62,6 +65,17 @@ function selectField(
     ...options.map((o) => h('option', { value: o, selected: o === value, title: o }, readableName(o))),
   );
   return h('div', { class: 'field' }, h('label', { for: id }, label), sel);
+}
+
+// The design searches that can be drawn over the heatmap.
+function searchField(searches: Job[], chosen: Job | null, onchange: (v: string) => void): HTMLElement {
+  const sel = h(
+    'select',
+    { id: 'ds', onchange: (e: Event) => onchange((e.target as HTMLSelectElement).value) },
+    h('option', { value: '' }, 'none'),
+    ...searches.map((j) => h('option', { value: j.id, selected: j.id === chosen?.id }, j.name || j.id)),
+  );
+  return h('div', { class: 'field' }, h('label', { for: 'ds' }, 'overlay a design search'), sel);
 }
 
 export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
@@ -186,6 +200,21 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
       )!,
       hv = pick('hv', collected.includes('outcome') ? 'outcome' : collected[0])!;
     const { fixed, controls } = fixedFor([hx, hy], 'hf');
+    const categorical = (a: string) => !table.rows.every((r) => typeof r[col(a)] === 'number');
+    // Design searches that vary one of these axes can be drawn over the heatmap (?ds=ID).
+    const searches = (await api<JobList>('/v1/jobs?kind=design_search&state=succeeded&limit=50')).items.filter((j) =>
+      searchSpec(j.spec).variables.some((v) => v.paths.includes(hx) || v.paths.includes(hy)),
+    );
+    const ds = searches.find((j) => j.id === p.get('ds')) ?? null;
+    const overlay = ds
+      ? searchOverlay(
+          (await api<JobResult>(`/v1/jobs/${ds.id}/result`)) as SearchResult,
+          searchSpec(ds.spec),
+          hx,
+          hy,
+          `search ${ds.name || ds.id}`,
+        )
+      : null;
     out.append(
       h('h2', {}, 'Heatmap'),
       h(
@@ -201,8 +230,16 @@ export async function sweepPage(ctx: Ctx): Promise<HTMLElement> {
         ),
         selectField('hv', 'value', [...collected, 'state'], hv, (v) => set('hv', v)),
         ...controls,
+        ...(searches.length ? [searchField(searches, ds, (v) => set('ds', v))] : []),
       ),
-      heatmapView(heatmap(table, hx, hy, hv, fixed), plotName(hx), plotName(hy), readableName(hv), `${id}-heatmap`),
+      heatmapView(
+        heatmap(table, hx, hy, hv, fixed),
+        plotName(hx, categorical(hx)),
+        plotName(hy, categorical(hy)),
+        readableName(hv),
+        `${id}-heatmap`,
+        { xCategorical: categorical(hx), yCategorical: categorical(hy), overlay },
+      ),
     );
   }
   const csvMsg = h('span', { 'aria-live': 'polite' });
