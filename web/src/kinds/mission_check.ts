@@ -150,6 +150,17 @@ export const missionCheckView: KindView<MissionResult> = {
   views,
   curve: (r) => {
     const c = missionCases(r).find((m) => m.binding) ?? missionCases(r)[0];
-    return c ? { xLabel: 'tension [N] (binding case)', yLabel: 'torque [N·m]', x: c.tension, y: c.torque } : null;
+    if (!c) return null;
+    return {
+      xLabel: 'tension [N] (binding case)',
+      yLabel: 'torque [N·m]',
+      x: c.tension,
+      y: c.torque,
+      hlines: [{ value: c.requiredTorque, label: `margin ${r.margin} × requirement ${fmt(c.requiredTorque)} N·m` }],
+      markers:
+        c.requiredTension === null
+          ? []
+          : [{ x: c.requiredTension, y: c.requiredTorque, label: `found ${fmt(c.requiredTension)} N` }],
+    };
   },
 };

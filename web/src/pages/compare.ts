@@ -4,7 +4,7 @@ import { api } from '../api';
 import { align, buildRoute } from '../shape';
 import { kindView, Curve } from '../kinds/registry';
 import type { Comparison, Job, JobResult } from '../types';
-import { plot } from '../plot';
+import { plot, COLORS, LINE_RED } from '../plot';
 import type { Ctx } from '../main';
 
 export async function comparePage(ctx: Ctx): Promise<HTMLElement> {
@@ -41,14 +41,34 @@ export async function comparePage(ctx: Ctx): Promise<HTMLElement> {
   const have = curves.map((c, i) => [c, i] as const).filter((p): p is readonly [Curve, number] => p[0] !== null);
   if (have.length >= 2 && new Set(have.map(([c]) => c.xLabel + c.yLabel)).size === 1) {
     const { xLabel, yLabel } = have[0][0];
+    const name = (i: number) => jobs[i].name || jobs[i].id;
+    // Each run's reference lines and found points in its own colour, named by the run; a line
+    // two runs share (the same requirement) is drawn once, naming both.
+    const lines = new Map<string, { value: number; label: string; color: string; runs: string[] }>();
+    have.forEach(([c, i], k) =>
+      (c.hlines ?? []).forEach((l) => {
+        const key = `${l.value}|${l.label}`;
+        const seen = lines.get(key);
+        if (seen) seen.runs.push(name(i));
+        else lines.set(key, { ...l, color: COLORS[k % COLORS.length], runs: [name(i)] });
+      }),
+    );
     out.append(
       plot({
         title: `${have.length} runs overlaid`,
         xLabel,
         yLabel,
         file: `compare-${ids.length}`,
-        series: have.map(([, i]) => ({ label: jobs[i].name || jobs[i].id })),
+        series: have.map(([, i], k) => ({ label: name(i), color: COLORS[k % COLORS.length] })),
         data: align(have.map(([c]) => ({ x: c.x, y: c.y }))),
+        hlines: [...lines.values()].map((l) => ({
+          value: l.value,
+          color: l.runs.length > 1 ? LINE_RED : l.color,
+          label: `${l.label} (${l.runs.join(', ')})`,
+        })),
+        markers: have.flatMap(([c, i], k) =>
+          (c.markers ?? []).map((m) => ({ ...m, color: COLORS[k % COLORS.length], label: `${m.label} (${name(i)})` })),
+        ),
       }),
     );
   } else out.append(h('p', { class: 'muted' }, 'These runs have no common curve to overlay.'));
