@@ -4,7 +4,7 @@ import { h, fmt, errorBox } from '../dom';
 import { api, canWrite } from '../api';
 import { buildRoute, formatEta } from '../shape';
 import type { Ctx } from '../main';
-import type { Job, JobList, KindList } from '../types';
+import type { Job, JobList, KindList, Sweep } from '../types';
 
 const FILTERS: [string, string][] = [
   ['kind', 'Kind'],
@@ -128,9 +128,76 @@ export async function runsPage(ctx: Ctx): Promise<HTMLElement> {
       h('td', {}, cancel),
     );
   };
+  // A sweep's children are grouped under one row of their sweep, collapsed until opened (not when
+  // the list is already one sweep's); what is open stays open while the list is polled.
+  const open = new Set<string>();
+  const sweepNames = new Map<string, string>();
+  const grouped = async (items: Job[]): Promise<HTMLElement[]> => {
+    if (p.get('sweep')) return items.map(row);
+    const ids = [...new Set(items.map((j) => j.sweep_id).filter((s): s is string => !!s))];
+    await Promise.all(
+      ids
+        .filter((s) => !sweepNames.has(s))
+        .map(async (s) => sweepNames.set(s, (await api<Sweep>(`/v1/sweeps/${s}`).catch(() => null))?.name || s)),
+    );
+    const out: HTMLElement[] = [];
+    const done = new Set<string>();
+    for (const j of items) {
+      const sid = j.sweep_id;
+      if (!sid) {
+        out.push(row(j));
+        continue;
+      }
+      if (done.has(sid)) continue;
+      done.add(sid);
+      const children = items.filter((k) => k.sweep_id === sid);
+      const childRows = children.map((k) => {
+        const r = row(k);
+        r.classList.add('sweep-child');
+        r.hidden = !open.has(sid);
+        return r;
+      });
+      const counts = new Map<string, number>();
+      for (const k of children) counts.set(k.state, (counts.get(k.state) ?? 0) + 1);
+      const toggle = h(
+        'button',
+        {
+          type: 'button',
+          class: 'small',
+          'aria-expanded': open.has(sid) ? 'true' : 'false',
+          onclick: () => {
+            const now = !open.has(sid);
+            now ? open.add(sid) : open.delete(sid);
+            toggle.setAttribute('aria-expanded', String(now));
+            toggle.textContent = now ? '▾' : '▸';
+            childRows.forEach((r) => (r.hidden = !now));
+          },
+        },
+        open.has(sid) ? '▾' : '▸',
+      );
+      toggle.setAttribute('aria-label', `show the runs of sweep ${sweepNames.get(sid)}`);
+      out.push(
+        h(
+          'tr',
+          { class: 'sweep-group', 'data-sweep': sid },
+          h('td', {}, toggle),
+          h('td', {}, h('a', { href: buildRoute('sweep', sid) }, `sweep ${sweepNames.get(sid)}`)),
+          h('td', {}, children[0].kind),
+          h(
+            'td',
+            { colspan: 6 },
+            `${children.length} run(s) on this page: `,
+            ...[...counts].map(([k, n]) => h('span', { class: `state ${k}` }, `${k} ${n}`)),
+          ),
+        ),
+        ...childRows,
+      );
+    }
+    return out;
+  };
   const load = async (given?: JobList) => {
     const list = given ?? (await api<JobList>(`/v1/jobs?${q}`));
-    tbody.replaceChildren(...list.items.map(row));
+    tbody.replaceChildren(...(await grouped(list.items)));
     status.textContent = `${list.items.length} run(s) on this page`;
     pager.replaceChildren(
       p.get('cursor') ? h('button', { type: 'button', onclick: () => history.back() }, '← Previous') : '',
