@@ -149,11 +149,12 @@ json JobRunProperties() {
             {"description",
              "What the job is doing: queued, or the phase its kind last reported "
              "(nn_fk: data_set, validation_data_set, training; tension_sweep: "
-             "sweep); null if the kind reports none"}}},
+             "sweep), done once it succeeded (a failed or cancelled job keeps the "
+             "phase it ended in); null if the kind reports none"}}},
           {"live",
            {{"type", {"object", "null"}},
             {"description",
-             "The kind's live numbers for the phase, kept after the job ends "
+             "The kind's last live numbers, kept after the job ends "
              "(nn_fk training: epoch, epochs, training_loss and validation_loss, "
              "standardised half-MSE of Eq 3.17, dimensionless, and curve, the "
              "{columns, rows} training curve so far, at most 200 evenly spaced "

@@ -550,12 +550,25 @@ bool JobService::KeepForRetry(Ended& ended, const std::exception& error) {
     ended.finish.artifact.reset();
     ended.finish.numbers.reset();
     ended.finish.collected.reset();
+    ended.finish.live.reset();  // not "done": the heartbeat's last report stays
     ended.finish.error = p.ToJson().dump();
     return true;
   }
   std::fprintf(stderr, "cablessail: finish of job %s failed: %s\n", ended.finish.id.c_str(),
                error.what());
   return false;  // the lease expires and recovery requeues the job
+}
+
+// The live report a finished job keeps: the kind's last one (a heartbeat may have stored an older
+// one), its phase "done" once the job succeeded; none when the kind never reported or the job goes
+// back to the queue.
+std::optional<std::string> JobService::FinalLive(Running& running, JobState state) {
+  std::lock_guard lock(running.live_mutex);
+  if (running.live.empty() || state == JobState::kQueued) return std::nullopt;
+  if (state != JobState::kSucceeded) return running.live;
+  json doc = json::parse(running.live);
+  doc["phase"] = "done";
+  return doc.dump();
 }
 
 JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr<Running>& running,
@@ -628,6 +641,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr
       fail(outcome.error);
     }
   }
+  ended.finish.live = FinalLive(*running, ended.finish.state);
   ended.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return ended;
 }

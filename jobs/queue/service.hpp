@@ -155,6 +155,8 @@ class JobService {
     double seconds = 0.0;
     bool retrying = false;  // its write failed for want of space and is being retried
   };
+  // The live report stored with a job's end (phase "done" once succeeded).
+  static std::optional<std::string> FinalLive(Running& running, JobState state);
   // while_running(seconds since start) is called at each progress report.
   Ended RunJob(const JobRecord& job, const std::shared_ptr<Running>& running,
                const std::function<void(double)>& while_running = nullptr);

@@ -176,6 +176,10 @@ std::vector<std::string> HeartbeatIn(Connection& db, const std::string& owner,
 bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) {
   if (f.state == JobState::kQueued) return RequeueIn(db, f.id, owner);
   if (!EndRunningJob(db, f.id, owner, f.state, f.error)) return false;
+  if (f.live) {
+    auto s = db.Prepare("UPDATE jobs SET live = ?1 WHERE id = ?2");
+    s.Bind(1, *f.live).Bind(2, f.id).Run();
+  }
   if (f.artifact) {
     auto s = db.Prepare(
         "INSERT INTO results (job_seq, result, artifact, artifact_bytes, artifact_sha256) "

@@ -166,7 +166,7 @@ int IngestSlurmResults(Store& store, const std::vector<SlurmIngest>& results) {
       const bool succeeded = r.result.state == JobState::kSucceeded;  // as the result file says
       Store::Finish& f = finishes.emplace_back(
           Store::Finish{r.id, succeeded ? JobState::kSucceeded : JobState::kFailed, std::nullopt,
-                        std::nullopt, r.collected, r.numbers, std::nullopt});
+                        std::nullopt, r.collected, r.numbers, std::nullopt, std::nullopt});
       (succeeded ? f.result : f.error) = r.result.payload;
       store.StageResult(f);  // outside the writer: a large result goes to its artifact file
     }

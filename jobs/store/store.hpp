@@ -295,6 +295,9 @@ class Store {
     std::optional<ResultNumbers> numbers;
     // Set by StageResult: the artifact file that holds the result (`result` is then empty).
     std::optional<ArtifactRef> artifact;
+    // The job's last live report, final (phase "done" once succeeded): stored with the end, since
+    // a heartbeat may not have carried the kind's latest report before a short job finished.
+    std::optional<std::string> live;
   };
   struct FinishOutcome {
     bool finished = false;  // false: the lease was lost, someone else owns the job now

@@ -34,18 +34,47 @@ class SlowKind final : public JobKind {
   }
 };
 
+// Reports phase "step" with its number at each of `steps` steps, then finishes (or waits to be
+// cancelled after the last when `hold` is set): a kind whose phases change faster than a heartbeat.
+class PhasedKind final : public JobKind {
+ public:
+  PhasedKind()
+      : JobKind("phased", "test kind", 60.0, json::parse(R"({
+          "type": "object", "additionalProperties": false, "required": ["steps"],
+          "properties": {"steps": {"type": "integer", "minimum": 1},
+                         "hold": {"type": "boolean", "default": false}}})"),
+                json::parse(R"({"type": "object"})")) {}
+
+ protected:
+  void DoNormalize(json&, engine::FieldErrors&) const override {}
+  json DoRun(const json& spec, const RunContext& context) const override {
+    const int steps = spec["steps"];
+    for (int i = 1; i <= steps; ++i) {
+      context.report("step", {{"step", i}});
+      if (!context.progress(static_cast<double>(i) / steps)) throw engine::Cancelled{};
+    }
+    while (spec["hold"].get<bool>()) {
+      std::this_thread::sleep_for(5ms);
+      if (!context.progress(1.0)) throw engine::Cancelled{};
+    }
+    return {{"steps", steps}, {"summary", "stepped"}};
+  }
+};
+
 class ServiceTest : public ::testing::Test {
  protected:
   ServiceTest() {
     kinds.Add(std::make_unique<SlowKind>("slow", 60.0));
     kinds.Add(std::make_unique<SlowKind>("slow_with_short_timeout", 0.5));
+    kinds.Add(std::make_unique<PhasedKind>());
   }
 
-  std::unique_ptr<JobService> MakeService(int workers = 2, double lease_s = 10) {
+  std::unique_ptr<JobService> MakeService(int workers = 2, double lease_s = 10,
+                                          double heartbeat_s = 0.05) {
     ServiceOptions options;
     options.workers = workers;
     options.lease_s = lease_s;
-    options.heartbeat_s = 0.05;
+    options.heartbeat_s = heartbeat_s;
     options.owner = "test-" + std::to_string(++services_made);
     return std::make_unique<JobService>(*store, kinds, options);
   }
@@ -85,6 +114,39 @@ TEST_F(ServiceTest, RunsJobsToSuccessWithProgress) {
   EXPECT_EQ(result["steps"], 3);
   EXPECT_EQ(result["spec_hash"], job.spec_hash);
   EXPECT_TRUE(result["wall_time_s"].get<double>() >= 0.03);
+}
+
+// A job that ends before a heartbeat carried its last report: the stored phase is final ("done")
+// with the kind's last numbers, not an earlier phase (a succeeded nn_fk showed "data_set").
+TEST_F(ServiceTest, ASucceededJobsPhaseIsDoneWithTheLastReportedNumbers) {
+  auto service = MakeService(1, 10, 5.0);  // no heartbeat while the job runs
+  service->Start();
+  auto out = service->Submit({{"kind", "phased"}, {"spec", {{"steps", 3}}}}, std::nullopt,
+                             Principal::Local());
+  const auto id = std::get<SubmitResult>(out).job.id;
+  const auto job = WaitFor(*service, id, JobState::kSucceeded);
+  ASSERT_EQ(job.state, JobState::kSucceeded);
+  ASSERT_TRUE(job.live);
+  const auto live = json::parse(*job.live);
+  EXPECT_EQ(live["phase"], "done");
+  EXPECT_EQ(live["step"], 3);
+}
+
+// A cancelled job keeps the phase it ended in, with that phase's last numbers.
+TEST_F(ServiceTest, ACancelledJobKeepsThePhaseItEndedIn) {
+  auto service = MakeService(1, 10, 5.0);
+  service->Start();
+  auto out = service->Submit({{"kind", "phased"}, {"spec", {{"steps", 2}, {"hold", true}}}},
+                             std::nullopt, Principal::Local());
+  const auto id = std::get<SubmitResult>(out).job.id;
+  ASSERT_EQ(WaitFor(*service, id, JobState::kRunning).state, JobState::kRunning);
+  EXPECT_EQ(service->Cancel(id, Principal::Local()), CancelOutcome::kRequested);
+  const auto job = WaitFor(*service, id, JobState::kCancelled);
+  ASSERT_EQ(job.state, JobState::kCancelled);
+  ASSERT_TRUE(job.live);
+  const auto live = json::parse(*job.live);
+  EXPECT_EQ(live["phase"], "step");
+  EXPECT_EQ(live["step"], 2);
 }
 
 TEST_F(ServiceTest, CancelsARunningJobWithinASecond) {
