@@ -266,10 +266,17 @@ void AddKindAndHealthSchemas(json& s) {
                                  {"description", "JSON Schema (2020-12) of the kind's spec"}};
   detail_props["result_schema"] = {{"type", "object"},
                                    {"description", "JSON Schema (2020-12) of its result"}};
+  detail_props["spec_order"] = {
+      {"type", "array"},
+      {"items", {{"type", "string"}}},
+      {"description",
+       "The spec's top-level properties in the order the schema file writes them (what a form "
+       "lists them by; spec_schema's properties are an unordered object)"}};
   s["Kind"] = {
       {"type", "object"},
       {"additionalProperties", false},
-      {"required", {"name", "summary", "default_timeout_s", "spec_schema", "result_schema"}},
+      {"required",
+       {"name", "summary", "default_timeout_s", "spec_schema", "spec_order", "result_schema"}},
       {"properties", detail_props}};
   s["Presets"] = {
       {"type", "object"},

@@ -219,6 +219,9 @@ TEST_F(ApiTest, DiscoveryEndpoints) {
   const auto kind = Body(c.Get("/v1/kinds/boom_statics"));
   EXPECT_EQ(kind["spec_schema"]["properties"]["boom"]["$ref"], "#/$defs/common.boom");
   EXPECT_TRUE(kind["spec_schema"]["$defs"].contains("common.boom"));
+  // The properties in the order the schema file writes them (a parsed object's are sorted).
+  EXPECT_EQ(kind["spec_order"], json({"boom", "model", "tendons", "gravity_m_s2", "tip_force_n",
+                                      "tip_moment_nm", "options"}));
   const auto presets = Body(c.Get("/v1/presets"));
   ASSERT_TRUE(presets["categories"].contains("boom"));
   EXPECT_EQ(presets["categories"]["boom"][0]["name"], "solar_cruiser");

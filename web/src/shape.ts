@@ -270,9 +270,16 @@ function resolve(schema: JsonSchema | undefined, root: JsonSchema | undefined): 
   }
   return s ?? {};
 }
-export function schemaFields(schema: JsonSchema | null | undefined): Field[] {
+// In `order` (the kind's spec_order: the schema file's order, which a parsed JSON object loses),
+// then any other properties in their own order; required fields first.
+export function schemaFields(schema: JsonSchema | null | undefined, spec_order: string[] = []): Field[] {
   const required = new Set<string>(schema?.required ?? []);
-  return Object.entries(schema?.properties ?? {}).map(([name, raw]) => {
+  const props = schema?.properties ?? {};
+  const order = spec_order.filter((n) => n in props);
+  const names = [...order, ...Object.keys(props).filter((n) => !order.includes(n))];
+  names.sort((a, b) => Number(required.has(b)) - Number(required.has(a)));
+  return names.map((name) => {
+    const raw = props[name];
     const p = resolve(raw, schema ?? undefined);
     const types: string[] = Array.isArray(p.type) ? p.type : p.type ? [p.type] : [];
     let kind: FieldKind = 'json';

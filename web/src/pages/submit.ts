@@ -91,7 +91,7 @@ export async function submitPage(ctx: Ctx): Promise<HTMLElement> {
   const kind = request?.kind ?? (KINDS.includes(ctx.params.get('kind') ?? '') ? ctx.params.get('kind')! : KINDS[0]);
   const [desc, presetList] = await Promise.all([api<Kind>(`/v1/kinds/${kind}`), api<Presets>('/v1/presets')]);
   const presets: Record<string, Preset[]> = presetList?.categories ?? {};
-  const fields = schemaFields(desc.spec_schema);
+  const fields = schemaFields(desc.spec_schema, desc.spec_order);
   const start: Record<string, unknown> = request?.spec ?? STARTERS[kind] ?? {};
   const kindSel = h(
     'select',
@@ -131,8 +131,8 @@ export async function submitPage(ctx: Ctx): Promise<HTMLElement> {
       h(
         'div',
         { class: 'field', 'data-field': f.name },
-        h('label', { for: `s-${f.name}` }, f.name, f.unit ? ` [${f.unit}]` : '', f.required ? ' *' : ''),
-        el,
+        h('label', { for: `s-${f.name}` }, f.name, f.required ? ' *' : ''),
+        h('span', { class: 'with-unit' }, el, f.unit ? h('span', { class: 'unit' }, f.unit) : null),
         presetPicker(f, presets[f.name], el),
         h('small', { id: helpId }, [f.description, bounds].filter(Boolean).join(' · ')),
         messages[f.name],

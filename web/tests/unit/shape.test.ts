@@ -405,3 +405,14 @@ describe('presetText', () => {
     expect(presetText(fields.film, preset)).toBe('{"length_m":1}');
   });
 });
+
+describe('schemaFields order', () => {
+  it("keeps the kind's spec_order, required fields first", () => {
+    const schema = {
+      required: ['c'],
+      properties: { a: { type: 'number' }, b: { type: 'number' }, c: { type: 'number' }, d: { type: 'number' } },
+    };
+    expect(schemaFields(schema, ['b', 'c', 'a']).map((x) => x.name)).toEqual(['c', 'b', 'a', 'd']);
+    expect(schemaFields(schema).map((x) => x.name)).toEqual(['c', 'a', 'b', 'd']);
+  });
+});
