@@ -16,8 +16,8 @@ export function niceTicks(min: number, max: number, count = 6): number[] {
   return out;
 }
 
-// Ticks of a log10 axis: the decades inside [min, max] (min > 0); with fewer than two decades,
-// 1, 2 and 5 × 10^k; with many, every 2nd or 5th decade.
+// Ticks of a log10 axis: the decades inside [min, max] (min > 0); with fewer than three decades
+// (two ticks say little), 1, 2 and 5 × 10^k; with many, every 2nd or 5th decade.
 export function logTicks(min: number, max: number): number[] {
   if (!(min > 0) || !(max > min) || !Number.isFinite(max)) return [];
   const k0 = Math.ceil(Math.log10(min) - 1e-9),
@@ -25,7 +25,7 @@ export function logTicks(min: number, max: number): number[] {
   const decades: number[] = [];
   const every = k1 - k0 > 16 ? 5 : k1 - k0 > 8 ? 2 : 1;
   for (let k = k0; k <= k1; ++k) if (k % every === 0) decades.push(Number((10 ** k).toPrecision(12)));
-  if (decades.length >= 2) return decades;
+  if (decades.length >= 3) return decades;
   const out: number[] = [];
   for (let k = k0 - 1; k <= k1; ++k)
     for (const m of [1, 2, 5]) {

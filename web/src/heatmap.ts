@@ -52,6 +52,8 @@ export function heatmapView(
   ctx.rotate(-Math.PI / 2);
   ctx.fillText(yLabel, 0, 0);
   ctx.restore();
+  // The legend at 11 px, as the layout measured it (and as the SVG writes it).
+  ctx.font = '11px sans-serif';
   ctx.textAlign = 'left';
   const ly = H - legendH + 8;
   if (heat.categories) {
@@ -92,6 +94,8 @@ export function heatmapView(
     ctx.fillStyle = '#24292f';
     ctx.textAlign = 'left';
     ctx.fillText(overlayLegend(overlay), left + 24, ly + 31);
+    // where the legend ends, for the browser tests (the canvas must hold it)
+    canvas.dataset.legendRight = String(Math.ceil(left + 24 + ctx.measureText(overlayLegend(overlay)).width));
   }
   const rows: Cell[][] = [];
   heat.ys.forEach((y, yi) =>

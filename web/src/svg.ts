@@ -36,6 +36,7 @@ export interface Region {
   y0: number;
   y1: number;
   color: string;
+  kind?: string; // what it shades (feasible, infeasible): the SVG rect's class
 }
 
 export function escapeXml(s: string): string {
@@ -265,7 +266,7 @@ export function plotSvg(p: SvgPlot, measure: Measure = estimate): string {
       [c, d] = [sy(r.y0), sy(r.y1)].sort((u, v) => u - v);
     if ([a, b, c, d].every(Number.isFinite))
       body.push(
-        `<rect class="region" x="${num(a)}" y="${num(c)}" width="${num(b - a)}" height="${num(d - c)}" fill="${escapeXml(r.color)}"/>`,
+        `<rect class="region${r.kind ? ` ${escapeXml(r.kind)}` : ''}" x="${num(a)}" y="${num(c)}" width="${num(b - a)}" height="${num(d - c)}" fill="${escapeXml(r.color)}"/>`,
       );
   }
   // The curves as drawn, in px: labels are placed off them.

@@ -16,7 +16,8 @@ export type SearchResult = ResultOf<'design_search'>;
 
 const FEASIBLE = '#1a7f37',
   INFEASIBLE = '#cf222e',
-  REGION = 'rgba(26, 127, 55, 0.13)';
+  REGION = 'rgba(26, 127, 55, 0.16)',
+  REGION_INFEASIBLE = 'rgba(207, 34, 46, 0.1)';
 
 // What the page reads of the spec (the job's normalised spec), defensively: a stored job's spec
 // is the server's, but the dashboard types it as an open object.
@@ -134,45 +135,52 @@ export function tracePlots(r: SearchResult, spec: SearchSpec): TracePlot[] {
 }
 
 // The feasible region of a two-variable search, estimated on a grid over the variables' bounds:
-// a cell is shaded when its nearest evaluation (in coordinates scaled to the bounds) is feasible.
-// Cells of a row that are shaded side by side are one rectangle.
+// each cell takes the class of its nearest evaluation (in coordinates scaled to the bounds),
+// feasible or infeasible, when that evaluation is within `reach` of it; a cell no evaluation is
+// near is left blank (unknown) rather than guessed. Cells of a row side by side with the same
+// class are one rectangle.
 export function feasibleRegions(
   points: { x: number; y: number; feasible: boolean }[],
   xr: [number, number],
   yr: [number, number],
   n = 40,
+  reach = 0.12,
 ): Region[] {
   const out: Region[] = [];
   if (!points.length || !(xr[1] > xr[0]) || !(yr[1] > yr[0])) return out;
   const dx = (xr[1] - xr[0]) / n,
     dy = (yr[1] - yr[0]) / n;
-  for (let j = 0; j < n; ++j) {
-    let start = -1;
-    for (let i = 0; i <= n; ++i) {
-      let ok = false;
-      if (i < n) {
-        const cx = (i + 0.5) / n,
-          cy = (j + 0.5) / n;
-        let best = Infinity;
-        for (const p of points) {
-          const d = ((p.x - xr[0]) / (xr[1] - xr[0]) - cx) ** 2 + ((p.y - yr[0]) / (yr[1] - yr[0]) - cy) ** 2;
-          if (d < best) {
-            best = d;
-            ok = p.feasible;
-          }
-        }
+  const classOf = (i: number, j: number): 'feasible' | 'infeasible' | null => {
+    const cx = (i + 0.5) / n,
+      cy = (j + 0.5) / n;
+    let best = Infinity,
+      ok = false;
+    for (const p of points) {
+      const d = ((p.x - xr[0]) / (xr[1] - xr[0]) - cx) ** 2 + ((p.y - yr[0]) / (yr[1] - yr[0]) - cy) ** 2;
+      if (d < best) {
+        best = d;
+        ok = p.feasible;
       }
-      if (ok && start < 0) start = i;
-      if (!ok && start >= 0) {
+    }
+    return Math.sqrt(best) > reach ? null : ok ? 'feasible' : 'infeasible';
+  };
+  for (let j = 0; j < n; ++j) {
+    let start = 0;
+    let run = classOf(0, j);
+    for (let i = 1; i <= n; ++i) {
+      const c = i < n ? classOf(i, j) : null;
+      if (i < n && c === run) continue;
+      if (run)
         out.push({
           x0: xr[0] + start * dx,
           x1: xr[0] + i * dx,
           y0: yr[0] + j * dy,
           y1: yr[0] + (j + 1) * dy,
-          color: REGION,
+          color: run === 'feasible' ? REGION : REGION_INFEASIBLE,
+          kind: run,
         });
-        start = -1;
-      }
+      start = i;
+      run = c;
     }
   }
   return out;
@@ -378,7 +386,11 @@ function views(r: SearchResult, id: string, job: Job | null): HTMLElement[] {
             ? [{ x: answer[vx.name], y: answer[vy.name], label: 'answer', color: '#24292f' }]
             : [],
       }),
-      h('p', { class: 'muted' }, 'Shaded: the feasible region, each cell by its nearest evaluation.'),
+      h(
+        'p',
+        { class: 'muted' },
+        'Shaded green: feasible, red: infeasible, each cell as its nearest evaluation; blank: no evaluation within 12 % of the ranges.',
+      ),
     );
   }
   return out;

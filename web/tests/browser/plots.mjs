@@ -84,9 +84,62 @@ function svgProblems(text) {
       )
         out.push(`"${boxes[i].t}" overlaps "${boxes[j].t}"`);
     }
+  // Reference-line and marker labels sit on no curve: no segment of a series' path and no dot of
+  // a points-only series passes through a label's text box.
+  const segs = [];
+  for (const path of svg.querySelectorAll('path.series')) {
+    for (const sub of (path.getAttribute('d') ?? '').split('M').filter(Boolean)) {
+      const n = sub
+        .split(/[L\s]+/)
+        .filter(Boolean)
+        .map(Number);
+      for (let i = 0; i + 3 < n.length; i += 2) segs.push([n[i], n[i + 1], n[i + 2], n[i + 3]]);
+      if (n.length === 2) segs.push([n[0], n[1], n[0], n[1]]);
+    }
+  }
+  for (const c of svg.querySelectorAll('g.series circle')) {
+    const [cx, cy, r] = ['cx', 'cy', 'r'].map((k) => Number(c.getAttribute(k)));
+    segs.push([cx - r, cy, cx + r, cy], [cx, cy - r, cx, cy + r]);
+  }
+  const hits = (b, [x0, y0, x1, y1]) => {
+    let t0 = 0,
+      t1 = 1;
+    const dx = x1 - x0,
+      dy = y1 - y0;
+    for (const [p, q] of [
+      [-dx, x0 - b.left],
+      [dx, b.right - x0],
+      [-dy, y0 - b.top],
+      [dy, b.bottom - y0],
+    ]) {
+      if (p === 0) {
+        if (q < 0) return false;
+        continue;
+      }
+      const t = q / p;
+      if (p < 0) t0 = Math.max(t0, t);
+      else t1 = Math.min(t1, t);
+      if (t0 > t1) return false;
+    }
+    return true;
+  };
+  for (const t of svg.querySelectorAll('g.labels text')) {
+    const r = t.getBoundingClientRect();
+    const b = {
+      left: r.left - frame.left + 1,
+      right: r.right - frame.left - 1,
+      top: r.top - frame.top + 1,
+      bottom: r.bottom - frame.top - 1,
+    };
+    if (segs.some((sg) => hits(b, sg))) out.push(`label "${t.textContent}" sits on a curve`);
+  }
   for (const cls of ['x-label', 'y-label']) {
-    const t = svg.querySelector(`text.${cls}`)?.textContent ?? '';
-    if (!/\[[^\]]+\]/.test(t)) out.push(`${cls} "${t}" names no unit`);
+    const el = svg.querySelector(`text.${cls}`);
+    const t = el?.textContent ?? '';
+    // a categorical axis (preset names, requirement sets) has no unit, and says so
+    if (el?.getAttribute('data-categorical') === 'true') {
+      if (/\[-\]/.test(t)) out.push(`${cls} "${t}" is categorical but carries [-]`);
+    } else if (!/\[[^\]]+\]/.test(t)) out.push(`${cls} "${t}" names no unit`);
   }
   host.remove();
   return { problems: out, ticks, dataset: { ...d } };

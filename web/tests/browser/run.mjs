@@ -82,6 +82,53 @@ async function seed() {
   const bs = await api.post('/v1/jobs', example('boom_statics'));
   const pf = await api.post('/v1/jobs', example('poly_fit'));
   const ts = await api.post('/v1/jobs', example('tension_sweep'));
+  // Design searches (issue 23): a one-variable minimise, a two-variable search over the same
+  // axes as the sweep above, and FORM.
+  const searchBase = { control: 'attitude', roll_method: 'none', elements: 58, curve_points: 5 };
+  const ds1 = await api.post('/v1/jobs', { ...example('design_search'), name: 'smallest radius' });
+  const ds2 = await api.post('/v1/jobs', {
+    kind: 'design_search',
+    name: 'shortest boom',
+    spec: {
+      evaluate: [
+        {
+          name: 'sc',
+          kind: 'mission_check',
+          base: { spacecraft: { preset: 'solar_cruiser', boom: {} }, boom_length: 'given', ...searchBase },
+        },
+      ],
+      variables: [
+        { name: 'L', path: '/spacecraft/boom/length_m', min: 30, max: 60 },
+        { name: 'r', path: '/spacecraft/boom/cable_radius_m', min: 0.02, max: 0.04 },
+      ],
+      constraints: [
+        { result: '/outcome', equals: 'pass' },
+        // 20 N: the shortest boom is at the radius bound, with infeasible evaluations around it
+        { result: '/required_tension_n', max: 20 },
+      ],
+      goal: { minimize: 'L' },
+      tolerance: 1e-3,
+      max_evaluations: 80,
+    },
+  });
+  const ds3 = await api.post('/v1/jobs', {
+    kind: 'design_search',
+    name: 'radius reliability',
+    spec: {
+      evaluate: [
+        {
+          name: 'sc',
+          kind: 'mission_check',
+          base: { spacecraft: { preset: 'solar_cruiser', boom: {} }, max_tension_n: 200, ...searchBase },
+        },
+      ],
+      variables: [
+        { name: 'r', path: '/spacecraft/boom/cable_radius_m', distribution: 'normal', mean: 0.02, sd: 0.002 },
+      ],
+      constraints: [{ result: '/required_tension_n', max: 95 }],
+      goal: { reliability: 'form' },
+    },
+  });
   // A sweep whose last axis is not numeric (requirement sets): the line plot's x must be the margin.
   const s2 = await api.post('/v1/sweeps', {
     kind: 'mission_check',
@@ -93,7 +140,7 @@ async function seed() {
     ],
     collect: { outcome: '/outcome', tension_n: '/required_tension_n' },
   });
-  for (const j of [a, b, m, fk, nn, am, pc, bs, pf, ts])
+  for (const j of [a, b, m, fk, nn, am, pc, bs, pf, ts, ds1, ds2, ds3])
     assert.equal((await api.wait(`/v1/jobs/${j.id}`)).state, 'succeeded', j.id);
   await api.wait(`/v1/sweeps/${s.id}`);
   await api.wait(`/v1/sweeps/${s2.id}`);
@@ -110,6 +157,9 @@ async function seed() {
     bs: bs.id,
     pf: pf.id,
     ts: ts.id,
+    ds1: ds1.id,
+    ds2: ds2.id,
+    ds3: ds3.id,
   };
 }
 
@@ -166,8 +216,9 @@ const clean = (s) => {
 await test('runs list loads and filters (kind, tag, name), state in the URL', async (ctx) => {
   const s = await signedIn(ctx, server.base, server.writer);
   const { page } = s;
-  await page.waitForSelector('tr[data-id]');
-  assert.ok((await page.$$('tr[data-id]')).length >= 4);
+  // the newest runs are a sweep's children, grouped under their sweep and hidden
+  await page.waitForSelector('tr[data-id]:not([hidden])');
+  assert.ok((await page.$$('tr[data-id]:not([hidden])')).length >= 4);
   await page.selectOption('#f-kind', 'motor_run');
   await page.click('form.filters button[type=submit]');
   await page.waitForFunction(
@@ -185,7 +236,19 @@ await test('runs list loads and filters (kind, tag, name), state in the URL', as
   await page.waitForFunction(
     () => location.hash.includes('cursor=') && document.querySelectorAll('tr[data-id]').length === 5,
   );
+  // The runs list groups a sweep's children under it, collapsed until opened.
+  await page.goto(`${server.base}/#/runs?limit=100`);
+  const group = `tr.sweep-group[data-sweep="${ids.s}"]`;
+  await page.waitForSelector(group);
+  const children = `tr.sweep-child[data-id]`;
+  assert.ok((await page.$$(children)).length >= 12);
+  assert.ok(await page.$$eval(children, (rows) => rows.every((r) => r.hidden)), 'collapsed by default');
+  await page.click(`${group} button[aria-expanded="false"]`);
+  const shown = await page.$$eval(`${children}:not([hidden])`, (rows) => rows.length);
+  assert.equal(shown, 12, "the sweep's 12 runs shown");
   await shot(page, 'runs');
+  // A finished job's phase is final: nn_fk reported data_set ... training, and ended done.
+  assert.equal((await api.get(`/v1/jobs/${ids.nn}`)).phase, 'done');
   clean(s);
 });
 
@@ -417,11 +480,91 @@ await test('sweep page: heatmap over two axes, line plot, virtualised sortable t
   clean(s);
 });
 
+// A design search's page: the answer table, what binds it, and the trace plots with units.
+async function searchPage(ctx, id, name) {
+  const s = await signedIn(ctx, server.base, server.writer, `#/run/${id}`);
+  const r = await api.get(`/v1/jobs/${id}/result`);
+  await s.page.waitForSelector('figure.plot');
+  const main = await s.page.textContent('main');
+  assert.match(main, new RegExp(`${r.goal} by ${r.method}`));
+  for (const b of r.binding ?? []) assert.ok(main.includes(b), `binding ${b} listed`);
+  const svgs = await checkPlots(s.page, name, shots);
+  return { s, r, svgs, main };
+}
+
+await test('design_search page: a minimise search, its optimum, binding constraint and trace', async (ctx) => {
+  const { s, r, svgs } = await searchPage(ctx, ids.ds1, 'design_search-minimise');
+  await drawn(s.page, 'Trace: r', 'evaluation [-]', 'r [m]', 100);
+  await drawn(s.page, 'Trace: sc/required_tension_n', 'evaluation [-]', 'sc/required_tension_n [N]', 100);
+  // The optimum's row: r and its value to the table's precision; the limit drawn and labelled.
+  const row = await s.page.textContent('main table.data tbody tr');
+  assert.ok(row.startsWith('r') && row.includes(String(Number(r.optimum.r.toPrecision(5)))), row);
+  assert.match(svgs['Trace: sc/required_tension_n'].text, /limit sc\/required_tension_n ≤ 90 N/);
+  assert.match(svgs['Trace: r'].text, />answer</);
+  assert.match(await s.page.textContent('main'), /Sensitivity at the answer/);
+  await shot(s.page, 'design_search-minimise');
+  clean(s);
+});
+
+await test('design_search page: two variables over the plane with the feasible region shaded', async (ctx) => {
+  const { s, r, svgs } = await searchPage(ctx, ids.ds2, 'design_search-plane');
+  assert.equal(r.trace.columns.slice(1, 3).join(), 'L,r');
+  await drawn(s.page, 'Evaluations over L and r', 'L [m]', 'r [m]', 100);
+  const plane = svgs['Evaluations over L and r'].text;
+  assert.ok((plane.match(/<rect class="region feasible"/g) ?? []).length > 0, 'feasible region shaded');
+  assert.ok((plane.match(/<rect class="region infeasible"/g) ?? []).length > 0, 'infeasible region shaded');
+  const dots = (plane.match(/<circle cx/g) ?? []).length;
+  assert.ok(dots >= r.evaluations, `every evaluation drawn (${dots} dots, ${r.evaluations} evaluations)`);
+  await shot(s.page, 'design_search-plane');
+  clean(s);
+});
+
+await test('design_search page: FORM reliability index, failure probability and importance', async (ctx) => {
+  const { s, r } = await searchPage(ctx, ids.ds3, 'design_search-form');
+  const tables = await s.page.$$eval('main table.data', (t) => t.map((x) => x.textContent));
+  const form = tables.find((t) => t.includes('probability of failure'));
+  assert.ok(form && form.includes(String(Number(r.beta.toPrecision(5)))), form);
+  assert.ok(form.includes(String(Number(r.probability_of_failure.toPrecision(5)))));
+  assert.ok(
+    tables.some((t) => t.includes('importance α²') && t.includes(String(Number(r.design_point.r.toPrecision(5))))),
+  );
+  await drawn(s.page, 'Trace: sc/required_tension_n', 'evaluation [-]', 'sc/required_tension_n [N]', 50);
+  await shot(s.page, 'design_search-form');
+  clean(s);
+});
+
+await test("sweep heatmap overlays a design search's evaluations and answer", async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/sweep/${ids.s}`);
+  const { page } = s;
+  await page.waitForSelector('#ds');
+  await page.selectOption('#ds', ids.ds2);
+  await page.waitForFunction(() => location.hash.includes('ds='));
+  await page.waitForSelector('figure.plot[data-cells][data-marks]:not([data-marks="0"])');
+  const r = await api.get(`/v1/jobs/${ids.ds2}/result`);
+  const marks = Number(await page.getAttribute('figure.plot[data-cells]', 'data-marks'));
+  assert.equal(marks, r.trace.rows.length + 1, 'every evaluation and the answer');
+  const [legendRight, width] = await page.$eval('canvas.heatmap', (c) => [Number(c.dataset.legendRight), c.width]);
+  assert.ok(legendRight <= width, `the overlay's legend fits the canvas (${legendRight} of ${width} px)`);
+  const [svg] = await Promise.all([
+    page.waitForEvent('download'),
+    page.click('figure.plot[data-cells] button:text("SVG")'),
+  ]);
+  const text = readFileSync(await svg.path(), 'utf8');
+  assert.equal((text.match(/class="mark answer"/g) ?? []).length, 1);
+  assert.match(text, /search shortest boom/);
+  await checkPlots(page, 'sweep-overlay', shots);
+  await shot(page, 'sweep-overlay');
+  clean(s);
+});
+
 await test('sweep page: a preset axis is not the default x; the line plot is drawn over the margin', async (ctx) => {
   const s = await signedIn(ctx, server.base, server.writer, `#/sweep/${ids.s2}`);
   const { page } = s;
   const fig = await drawn(page, 'tension [N] over margin', 'margin [-]', 'tension [N]');
   const svgs = await checkPlots(page, 'sweep-margin', shots);
+  // The heatmap's requirement-set axis is names: no unit, no [-].
+  const heat = svgs['outcome heatmap'].text;
+  assert.match(heat, /class="x-label"[^>]*data-categorical="true">requirements</);
   assert.ok(
     (svgs['tension [N] over margin'].text.match(/<path class="series"[^>]* d="M/g) ?? []).length >= 1,
     'a line drawn',
@@ -473,6 +616,10 @@ await test('submit form: 422 shown at the field, then a job that appears in the 
   const s = await signedIn(ctx, server.base, server.writer, '#/submit?kind=mission_check');
   const { page } = s;
   await page.waitForSelector('#s-margin');
+  // The schema's order (spacecraft first, as the schema file writes it), the unit beside its field.
+  const order = await page.$$eval('form.submit [data-field]', (f) => f.map((x) => x.dataset.field));
+  assert.deepEqual(order.slice(0, 3), ['spacecraft', 'boom_length', 'control']);
+  assert.equal(await page.textContent('[data-field="max_tension_n"] .unit'), 'N');
   await page.fill('#s-name', 'from the browser');
   await page.fill('#s-elements', '58');
   await page.fill('#s-margin', '-1');
@@ -498,6 +645,8 @@ await test('submit form offers the presets: choosing one fills the field, the jo
   const s = await signedIn(ctx, server.base, server.writer, '#/submit?kind=boom_statics');
   const { page } = s;
   await page.waitForSelector('#p-boom');
+  // required first
+  assert.equal(await page.getAttribute('form.submit [data-field]', 'data-field'), 'boom');
   const booms = (await api.get('/v1/presets')).categories.boom;
   const rod = booms.find((b) => b.name === 'tape_trac_1m');
   assert.ok(rod, 'preset tape_trac_1m listed');
@@ -527,7 +676,10 @@ await test('compare overlays two runs and lists the spec difference', async (ctx
   assert.ok(legend.includes('SC margin 2') && legend.includes('SC margin 1.5'), legend);
   assert.ok((await inkCount(page, 'figure.plot canvas')) > 2000);
   assert.match(await page.textContent('table.diff'), /\/spec\/margin/);
-  await checkPlots(page, 'compare', shots);
+  const cmp = Object.values(await checkPlots(page, 'compare', shots))[0].text;
+  for (const m of ['margin 2 × requirement', 'margin 1.5 × requirement', 'found'])
+    assert.ok(cmp.includes(m), `${m} drawn on the overlay`);
+  assert.equal((cmp.match(/<circle cx[^>]*r="5"/g) ?? []).length, 2, 'a found point per run');
   await shot(page, 'compare');
   clean(s);
 });

@@ -35,6 +35,8 @@ describe('ticks', () => {
     expect(tickLabels([0.001, 0.01, 1, 100], true)).toEqual(['0.001', '0.01', '1', '100']);
     expect(tickLabels([1e-7, 1e6], true)).toEqual(['1e-7', '1e6']);
     expect(logTicks(3, 40)).toEqual([5, 10, 20]);
+    // a loss from 8 down to 0.1: not just two decades
+    expect(logTicks(0.095, 8.1)).toEqual([0.1, 0.2, 0.5, 1, 2, 5]);
   });
   it('decimals', () => {
     expect([decimalsFor(2.5), decimalsFor(0.25), decimalsFor(5), decimalsFor(0.001)]).toEqual([1, 2, 0, 3]);

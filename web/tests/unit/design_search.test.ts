@@ -91,11 +91,23 @@ describe('two variables', () => {
       { x: 40, y: 0.04, feasible: true },
     ]);
   });
-  it('shades the cells whose nearest evaluation is feasible', () => {
-    const regions = feasibleRegions(planePoints(two, spec2), [30, 60], [0.02, 0.04], 2);
+  it('shades each cell as its nearest evaluation, feasible or infeasible', () => {
+    const regions = feasibleRegions(planePoints(two, spec2), [30, 60], [0.02, 0.04], 2, 1);
     // 2 x 2 cells: the bottom row is nearest (30, 0.02) (a tie at the right one goes to the
-    // first evaluation), infeasible; the top row is nearest the feasible ones: one rectangle
-    expect(regions.map((r) => [r.x0, r.x1, r.y0, r.y1])).toEqual([[30, 60, 0.03, 0.04]]);
+    // first evaluation), infeasible; the top row is nearest the feasible ones: a rectangle each
+    expect(regions.map((r) => [r.kind, r.x0, r.x1, r.y0, r.y1])).toEqual([
+      ['infeasible', 30, 60, 0.02, 0.03],
+      ['feasible', 30, 60, 0.03, 0.04],
+    ]);
+  });
+  it('leaves blank the cells no evaluation is near', () => {
+    // 4 x 4 cells, reach 0.2 of the ranges: only the cells next to an evaluation are shaded
+    const regions = feasibleRegions(planePoints(two, spec2), [30, 60], [0.02, 0.04], 4, 0.2);
+    expect(regions.map((r) => [r.kind, r.x0, r.x1, r.y0, r.y1])).toEqual([
+      ['infeasible', 30, 37.5, 0.02, 0.025],
+      ['feasible', 37.5, 45, 0.035, 0.04],
+      ['feasible', 52.5, 60, 0.035, 0.04],
+    ]);
   });
   it('overlays a sweep heatmap over the same pointers, a fixed axis from the base', () => {
     const o = searchOverlay(two, spec2, '/spacecraft/boom/length_m', '/spacecraft/boom/cable_radius_m', 's');
