@@ -365,6 +365,10 @@ function views(r: SearchResult, id: string, job: Job | null): HTMLElement[] {
         : [Math.min(...points.map((p) => p[k])), Math.max(...points.map((p) => p[k]))];
     const xr = ext('x', vx),
       yr = ext('y', vy);
+    const widen = (r: [number, number]): [number, number] => {
+      const d = 0.04 * (r[1] - r[0] || Math.abs(r[0]) || 1);
+      return [r[0] - d, r[1] + d];
+    };
     const answer = answerOf(r);
     out.push(
       h('h2', {}, `Evaluations over ${vx.name} × ${vy.name}`),
@@ -378,8 +382,9 @@ function views(r: SearchResult, id: string, job: Job | null): HTMLElement[] {
           { label: 'infeasible', color: INFEASIBLE, width: 0 },
         ],
         data: planeData(points),
-        xRange: xr,
-        yRange: yr,
+        // the bounds and 4 % more each side: an evaluation on a bound (the answer often is) is drawn whole
+        xRange: widen(xr),
+        yRange: widen(yr),
         regions: feasibleRegions(points, xr, yr),
         markers:
           isNum(answer[vx.name]) && isNum(answer[vy.name])
