@@ -140,16 +140,36 @@ async function seed() {
     ],
     collect: { outcome: '/outcome', tension_n: '/required_tension_n' },
   });
+  // Three axes: the heatmap holds the third at a chosen value; long pointers for the labels.
+  const s3 = await api.post('/v1/sweeps', {
+    kind: 'mission_check',
+    name: 'three axes',
+    base: {
+      spacecraft: { preset: 'solar_cruiser', boom: {} },
+      boom_length: 'given',
+      roll_method: 'none',
+      elements: 58,
+      curve_points: 11,
+    },
+    axes: [
+      { path: '/margin', values: [1.5, 2] },
+      { path: '/spacecraft/boom/cable_radius_m', values: [0.02, 0.03] },
+      { path: '/spacecraft/boom/length_m', values: [30, 40] },
+    ],
+    collect: { outcome: '/outcome', tension_n: '/required_tension_n' },
+  });
   for (const j of [a, b, m, fk, nn, am, pc, bs, pf, ts, ds1, ds2, ds3])
     assert.equal((await api.wait(`/v1/jobs/${j.id}`)).state, 'succeeded', j.id);
   await api.wait(`/v1/sweeps/${s.id}`);
   await api.wait(`/v1/sweeps/${s2.id}`);
+  await api.wait(`/v1/sweeps/${s3.id}`);
   return {
     a: a.id,
     b: b.id,
     m: m.id,
     s: s.id,
     s2: s2.id,
+    s3: s3.id,
     fk: fk.id,
     nn: nn.id,
     am: am.id,
@@ -571,6 +591,27 @@ await test('sweep page: a preset axis is not the default x; the line plot is dra
   );
   assert.ok(await page.$(fig));
   await shot(page, 'sweep-margin');
+  clean(s);
+});
+
+await test('sweep page over three axes: the third held at a chosen value, no label cut off', async (ctx) => {
+  const s = await signedIn(ctx, server.base, server.writer, `#/sweep/${ids.s3}`);
+  const { page } = s;
+  await page.waitForSelector('figure.plot[data-cells]');
+  // length x margin, 2 x 2 cells at the first cable radius, of the sweep's 8 points
+  assert.equal(await page.getAttribute('figure.plot[data-cells]', 'data-cells'), '4');
+  assert.equal(await page.$$eval('select[id^="hf-"]', (s) => s.length), 1, "the heatmap's held axis");
+  assert.equal(await page.$$eval('select[id^="lf-"]', (s) => s.length), 1, "the line plot's held axis");
+  await page.selectOption('select[id^="hf-"]', '0.03');
+  await page.waitForFunction(() =>
+    decodeURIComponent(location.hash).includes('hf/spacecraft/boom/cable_radius_m=0.03'),
+  );
+  await page.waitForSelector('figure.plot[data-cells="4"]');
+  const svgs = await checkPlots(page, 'sweep-3-axes', shots);
+  const heat = Object.entries(svgs).find(([t]) => t.endsWith('heatmap'))[1].text;
+  assert.match(heat, /class="x-label"[^>]*>boom\/length \[m\]</);
+  assert.match(heat, /class="y-label"[^>]*>margin \[-\]</);
+  await shot(page, 'sweep-3-axes');
   clean(s);
 });
 
