@@ -58,7 +58,8 @@ export function tickLabels(ticks: number[], log = false): string[] {
   if (!ticks.length) return [];
   const step = ticks.length > 1 ? Math.abs(ticks[1] - ticks[0]) : Math.abs(ticks[0]) || 1;
   const big = Math.max(...ticks.map(Math.abs));
-  if (big >= 1e6 || step < 1e-3) {
+  // up to 4 decimals read plainly (0.0185); finer steps, or huge values, take an exponent
+  if (big >= 1e6 || decimalsFor(Number(step.toPrecision(12))) > 4) {
     const e = Math.floor(Math.log10(big || step));
     const d = Math.min(12, decimalsFor(Number((step / 10 ** e).toPrecision(12))));
     return ticks.map((t) => (t === 0 ? '0' : `${(t / 10 ** e).toFixed(d)}e${e}`));

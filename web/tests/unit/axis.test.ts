@@ -29,6 +29,8 @@ describe('ticks', () => {
     expect(tickLabels(niceTicks(0, 12.5, 7))).toEqual(['0', '2', '4', '6', '8', '10', '12']);
     expect(tickLabels([28.2, 28.4, 28.6, 28.8])).toEqual(['28.2', '28.4', '28.6', '28.8']);
     expect(tickLabels([0, 0.00002, 0.00004])).toEqual(['0', '2e-5', '4e-5']);
+    // a 0.5 mm step on a radius axis: plain decimals, not 1.85e-2
+    expect(tickLabels([0.018, 0.0185, 0.019])).toEqual(['0.0180', '0.0185', '0.0190']);
   });
   it('log axes tick at decades, labelled with their values', () => {
     expect(logTicks(0.0003, 20)).toEqual([0.001, 0.01, 0.1, 1, 10]);
