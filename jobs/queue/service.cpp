@@ -305,6 +305,18 @@ CancelOutcome JobService::Cancel(const std::string& id, const Principal& who) {
   return outcome;
 }
 
+// The live report a finished job keeps: the kind's last one (a heartbeat may have stored an older
+// one), its phase "done" once the job succeeded; none when the kind never reported or the job goes
+// back to the queue.
+std::optional<std::string> JobService::FinalLive(Running& running, JobState state) {
+  std::lock_guard lock(running.live_mutex);
+  if (running.live.empty() || state == JobState::kQueued) return std::nullopt;
+  if (state != JobState::kSucceeded) return running.live;
+  json doc = json::parse(running.live);
+  doc["phase"] = "done";
+  return doc.dump();
+}
+
 JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr<Running>& running,
                                      const std::function<void(double)>& while_running) {
   const auto start = std::chrono::steady_clock::now();
@@ -378,6 +390,7 @@ JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr
       fail(outcome.error);
     }
   }
+  ended.finish.live = FinalLive(*running, ended.finish.state);
   ended.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return ended;
 }

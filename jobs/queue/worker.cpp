@@ -326,6 +326,7 @@ bool JobService::KeepForRetry(Ended& ended, const std::exception& error) {
     ended.finish.artifact.reset();
     ended.finish.numbers.reset();
     ended.finish.collected.reset();
+    ended.finish.live.reset();  // not "done": the heartbeat's last report stays
     ended.finish.error = p.ToJson().dump();
     return true;
   }

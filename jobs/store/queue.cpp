@@ -211,6 +211,10 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
   if (f.state == JobState::kQueued) return RequeueIn(db, f.id, owner);
   const auto seq = EndRunningJob(db, f, owner);
   if (!seq) return false;
+  if (f.live) {
+    auto s = db.Prepare("UPDATE jobs SET live = ?1 WHERE seq = ?2");
+    s.Bind(1, *f.live).Bind(2, *seq).Run();
+  }
   if (f.artifact) {
     auto s = db.Prepare(
         "INSERT INTO results (job_seq, result, artifact, artifact_bytes, artifact_sha256) "

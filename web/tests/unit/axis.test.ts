@@ -29,12 +29,16 @@ describe('ticks', () => {
     expect(tickLabels(niceTicks(0, 12.5, 7))).toEqual(['0', '2', '4', '6', '8', '10', '12']);
     expect(tickLabels([28.2, 28.4, 28.6, 28.8])).toEqual(['28.2', '28.4', '28.6', '28.8']);
     expect(tickLabels([0, 0.00002, 0.00004])).toEqual(['0', '2e-5', '4e-5']);
+    // a 0.5 mm step on a radius axis: plain decimals, not 1.85e-2
+    expect(tickLabels([0.018, 0.0185, 0.019])).toEqual(['0.0180', '0.0185', '0.0190']);
   });
   it('log axes tick at decades, labelled with their values', () => {
     expect(logTicks(0.0003, 20)).toEqual([0.001, 0.01, 0.1, 1, 10]);
     expect(tickLabels([0.001, 0.01, 1, 100], true)).toEqual(['0.001', '0.01', '1', '100']);
     expect(tickLabels([1e-7, 1e6], true)).toEqual(['1e-7', '1e6']);
     expect(logTicks(3, 40)).toEqual([5, 10, 20]);
+    // a loss from 8 down to 0.1: not just two decades
+    expect(logTicks(0.095, 8.1)).toEqual([0.1, 0.2, 0.5, 1, 2, 5]);
   });
   it('decimals', () => {
     expect([decimalsFor(2.5), decimalsFor(0.25), decimalsFor(5), decimalsFor(0.001)]).toEqual([1, 2, 0, 3]);
