@@ -196,6 +196,10 @@ if(CABLESSAIL_BUILD_TESTS)
     add_test(NAME openapi_routes
              COMMAND ${Python3_EXECUTABLE} -m unittest -v test_openapi_routes
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
+    # 300 trickling heads against a cap of 50, and the head deadline (plain and TLS).
+    add_test(NAME slow_heads
+             COMMAND ${Python3_EXECUTABLE} -m unittest -v test_slow_heads
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
     # docs/design.md's layout rules: file and function lengths, include directions.
     add_test(NAME layout_rules
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/layout/check_layout.py
@@ -204,7 +208,7 @@ if(CABLESSAIL_BUILD_TESTS)
              COMMAND ${Python3_EXECUTABLE} -m unittest -v test_docs_commands
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/contract)
     set_tests_properties(readme_curl_lines python_client metrics_promtool cli_client openapi_routes
-                         docs_commands
+                         docs_commands slow_heads
                          PROPERTIES TIMEOUT 300
                          ENVIRONMENT "CABLESSAIL_BINARY=$<TARGET_FILE:cablessail>;PYTHONDONTWRITEBYTECODE=1")
     set_tests_properties(docs_commands PROPERTIES TIMEOUT 900)  # a server per page, nine pages

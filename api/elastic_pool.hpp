@@ -2,10 +2,13 @@
 // cap and retired after 30 s without work. httplib's fixed pool (64 threads) let 64 slow or idle
 // connections starve everyone else, /healthz included; here a slow client holds only its own
 // thread. Past the cap, connections wait in the queue. (Per-client limits and request deadlines
-// need the proxy in deploy/nginx: httplib does not expose the peer or the request's start.)
+// need the proxy in deploy/nginx; slow request heads are bounded in api/head_guard.hpp.)
+// Retiring threads give the heap back to the system: glibc keeps freed memory in its arenas, so
+// after 4,200 connections the process stayed at ~450 MB with the threads long gone.
 #pragma once
 
 #include <httplib.h>
+#include <malloc.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -53,6 +56,13 @@ class ElasticPool final : public httplib::TaskQueue {
       fn();
       lock.lock();
     }
+    // At most one trim a second while a crowd retires, and always when the last thread goes.
+    const auto now = std::chrono::steady_clock::now();
+    const bool trim = threads_ == 1 || now - last_trim_ >= std::chrono::seconds(1);
+    if (trim) last_trim_ = now;
+    lock.unlock();
+    if (trim) malloc_trim(0);
+    lock.lock();
     // shutdown() returns only after this thread has released the mutex for the last time.
     if (--threads_ == 0) done_.notify_all();
   }
@@ -63,6 +73,7 @@ class ElasticPool final : public httplib::TaskQueue {
   std::deque<std::function<void()>> queue_;
   size_t threads_ = 0, idle_ = 0;
   bool stopping_ = false;
+  std::chrono::steady_clock::time_point last_trim_{};
 };
 
 }  // namespace cablessail::api

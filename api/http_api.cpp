@@ -8,6 +8,7 @@
 
 #include "api/compression.hpp"
 #include "api/elastic_pool.hpp"
+#include "api/guarded_server.hpp"
 #include "api/http_problem.hpp"
 #include "api/middleware.hpp"
 #include "api/request_checks.hpp"
@@ -19,16 +20,6 @@
 namespace cablessail::api {
 
 namespace {
-
-std::unique_ptr<httplib::Server> MakeServer(const ApiOptions& o) {
-  if (o.tls_cert.empty()) return std::make_unique<httplib::Server>();
-  auto tls = std::make_unique<httplib::SSLServer>(o.tls_cert.c_str(), o.tls_key.c_str());
-  if (!tls->is_valid()) {
-    throw std::runtime_error("cannot use TLS certificate " + o.tls_cert + " and key " + o.tls_key +
-                             " (unreadable, not PEM, or they do not match)");
-  }
-  return tls;
-}
 
 // What httplib does to a response as it writes it, limited: br is dropped and large bodies go
 // uncompressed (api/compression.hpp), and a Range header applies only to the 206 the result
@@ -46,6 +37,7 @@ void BeforeWrite(const httplib::Request& req, const httplib::Response& res) {
 
 struct HttpApi::Impl {
   ApiOptions options;
+  HeadRegistry heads;  // before the server, whose connections it lists
   std::unique_ptr<httplib::Server> server_owner;
   httplib::Server& server;
   socket_t listen_socket = INVALID_SOCKET;
@@ -59,7 +51,8 @@ struct HttpApi::Impl {
 
   Impl(jobs::JobService& service, ApiOptions o)
       : options(std::move(o)),
-        server_owner(MakeServer(options)),
+        heads(options.max_pending_heads),
+        server_owner(MakeGuardedServer(options, heads)),
         server(*server_owner),
         openapi(BuildOpenApi(service.kinds())),
         context{service, options, openapi, requests},
@@ -252,6 +245,9 @@ int HttpApi::Bind(const std::string& host, int port) {
   return bound;
 }
 bool HttpApi::Listen() { return impl_->server.listen_after_bind(); }
-void HttpApi::Stop() { impl_->server.stop(); }
+void HttpApi::Stop() {
+  impl_->server.stop();
+  impl_->heads.StopAll();  // connections waiting for a request leave now, not after keep-alive
+}
 
 }  // namespace cablessail::api

@@ -18,6 +18,10 @@ struct ApiOptions {
   int listen_backlog = 1024;     // connections the kernel queues before they are accepted
   int read_timeout_s = 5;        // longest pause between two reads of one request
   int keep_alive_timeout_s = 5;  // an idle keep-alive connection is closed after this
+  // A request's line and headers (on TLS, with the handshake) must arrive within this.
+  double head_timeout_s = 10;
+  // Connections waiting for or reading a request head; past this the oldest are closed first.
+  size_t max_pending_heads = 1024;
   // Off: every request is jobs::Principal::Local() (allowed only on loopback; see server/config).
   bool auth_required = false;
   double auth_cache_s = 1.0;  // how long a verified token is trusted before it is re-read

@@ -92,6 +92,18 @@ OptionTable HttpOptions() {
       {"keep-alive-s",
        {[](Config& c, const std::string& v) { c.api.keep_alive_timeout_s = ToInt(v); },
         "idle keep-alive connections are closed after this (5)"}},
+      {"head-timeout-s",
+       {[](Config& c, const std::string& v) { c.api.head_timeout_s = ToDouble(v); },
+        "a request line and its headers (on TLS, with the handshake) must arrive within this "
+        "(10)"}},
+      {"max-pending-heads",
+       {[](Config& c, const std::string& v) {
+          const int heads = ToInt(v);
+          if (heads < 1) throw std::invalid_argument(v);
+          c.api.max_pending_heads = static_cast<size_t>(heads);
+        },
+        "connections waiting for or sending a request head; past this the oldest are closed "
+        "(1024)"}},
       {"http-threads",
        {[](Config& c, const std::string& v) { c.api.http_threads = ToInt(v); },
         "connections served at once, a thread each, started on demand (4096)"}},
@@ -258,6 +270,7 @@ std::string ParseServeArgs(const std::vector<std::string>& args, Config& config)
   if (config.service.max_sweep_points < 1) return "max-sweep-points must be >= 1";
   if (config.service.max_timeout_s <= 0) return "max-timeout-s must be > 0";
   if (config.api.http_threads < 1) return "http-threads must be >= 1";
+  if (config.api.head_timeout_s <= 0) return "head-timeout-s must be > 0";
   if (config.api.auth_cache_s < 0) return "auth-cache-s must be >= 0";
   if (config.api.submit_rate_per_s < 0 || config.api.submit_burst < 1) {
     return "submit-rate-per-s must be >= 0 and submit-burst >= 1";
