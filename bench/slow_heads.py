@@ -9,6 +9,7 @@ idle). Prints one JSON line. Example (docs/benchmarks.md):
 
     python3 bench/slow_heads.py --binary build/cablessail --slow 4000
     python3 bench/slow_heads.py --binary build/cablessail --slow 4000 --proxy
+    python3 bench/slow_heads.py --binary build/cablessail --slow 4200 --proxy --worker-connections 4096
 """
 import argparse
 import json
@@ -17,6 +18,7 @@ import re
 import resource
 import selectors
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -112,6 +114,17 @@ def probe(port, count, pause):
             "max_ms": round(answered[-1], 1) if answered else None}
 
 
+def set_worker_connections(nginx, tmp, count):
+    """Rewrites worker_connections in the running nginx's configuration and reloads it."""
+    conf = os.path.join(tmp, "nginx", "nginx.conf")
+    with open(conf) as f:
+        text = re.sub(r"worker_connections \d+;", f"worker_connections {count};", f.read())
+    with open(conf, "w") as f:
+        f.write(text)
+    nginx.send_signal(signal.SIGHUP)
+    time.sleep(2)  # the new worker takes over; the old one leaves once idle
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--binary", required=True)
@@ -120,6 +133,8 @@ def main():
     ap.add_argument("--interval", type=float, default=5.0, help="seconds between header lines")
     ap.add_argument("--probes", type=int, default=24)
     ap.add_argument("--settle", type=float, default=40.0)
+    ap.add_argument("--worker-connections", type=int,
+                    help="nginx's worker_connections (the probe's nginx.conf has 8192)")
     ap.add_argument("server_args", nargs="*", help="extra `serve` options after --")
     args = ap.parse_args()
     soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
@@ -134,7 +149,10 @@ def main():
         port = int(re.search(r"http://[^:]+:(\d+)", server.stdout.readline()).group(1))
         if args.proxy:
             nginx, port = start_nginx(tmp, port)
+            if args.worker_connections:
+                set_worker_connections(nginx, tmp, args.worker_connections)
         out = {"mode": "proxy" if args.proxy else "direct", "slow": args.slow,
+               "worker_connections": args.worker_connections or (8192 if args.proxy else None),
                "interval_s": args.interval, "load_before": os.getloadavg()[0]}
         probe(port, 3, 0.1)
         out["rss_mb_before"], out["threads_before"] = proc_status(server.pid)

@@ -1,14 +1,23 @@
 """Slow request heads against the real server (api/head_guard.hpp): past --max-pending-heads the
 oldest unfinished heads are closed first and /healthz still answers within 1 s; a head trickled
 in line by line is cut at --head-timeout-s (plain and TLS handshake), while an idle keep-alive
-wait does not count against the next request's head."""
+wait does not count against the next request's head. Behind deploy/nginx (Debian's nginx, started
+as tests/deploy/proxy_probe.py does): health holds while one address holds 300 slow heads there,
+and nginx's client_header_timeout cuts a trickled head 10 s after the connection opened."""
 
+import os
+import shutil
 import socket
 import ssl
+import sys
+import tempfile
 import time
 import unittest
 
-from live_server import LiveServer, self_signed_cert
+from live_server import ROOT, LiveServer, self_signed_cert
+
+sys.path.insert(0, os.path.join(ROOT, "tests", "deploy"))
+from proxy_probe import start_nginx  # noqa: E402
 
 HEALTH = b"GET /healthz HTTP/1.1\r\nHost: t\r\n\r\n"
 
@@ -102,7 +111,6 @@ class SlowHeads(unittest.TestCase):
                 self.assertTrue(read_response(s).startswith(b"HTTP/1.1 200"))
 
     def test_tls_handshake_is_part_of_the_head(self):
-        import tempfile
         with tempfile.TemporaryDirectory() as d:
             cert, key = self_signed_cert(d)
             with LiveServer("--tls-cert", cert, "--tls-key", key, "--head-timeout-s", "2",
@@ -119,6 +127,44 @@ class SlowHeads(unittest.TestCase):
                     for _ in range(2):  # keep-alive over TLS
                         s.sendall(HEALTH)
                         self.assertTrue(read_response(s).startswith(b"HTTP/1.1 200"))
+
+
+def open_trickling(port, count):
+    socks = []
+    for _ in range(count):
+        s = socket.create_connection(("127.0.0.1", port), timeout=5)
+        s.sendall(b"GET /healthz HTTP/1.1\r\n")
+        socks.append(s)
+    return socks
+
+
+@unittest.skipUnless(shutil.which("nginx") or os.access("/usr/sbin/nginx", os.X_OK), "no nginx")
+class BehindNginx(unittest.TestCase):
+    def test_health_holds_and_nginx_cuts_the_whole_head_at_10_s(self):
+        with LiveServer() as server, tempfile.TemporaryDirectory() as tmp:
+            nginx, port = start_nginx(tmp, server.port)
+            try:
+                start = time.monotonic()
+                slow = open_trickling(port, 300)  # one address, far past limit_conn's 32
+                times = [probe_ms(port) for _ in range(24)]
+                self.assertLess(max(times), 1000, times)
+                cut = None
+                while cut is None and time.monotonic() - start < 15:
+                    for s in slow:
+                        try:
+                            s.sendall(b"X-Slow: 1\r\n")
+                        except OSError:
+                            pass
+                    if closed(slow[0], 1.0):
+                        cut = time.monotonic() - start
+                self.assertIsNotNone(cut, "nginx kept a trickled head open 15 s")
+                self.assertGreater(cut, 9.0)
+                self.assertLess(cut, 12.5)
+                for s in slow:
+                    s.close()
+            finally:
+                nginx.terminate()
+                nginx.wait()
 
 
 if __name__ == "__main__":
