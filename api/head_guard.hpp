@@ -1,7 +1,8 @@
-// Slow clients against the thread-per-connection server. A request head (the wait for it, its
-// request line and headers; on TLS the handshake too) must finish within a deadline, and at most
-// a cap of connections may be in that state at once: past it the oldest are shut down first, so
-// thousands of clients trickling header lines hold neither every thread nor the health probe.
+// Slow clients against the thread-per-connection server. A request head (its request line and
+// headers; on TLS the handshake before the first) must arrive within a deadline, and at most a
+// cap of connections may be waiting for or reading one at once: past it the oldest are shut down
+// first, so thousands of clients trickling header lines hold neither every thread nor the health
+// probe.
 // httplib 0.11 offers neither, so api/guarded_server.cpp serves each connection itself through
 // HeadStream below (httplib still parses and answers the requests).
 #pragma once
@@ -57,7 +58,7 @@ class HeadStream final : public httplib::Stream {
   ~HeadStream() override;
   // Starts the next head and waits up to `idle` for its first byte. False: no request comes.
   bool NextRequest(std::chrono::milliseconds idle);
-  // TLS: the handshake, within the first head's deadline.
+  // TLS: the handshake, within `deadline` (the first head then gets a deadline of its own).
   bool Handshake(std::chrono::milliseconds deadline);
   void EndHead() const;
 

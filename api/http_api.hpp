@@ -18,7 +18,7 @@ struct ApiOptions {
   int listen_backlog = 1024;     // connections the kernel queues before they are accepted
   int read_timeout_s = 5;        // longest pause between two reads of one request
   int keep_alive_timeout_s = 5;  // an idle keep-alive connection is closed after this
-  // A request's line and headers (on TLS, with the handshake) must arrive within this.
+  // A request's line and headers must arrive within this (a TLS handshake too, before them).
   double head_timeout_s = 10;
   // Connections waiting for or reading a request head; past this the oldest are closed first.
   size_t max_pending_heads = 1024;

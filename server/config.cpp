@@ -94,7 +94,7 @@ OptionTable HttpOptions() {
         "idle keep-alive connections are closed after this (5)"}},
       {"head-timeout-s",
        {[](Config& c, const std::string& v) { c.api.head_timeout_s = ToDouble(v); },
-        "a request line and its headers (on TLS, with the handshake) must arrive within this "
+        "a request line and its headers must arrive within this, and a TLS handshake before them "
         "(10)"}},
       {"max-pending-heads",
        {[](Config& c, const std::string& v) {
