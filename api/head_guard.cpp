@@ -118,7 +118,8 @@ SteadyTime HeadStream::ReadDeadline() const {
 
 bool HeadStream::Wait(short events, SteadyTime until) const {
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+    // Rounded up: a wait never ends before `until` (read() tells the head's deadline by it).
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(until - Clock::now());
     if (left.count() <= 0) return false;
     pollfd p{fd_, events, 0};
     const int r = ::poll(&p, 1, static_cast<int>(left.count()));
@@ -204,7 +205,7 @@ ssize_t HeadStream::read(char* ptr, size_t size) {
     if (Wait(want, until)) continue;
     // Past the head's deadline the connection ends here, as nginx's reset_timedout_connection:
     // httplib would answer the cut head with a 400 and wait for the next request on it.
-    if (in_head_ && Clock::now() >= head_deadline_) ::shutdown(fd_, SHUT_RDWR);
+    if (in_head_ && until >= head_deadline_) ::shutdown(fd_, SHUT_RDWR);
     return -1;
   }
 }
