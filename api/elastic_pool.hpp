@@ -3,8 +3,8 @@
 // connections starve everyone else, /healthz included; here a slow client holds only its own
 // thread. Past the cap, connections wait in the queue. (Per-client limits and request deadlines
 // need the proxy in deploy/nginx; slow request heads are bounded in api/head_guard.hpp.)
-// Retiring threads give the heap back to the system: glibc keeps freed memory in its arenas, so
-// after 4,200 connections the process stayed at ~450 MB with the threads long gone.
+// Retiring threads give the heap back to the system: glibc keeps freed memory in its arenas
+// (issue 27 saw ~450 MB stay after 4,200 connections; docs/operations.md has RSS measured here).
 #pragma once
 
 #include <httplib.h>
