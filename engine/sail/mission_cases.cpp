@@ -83,9 +83,8 @@ PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PitchYawCase&
       s.point.actuation = tension;  // the rest unset: no shape
       return s;
     }
-    std::vector<const sail::BentBoom*> bent = {&shape.sail_booms[0]};
-    if (c.booms.size() == 2) bent.push_back(&shape.sail_booms[1]);
-    const auto loads = sail::BentSailLoads(L, bent, spec.srp, sun);
+    const auto loads =
+        sail::BentPairLoads(L, shape.boom0_sides, c.booms.size() == 2, spec.srp, sun);
     s.point.actuation = tension;
     s.point.torque_nm = std::abs(loads.torque_nm.dot(axis));
     s.point.cable_displacement_m = shape.statics.tendon_displacement_m[0];
@@ -130,13 +129,13 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
   r.requirement_source = From(spec, row);
   r.required_torque_nm = spec.margin * row.roll_torque_nm;
   const Vector3d sun = sail::SunDirection(row.sia_deg * kDeg, 0.0, 0);
+  sail::ElementArrays quadrant;  // reused by every evaluation of the case
   auto loads_at = [&](double twist_rad) {
-    return spec.roll_method == RollMethod::kSimplified
-               ? sail::ComputeLoads(
-                     sail::SimplifiedRollElements(L, spec.spreader_length_m, twist_rad), spec.srp,
-                     sun)
-               : sail::TrapezoidRollLoads(L, spec.spreader_length_m, twist_rad, spec.elements,
-                                          spec.srp, sun);
+    if (spec.roll_method == RollMethod::kSimplified)
+      return sail::ComputeLoads(sail::SimplifiedRollElements(L, spec.spreader_length_m, twist_rad),
+                                spec.srp, sun);
+    sail::TrapezoidRollQuadrantInto(L, spec.spreader_length_m, twist_rad, spec.elements, quadrant);
+    return sail::FourQuadrantLoads(quadrant, spec.srp, sun);
   };
   const double fn0 = curve ? curve->undeformed_normal_force_n : loads_at(0.0).normal_force_n;
   r.undeformed_normal_force_n = fn0;

@@ -118,13 +118,13 @@ const BentShape& ShapeCache::At(double tension) {
                            shape->statics.verdict.message);
   if (shape->statics.verdict.converged && need_stations_) {
     shape->stations = StationsFromBackbone(shape->statics.backbone_m, elements_);
-    for (int j : {0, 2}) {
-      sail::BentBoom b;
-      b.boom = j;
-      b.stations_m.reserve(shape->stations.size());
-      for (const auto& p : shape->stations) b.stations_m.push_back(sail::BoomToSail(p, j, +1.0));
-      shape->sail_booms.push_back(std::move(b));
-    }
+    // The strip geometry once per shape: every case's sun reuses it (boom 2, when bent, is
+    // boom 0 turned by 180 deg: sail::BentPairLoads).
+    sail::BentBoom b;
+    b.boom = 0;
+    b.stations_m.reserve(shape->stations.size());
+    for (const auto& p : shape->stations) b.stations_m.push_back(sail::BoomToSail(p, 0, +1.0));
+    sail::BentBoomSidesInto(boom_.length_m, b, shape->boom0_sides);
   }
   shapes_.push_back(std::move(shape));
   return *shapes_.back();
@@ -196,7 +196,7 @@ std::size_t CurveBytes(const CurveSamples& c) {
 
 std::size_t ShapeBytes(const BentShape& s) {
   std::size_t n = sizeof s + kVector3Bytes * (s.statics.backbone_m.size() + s.stations.size());
-  for (const auto& b : s.sail_booms) n += kVector3Bytes * b.stations_m.size();
+  n += s.boom0_sides.Bytes() - sizeof s.boom0_sides;
   return n;
 }
 

@@ -17,6 +17,7 @@
 #include "engine/boom/statics.hpp"
 #include "engine/sail/mission.hpp"
 #include "engine/sail/sail.hpp"
+#include "engine/sail/sail_arrays.hpp"
 
 namespace cablessail::engine::mission::detail {
 
@@ -105,8 +106,8 @@ boom::TendonSpec RollTendon(double turns);
 struct BentShape {
   double tension_n = 0.0;
   boom::StaticsResult statics;
-  std::vector<Eigen::Vector3d> stations;   // boom frame
-  std::vector<sail::BentBoom> sail_booms;  // booms 0 and 2 in the sail frame
+  std::vector<Eigen::Vector3d> stations;  // boom frame
+  sail::ElementArrays boom0_sides;        // the sail on both sides of boom 0 (sail frame)
 };
 std::size_t ShapeBytes(const BentShape& s);  // the memo's size estimate
 
