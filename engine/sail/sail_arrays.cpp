@@ -2,6 +2,8 @@
 #include "engine/sail/sail_arrays.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <vector>
 
 #include "engine/sail/sail_detail.hpp"
 
@@ -61,6 +63,21 @@ void ElementArrays::Add(const SailElement& e) {
   ++rows_;
 }
 
+void ElementArrays::Resize(int rows) {
+  Reserve(rows);
+  rows_ = rows;
+}
+
+void ElementArrays::FinishRows() {
+  auto g = geometry_.topRows(rows_).array();
+  auto area = area_.head(rows_), inv = inv_area_.head(rows_);
+  area = (g.col(0).square() + g.col(1).square() + g.col(2).square()).sqrt();
+  inv = (area > 0.0).select(area.inverse(), 0.0);
+  g.col(3) = g.col(7) * g.col(2) - g.col(8) * g.col(1);  // m = r x a
+  g.col(4) = g.col(8) * g.col(0) - g.col(6) * g.col(2);
+  g.col(5) = g.col(6) * g.col(1) - g.col(7) * g.col(0);
+}
+
 std::size_t ElementArrays::Bytes() const {
   return sizeof(*this) + sizeof(double) * (geometry_.size() + 2 * area_.size());
 }
@@ -68,22 +85,43 @@ std::size_t ElementArrays::Bytes() const {
 SailLoads ElementArrays::Loads(const SrpModel& srp, const Vector3d& sun) const {
   SailLoads loads;
   loads.area_m2 = area_m2();
-  if (rows_ == 0) return loads;
   const ArrayCoefficients k = CoefficientsOf(srp);
-  const auto rows = geometry_.topRows(rows_);
-  thread_local Eigen::ArrayXd g_, h_;  // scratch: no allocation once grown
-  g_.resize(rows_);
-  h_.resize(rows_);
-  // d = a.u, c = min(|d| / |a|, 1), g = sgn(d) c (alpha c + beta), h = kappa c |a|.
-  g_ = (rows.leftCols<3>() * sun).array();           // d
-  h_ = (g_.abs() * inv_area_.head(rows_)).min(1.0);  // c
-  g_ = g_.sign() * h_ * (k.alpha * h_ + k.beta);
-  h_ *= k.kappa * area_.head(rows_);
-  const Eigen::Matrix<double, 6, 1> ga_gm = rows.leftCols<6>().transpose() * g_.matrix();
-  const Vector3d hr = rows.rightCols<3>().transpose() * h_.matrix();
+  const double* col[9];
+  for (int j = 0; j < 9; ++j) col[j] = geometry_.col(j).data();
+  // Two elements at a time in Eigen's fixed-size packets (SSE2 and up), ten running sums
+  // (g a, g m, h r, h) per lane; a floating-point sum is never reassociated by the compiler.
+  using Pair = Eigen::Array2d;
+  auto pair = [](const double* p) { return Eigen::Map<const Pair, Eigen::Unaligned>(p); };
+  Pair sum[10];
+  for (auto& s : sum) s.setZero();
+  int i = 0;
+  for (; i + 2 <= rows_; i += 2) {
+    const Pair d = pair(col[0] + i) * sun.x() + pair(col[1] + i) * sun.y() +
+                   pair(col[2] + i) * sun.z();  // a.u
+    // e = sgn(d) c: g = e (alpha |e| + beta) needs no branch on the sign.
+    const Pair e = (d * pair(inv_area_.data() + i)).max(-1.0).min(1.0);
+    const Pair g = e * (k.alpha * e.abs() + k.beta);
+    const Pair h = k.kappa * e.abs() * pair(area_.data() + i);
+    for (int j = 0; j < 6; ++j) sum[j] += g * pair(col[j] + i);
+    for (int j = 6; j < 9; ++j) sum[j] += h * pair(col[j] + i);
+    sum[9] += h;
+  }
+  double total[10];
+  for (int j = 0; j < 10; ++j) total[j] = sum[j](0) + sum[j](1);
+  for (; i < rows_; ++i) {  // an odd last element
+    const double d = col[0][i] * sun.x() + col[1][i] * sun.y() + col[2][i] * sun.z();
+    const double e = std::clamp(d * inv_area_(i), -1.0, 1.0);
+    const double g = e * (k.alpha * std::abs(e) + k.beta);
+    const double h = k.kappa * std::abs(e) * area_(i);
+    for (int j = 0; j < 6; ++j) total[j] += g * col[j][i];
+    for (int j = 6; j < 9; ++j) total[j] += h * col[j][i];
+    total[9] += h;
+  }
+  const Vector3d ga(total[0], total[1], total[2]), gm(total[3], total[4], total[5]);
+  const Vector3d hr(total[6], total[7], total[8]);
   const double p = srp.PressurePa();
-  loads.force_n = -p * (ga_gm.head<3>() + h_.sum() * sun);
-  loads.torque_nm = -p * (ga_gm.tail<3>() + hr.cross(sun));
+  loads.force_n = -p * (ga + total[9] * sun);
+  loads.torque_nm = -p * (gm + hr.cross(sun));
   loads.normal_force_n = -loads.force_n.z();
   return loads;
 }
@@ -116,11 +154,38 @@ void AddLoads(SailLoads& sum, const SailLoads& part) {
 }
 
 void BentBoomSidesInto(double L, const BentBoom& boom0, ElementArrays& out) {
-  out.Clear();
-  out.Reserve(2 * (static_cast<int>(boom0.stations_m.size()) - 1));
-  // Quadrant 0 lies on boom 0's +w side, quadrant 3 on its -w side (as ForEachBentElement).
-  for (double side : {1.0, -1.0})
-    detail::ForEachBentQuadrantElement(L, boom0, side, [&](const SailElement& e) { out.Add(e); });
+  // Quadrant 0 on boom 0's +w side, quadrant 3 on its -w side, w = (0, 1, 0) (as
+  // ForEachBentElement). Trapezoid i: A = P_i, B = P_i+1, C = B + side w1 w, D = A + side w0 w,
+  // w_k = L (1 - k / n) (sail_detail.hpp Quad, Sec. 2.5.1), the area vector turned by `side` so
+  // the front is +z on both sides; rows (side 0: 0..n-1, side 1: n..2n-1).
+  const auto& p = boom0.stations_m;
+  const int n = static_cast<int>(p.size()) - 1;
+  out.Resize(2 * n);
+  double* col[9];
+  for (int j = 0; j < 9; ++j) col[j] = out.Column(j);
+  for (int half = 0; half < 2; ++half) {
+    const double side = half == 0 ? 1.0 : -1.0;
+    for (int i = 0; i < n; ++i) {
+      const Vector3d& a = p[i];
+      const Vector3d& b = p[i + 1];
+      const double w0 = side * L * (1.0 - static_cast<double>(i) / n);
+      const double w1 = side * L * (1.0 - static_cast<double>(i + 1) / n);
+      const Vector3d c(b.x(), b.y() + w1, b.z()), d(a.x(), a.y() + w0, a.z());
+      const Vector3d ca = c - a;
+      const Vector3d area = 0.5 * side * ca.cross(d - b);
+      const double a1 = 0.5 * (b - a).cross(ca).norm();
+      const double a2 = 0.5 * ca.cross(d - a).norm();
+      const double sum = a1 + a2;
+      const Vector3d r = sum > 0.0 ? Vector3d((a1 * (a + b + c) + a2 * (a + c + d)) / (3.0 * sum))
+                                   : Vector3d((a + b + c + d) / 4.0);
+      const int row = half * n + i;
+      for (int j = 0; j < 3; ++j) {
+        col[j][row] = area(j);
+        col[6 + j][row] = r(j);
+      }
+    }
+  }
+  out.FinishRows();
 }
 
 SailLoads BentPairLoads(double L, const ElementArrays& sides, bool both, const SrpModel& srp,
@@ -144,10 +209,48 @@ SailLoads BentPairLoads(double L, const ElementArrays& sides, bool both, const S
 }
 
 void TrapezoidRollQuadrantInto(double L, double l, double phi_tip, int n, ElementArrays& out) {
-  out.Clear();
-  out.Reserve(n * detail::kStripGaussPoints);
-  detail::ForEachTrapezoidRollQuadrantElement(L, l, phi_tip, n, 0,
-                                              [&](const SailElement& e) { out.Add(e); });
+  // Quadrant 0 (sail.hpp): attachment points a(s) = (s, l cos phi, l sin phi) by boom 0 and
+  // b(s) = (l cos phi, s, -l sin phi) by boom 1, phi = phi_tip s / L, at stations s_k equally
+  // spaced from l to L. The stations' phi are equally spaced too: cos and sin by the rotation
+  // recurrence from the exact first step (error ~ k ulp, k <= n; the test bounds it).
+  std::vector<double> s(n + 1), c(n + 1), sn(n + 1);
+  for (int k = 0; k <= n; ++k) s[k] = k == 0 ? l : l + (L - l) * k / n;
+  const double phi0 = phi_tip * l / L, dphi = phi_tip * (L - l) / (L * n);
+  const double cd = std::cos(dphi), sd = std::sin(dphi);
+  c[0] = std::cos(phi0);
+  sn[0] = std::sin(phi0);
+  for (int k = 1; k <= n; ++k) {
+    c[k] = c[k - 1] * cd - sn[k - 1] * sd;
+    sn[k] = sn[k - 1] * cd + c[k - 1] * sd;
+  }
+  // Strip i between stations i and i + 1, Gauss point g (sail_detail.hpp VisitStrip): with
+  // X(v) = (1 - v) (a1 - a0) + v (b1 - b0) and dv = bm - am, area w_g X x dv at (1 - v) am + v bm.
+  // Rows g n + i: each Gauss point's rows are contiguous (the loop vectorises).
+  out.Resize(n * detail::kStripGaussPoints);
+  double* col[9];
+  for (int j = 0; j < 9; ++j) col[j] = out.Column(j);
+  for (int g = 0; g < detail::kStripGaussPoints; ++g) {
+    const double v = detail::kGaussNode[g], wg = detail::kGaussWeight[g];
+    for (int i = 0; i < n; ++i) {
+      const double ax0 = s[i], ay0 = l * c[i], az0 = l * sn[i];
+      const double ax1 = s[i + 1], ay1 = l * c[i + 1], az1 = l * sn[i + 1];
+      const double bx0 = ay0, by0 = ax0, bz0 = -az0, bx1 = ay1, by1 = ax1, bz1 = -az1;
+      const double amx = 0.5 * (ax0 + ax1), amy = 0.5 * (ay0 + ay1), amz = 0.5 * (az0 + az1);
+      const double bmx = 0.5 * (bx0 + bx1), bmy = 0.5 * (by0 + by1), bmz = 0.5 * (bz0 + bz1);
+      const double dx = bmx - amx, dy = bmy - amy, dz = bmz - amz;
+      const double xx = (1.0 - v) * (ax1 - ax0) + v * (bx1 - bx0);
+      const double xy = (1.0 - v) * (ay1 - ay0) + v * (by1 - by0);
+      const double xz = (1.0 - v) * (az1 - az0) + v * (bz1 - bz0);
+      const int row = g * n + i;
+      col[0][row] = wg * (xy * dz - xz * dy);
+      col[1][row] = wg * (xz * dx - xx * dz);
+      col[2][row] = wg * (xx * dy - xy * dx);
+      col[6][row] = (1.0 - v) * amx + v * bmx;
+      col[7][row] = (1.0 - v) * amy + v * bmy;
+      col[8][row] = (1.0 - v) * amz + v * bmz;
+    }
+  }
+  out.FinishRows();
 }
 
 SailLoads FourQuadrantLoads(const ElementArrays& quadrant0, const SrpModel& srp,

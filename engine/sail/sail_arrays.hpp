@@ -10,7 +10,7 @@
 // and m = r x a (both fixed by the geometry, computed once per geometry):
 //   F = -P [sum g a + (sum h) u],   T = -P [sum g m + (sum h r) x u],
 //   g = sgn(d) c (alpha c + beta),  h = kappa c |a|,
-// two matrix-vector products over the arrays (vectorised by Eigen) per sun direction.
+// one pass over the arrays per sun direction (vectorised by the compiler).
 // Symmetry: the sail's geometry is built for boom 0's side(s) only; a quadrant rotated by a
 // multiple of 90 deg about z (exact in floating point) is evaluated as quadrant 0 under the sun
 // rotated back, and its loads rotated forward.
@@ -33,8 +33,13 @@ class ElementArrays {
   int size() const { return rows_; }
   double area_m2() const { return area_.head(rows_).sum(); }
 
-  // The loads of all elements under the sun direction `sun` (unit). Const and thread-safe (its
-  // scratch is per thread): a memo shares the arrays of a shape between runs.
+  // Direct filling by a builder: Resize, write the area vector (columns 0-2) and the centroid
+  // (6-8) of every row, then FinishRows (|a|, 1 / |a| and m = r x a, vectorised).
+  void Resize(int rows);
+  double* Column(int j) { return geometry_.col(j).data(); }
+  void FinishRows();
+
+  // The loads of all elements under the sun direction `sun` (unit).
   SailLoads Loads(const SrpModel& srp, const Eigen::Vector3d& sun) const;
 
   std::size_t Bytes() const;  // the memo's size estimate
