@@ -28,6 +28,24 @@ std::string From(const MissionCheckSpec& spec, const RequirementCase& c) {
   return c.from.empty() ? spec.requirements.name : c.from;
 }
 
+std::string Number(double x) {
+  std::ostringstream s;
+  s.precision(4);
+  s << x;
+  return s.str();
+}
+
+// Why a case is unreachable, in words that agree with its numbers: below the requirement at
+// every curve point, or (the largest torque above it) the verdict's reason.
+template <class CaseResult>
+void UnreachableNote(std::ostream& s, const CaseResult& b, const std::string& range) {
+  if (b.max_torque_found_nm < b.required_torque_nm)
+    s << "unreachable (max " << b.max_torque_found_nm << " of " << b.required_torque_nm << " N m"
+      << range << ")";
+  else
+    s << "not resolved (" << b.verdict.message << ")";
+}
+
 }  // namespace
 
 std::vector<PitchYawCase> PitchYawCases(const MissionCheckSpec& spec,
@@ -97,7 +115,7 @@ PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PitchYawCase&
     curve = SharedCurve(eval, spec.max_tension_n, spec.curve_points, spec.tension_tolerance_n, fn0);
   }
   auto inv = Invert(*curve, kPitchYawColumns, eval, r.required_torque_nm, spec.tension_tolerance_n,
-                    spec.root_finding);
+                    spec.root_finding, bending.options().residual_tolerance);
   r.interpolated = inv.interpolated;
   r.reachable = inv.reachable;
   r.verdict = inv.verdict;
@@ -169,7 +187,8 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
     curve = SharedCurve(eval, x_max, spec.curve_points, x_tol, fn0);
   }
   const CurveLayout layout = tendon ? CurveLayout(kTendonRollColumns) : kTwistRollColumns;
-  auto inv = Invert(*curve, layout, eval, r.required_torque_nm, x_tol, spec.root_finding);
+  auto inv = Invert(*curve, layout, eval, r.required_torque_nm, x_tol, spec.root_finding,
+                    tendon ? twisting->options().residual_tolerance : 0.0);
   r.interpolated = inv.interpolated;
   r.reachable = inv.reachable;
   r.verdict = inv.verdict;
@@ -225,8 +244,8 @@ std::string MissionSummary(const MissionCheckSpec& spec, const MissionCheckResul
         << " mm, boom " << *b.boom_displacement_m << " m, thrust loss " << *b.normal_force_loss_pct
         << " %";
     } else {
-      s << ": unreachable (max " << b.max_torque_found_nm << " of " << b.required_torque_nm
-        << " N m up to " << spec.max_tension_n << " N)";
+      s << ": ";
+      UnreachableNote(s, b, " up to " + Number(spec.max_tension_n) + " N");
     }
   }
   if (result.binding_roll >= 0) {
@@ -237,8 +256,8 @@ std::string MissionSummary(const MissionCheckSpec& spec, const MissionCheckResul
       s << ": " << *b.required_twist_deg << " deg";
       if (b.required_tension_n) s << " at " << *b.required_tension_n << " N";
     } else {
-      s << ": unreachable (max " << b.max_torque_found_nm << " of " << b.required_torque_nm
-        << " N m)";
+      s << ": ";
+      UnreachableNote(s, b, "");
     }
   }
   s << "; sail area used " << result.sail_area_used_m2 << " m^2 (L = " << spec.boom.length_m

@@ -130,6 +130,7 @@ class ShapeCache {
   const Shape& At(double tension);
 
   int solves() const { return solves_; }
+  const boom::StaticsOptions& options() const { return options_; }
 
  private:
   boom::BoomSpec boom_;

@@ -62,11 +62,12 @@ class LocalInterpolant {
 };
 
 // The first crossing of torque = target in the curve's bracket [xs[k-1], xs[k]], solved on the
-// local interpolants of the curve (no model evaluation). Accepted when the degree-7 and degree-6
-// roots agree to a tenth of x_tol: the root, the point at it and the verdict go into `out`. False
-// otherwise (too few points, a curve that is not smooth there), and the caller runs Brent.
+// local interpolants of the curve. Accepted when the degree-7 and degree-6 roots agree to a tenth
+// of x_tol and the model resolves its root as finely: the root, the point at it and the verdict
+// go into `out`. False otherwise (too few points, a curve that is not smooth there, a tolerance
+// finer than the model's resolution), and the caller runs Brent.
 bool InvertOnTheCurve(const CurveSamples& c, CurveLayout layout, size_t k, double target,
-                      double x_tol, Inversion& out) {
+                      double x_tol, double model_resolution, Inversion& out) {
   const size_t n = kInterpolationNodes, count = c.xs.size();
   if (count < n) return false;
   auto window = [&](size_t nodes) {
@@ -81,9 +82,18 @@ bool InvertOnTheCurve(const CurveSamples& c, CurveLayout layout, size_t k, doubl
   };
   const LocalInterpolant fine(c.xs, window(n), n), coarse(c.xs, window(n - 1), n - 1);
   const auto x_fine = root_of(fine), x_coarse = root_of(coarse);
-  const double estimate = std::abs(x_fine.x - x_coarse.x);
+  const double interpolation = std::abs(x_fine.x - x_coarse.x);
   const double accept_below = kInterpolationAcceptance * x_tol;
-  if (!x_fine.converged || !x_coarse.converged || !(estimate <= accept_below)) return false;
+  if (!x_fine.converged || !x_coarse.converged || !(interpolation <= accept_below)) return false;
+  // The two degrees agree on the curve's polynomial, not on the model: every curve point (and
+  // every Brent evaluation) carries the statics' own error, solved to its residual tolerance from
+  // a warm start, so the model's root is itself defined only to about model_resolution |x| (at
+  // 4000 N and 1e-10: 4e-7 N; measured 2.5e-7 N, 0.25 of the default tolerance, between two
+  // warm-start histories: SC, 825 m^2, 0.5 mm cable, 10 kN, margin 3). A curve root cannot be
+  // claimed closer than that: the estimate is the larger of the two.
+  const double model = model_resolution * std::abs(x_fine.x);
+  const double estimate = std::max(interpolation, model);
+  if (!(estimate <= accept_below)) return false;
   out.reachable = out.interpolated = true;
   out.x = x_fine.x;
   // The point's fields at the root by the same polynomial (the actuation is exact by
@@ -98,8 +108,9 @@ bool InvertOnTheCurve(const CurveSamples& c, CurveLayout layout, size_t k, doubl
   out.at_x.point.torque_nm = fine(c.torques, out.x);
   std::ostringstream m;
   m << "interpolated: degree-" << n - 1 << " polynomial through the " << n
-    << " curve points around the crossing; its root is within " << estimate << " of the degree-"
-    << n - 2 << " one (accepted below " << accept_below << ")";
+    << " curve points around the crossing; its root is within " << interpolation
+    << " of the degree-" << n - 2 << " one, the model's own resolution there " << model
+    << " (accepted below " << accept_below << ")";
   out.verdict = {true, 0, std::abs(fine(c.torques, x_coarse.x) - target), m.str()};
   return true;
 }
@@ -132,7 +143,7 @@ void InvertOnTheModel(const CurveSamples& c, const CaseEval& eval, size_t k, dou
 }  // namespace
 
 Inversion Invert(const CurveSamples& c, CurveLayout layout, const CaseEval& eval, double target,
-                 double x_tol, RootFinding method) {
+                 double x_tol, RootFinding method, double model_resolution) {
   Inversion out;
   out.points = c.points;
   out.max_torque = c.max_torque;
@@ -150,6 +161,18 @@ Inversion Invert(const CurveSamples& c, CurveLayout layout, const CaseEval& eval
     out.verdict = {true, 0, 0.0, "no torque required"};
     return out;
   }
+  if (c.torques.front() >= target) {
+    // At zero actuation the sail is symmetric about the case's axis and its torque vanishes: the
+    // curve holds round-off there. A requirement not above it cannot be told from zero.
+    out.verdict.converged = false;
+    std::ostringstream m;
+    m << "unresolved: the required " << target << " N m is not above the torque at zero "
+      << "actuation, " << c.torques.front()
+      << " N m, which is round-off (it vanishes by symmetry): the requirement is below what the "
+         "model resolves for this sail";
+    out.verdict.message = m.str();
+    return out;
+  }
   size_t k = 1;
   while (k < c.torques.size() && c.torques[k] - target < 0.0) ++k;
   const std::string note = out.largest_solvable ? "; " + LargestSolvableNote(out, c) : "";
@@ -161,7 +184,8 @@ Inversion Invert(const CurveSamples& c, CurveLayout layout, const CaseEval& eval
     out.verdict.message = m.str();
     return out;
   }
-  if (method == RootFinding::kAuto && InvertOnTheCurve(c, layout, k, target, x_tol, out)) {
+  if (method == RootFinding::kAuto &&
+      InvertOnTheCurve(c, layout, k, target, x_tol, model_resolution, out)) {
     out.verdict.message += note;
     return out;
   }

@@ -24,8 +24,11 @@ struct Inversion {
 };
 
 // The first bracket of torque(x) = target on the sampled curve `c` (columns `layout`), solved on
-// the curve (auto, when accurate) or by Brent on the model `eval` to x_tol.
+// the curve (auto, when accurate) or by Brent on the model `eval` to x_tol. `model_resolution`:
+// the fraction of the actuation to which the model itself determines its root (the statics'
+// residual tolerance when a statics solve is behind each point, 0 for a sail-only curve); the
+// curve's root is accepted only when that, too, is within a tenth of x_tol.
 Inversion Invert(const CurveSamples& c, CurveLayout layout, const CaseEval& eval, double target,
-                 double x_tol, RootFinding method);
+                 double x_tol, RootFinding method, double model_resolution);
 
 }  // namespace cablessail::engine::mission::detail

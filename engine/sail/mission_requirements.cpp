@@ -22,6 +22,10 @@ constexpr double kMaxTwistDeg = 90.0;  // a boom twisted a quarter turn puts its
 // Tendon roll: the helical tendon must make less than half a turn between two disks, else its
 // straight run between disk holes passes the boom axis and the torsion reverses.
 constexpr double kMaxTurnsPerDisk = 0.5;
+// The largest sail: 2 L^2 (Eq 2.3) of the longest boom the schemas accept (common.json length_m
+// <= 10 km), so a sail area never gives a boom the boom spec would refuse.
+constexpr double kMaxBoomLengthM = 1.0e4;
+constexpr double kMaxSailAreaM2 = 2.0 * kMaxBoomLengthM * kMaxBoomLengthM;
 
 RequirementCase RequirementRow(double sia_deg, double roll_nm, double pitch_yaw_nm) {
   return {sia_deg, roll_nm, pitch_yaw_nm, ""};
@@ -180,7 +184,11 @@ double SailAreaFromBoomLength(double boom_length_m) { return 2.0 * boom_length_m
 FieldErrors MissionCheckSpec::Validate() const {
   FieldErrors errors;
   AppendErrors(errors, "/spacecraft/boom", boom.Validate());
-  if (!(nominal_sail_area_m2 > 0.0)) errors.push_back({"/spacecraft/sail_area_m2", "must be > 0"});
+  if (!(nominal_sail_area_m2 > 0.0 && nominal_sail_area_m2 <= kMaxSailAreaM2))
+    errors.push_back({"/spacecraft/sail_area_m2",
+                      "must be > 0 and <= 2e8 (2 L^2, Eq 2.3, of the longest boom, 10 km)"});
+  if (!(boom.length_m <= kMaxBoomLengthM))
+    errors.push_back({"/spacecraft/boom/length_m", "must be <= 10000"});
   if (!(spreader_length_m > 0.0)) {
     errors.push_back({"/spacecraft/spreader_length_m", "must be > 0"});
   } else if (boom.length_m > 0.0 && !(spreader_length_m < boom.length_m)) {

@@ -107,7 +107,8 @@ Eigen::Vector3d SrpModel::Force(const Eigen::Vector3d& unit_normal, double area,
 
 FieldErrors SrpModel::Validate() const {
   FieldErrors errors;
-  if (!(distance_au > 0.0)) errors.push_back({"/distance_au", "must be > 0"});
+  if (!(distance_au >= kMinDistanceAu && distance_au <= kMaxDistanceAu))
+    errors.push_back({"/distance_au", "must be in [0.01, 100] (P = P0 / d^2, a point-source sun)"});
   switch (kind) {
     case SrpModelKind::kIdeal:
       if (!(eta > 0.0 && eta <= 2.0)) errors.push_back({"/eta", "must be in (0, 2]"});

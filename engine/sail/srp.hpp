@@ -28,6 +28,10 @@
 namespace cablessail::engine::sail {
 
 inline constexpr double kSolarPressureAt1AuPa = 4.563e-6;  // N/m^2 (thesis Sec. 2.4)
+// The sun distances P = P0 / d^2 holds for here: the point-source law needs the sail well outside
+// the Sun (radius 0.00465 AU; 0.01 AU is about two radii), 100 AU is past the heliopause.
+inline constexpr double kMinDistanceAu = 0.01;
+inline constexpr double kMaxDistanceAu = 100.0;
 
 // Optical properties of a sail film (McInnes notation).
 struct Film {
