@@ -1,5 +1,6 @@
 #include "engine/boom/statics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -144,9 +145,118 @@ StaticsResult SolveStatics(const BoomSpec& boom, const StaticsLoad& load, Static
       result = detail::SolveCosserat(boom, load, options, warm_start);
       break;
   }
-  if (result.verdict.converged)
+  if (result.verdict.converged) {
     result.verdict.message += HelicalRoutingNote(boom, load, model, options);
+    result.verdict.message += DiscretisationNote(boom, load, model, options, result);
+  }
   return result;
+}
+
+namespace {
+
+// Measured coefficients of ccsub's mean-moment error under transverse loads (statics.hpp,
+// DiscretisationNote).
+constexpr double kTipForceErrorTimesDisks2 = 0.25;
+constexpr double kSelfWeightErrorTimesDisks2 = 0.33;
+constexpr double kWarnAboveRelativeError = 0.01;
+
+// The largest turning angle between two consecutive disk-to-disk chords (rad): the bend per disk
+// span, kappa l for a uniform bend.
+double MaxBendPerSpan(const StaticsResult& r) {
+  double worst = 0.0;
+  Eigen::Vector3d previous = Eigen::Vector3d::Zero(), last_chord = Eigen::Vector3d::Zero();
+  for (const auto& p : r.disk_positions_m) {
+    const Eigen::Vector3d chord = p - previous;
+    if (last_chord.squaredNorm() > 0.0 && chord.squaredNorm() > 0.0)
+      worst = std::max(worst, std::atan2(last_chord.cross(chord).norm(), last_chord.dot(chord)));
+    last_chord = chord;
+    previous = p;
+  }
+  return worst;
+}
+
+// The twist (rad) the straight tendon runs add through the bend of their own element (statics.hpp,
+// DiscretisationNote): sum over elements e of length h with bend rotation theta_e = u_e h (ccsub:
+// the subsegments, u from the solver state; guided prb: the joints, theta from the solver state)
+// of tau h (r(s_e) . theta_e) / (2 G J), r the hole's offset at the element's point. 0 for the
+// models it does not describe (continuous routing, disks-only prb).
+double BendTiltTwist(const BoomSpec& boom, const StaticsLoad& load, StaticsModel model,
+                     const StaticsOptions& options, const StaticsResult& result) {
+  const bool guided =
+      model == StaticsModel::kPrb && options.prb_routing == PrbRouting::kGuidedAtJoints;
+  if (model != StaticsModel::kCcsub && !guided) return 0.0;
+  const int per = guided ? options.prb_joints_per_subsegment : 1;
+  const int elements = boom.disk_count * per;
+  if (result.solver_state.size() != 3 * elements) return 0.0;
+  const double l = boom.length_m / boom.disk_count, h = l / per;
+  const double gj = detail::BendTwistStiffness(boom).z();
+  double twist = 0.0;
+  for (const auto& t : detail::PrepareTendons(load, boom.length_m)) {
+    for (int e = 0; e < elements; ++e) {
+      // ccsub: the proximal disk; prb: the joint (its hole at the joint's arc length).
+      const double s = guided ? (e / per) * l + (e % per + 0.5) * h : e * l;
+      const Eigen::Vector3d r = detail::HoleLocal(t, boom.cable_radius_m, s);
+      const Eigen::Vector3d theta =
+          result.solver_state.segment<3>(3 * e) * (guided ? 1.0 : h);  // rad
+      twist += 0.5 * t.tension_n * h * (r.x() * theta.x() + r.y() * theta.y()) / gj;
+    }
+  }
+  return twist;
+}
+
+bool HasHelicalTension(const StaticsLoad& load) {
+  for (const auto& t : load.tendons)
+    if (t.routing == TendonRouting::kHelical && t.helical_turns > 0.0 && t.tension_n > 0.0)
+      return true;
+  return false;
+}
+
+}  // namespace
+
+std::string DiscretisationNote(const BoomSpec& boom, const StaticsLoad& load, StaticsModel model,
+                               const StaticsOptions& options, const StaticsResult& result) {
+  const bool chain = model == StaticsModel::kCcsub || model == StaticsModel::kPrb;
+  if (!chain || boom.disk_count < 1) return "";
+  std::string note;
+  char buf[560];
+  if (HasHelicalTension(load)) {
+    const double extra = BendTiltTwist(boom, load, model, options, result);
+    const double continuous = result.tip_twist_rad - extra;  // to first order in the element
+    const double error = std::abs(continuous) > 0.0 ? std::abs(extra / continuous) : 0.0;
+    if (error > kWarnAboveRelativeError) {
+      const Eigen::Vector3d k = detail::BendTwistStiffness(boom);
+      std::snprintf(buf, sizeof buf,
+                    "; warning: helical tendon under a bend (%.3g rad per disk span) not "
+                    "perpendicular to its offset (E Ixx %.4g, E Iyy %.4g N m^2): each straight "
+                    "run, tilted by the bend of its %s, adds %+.3g rad to the tip twist, %.0f %% "
+                    "of the %+.3g rad the continuous rod (cosserat) gives (past 100 %% the sign "
+                    "reverses); the error falls as 1 / disks: use cosserat or more disks",
+                    MaxBendPerSpan(result), k.x(), k.y(),
+                    model == StaticsModel::kCcsub ? "subsegment" : "joint", extra, 100.0 * error,
+                    continuous);
+      note += buf;
+    }
+  }
+  const bool tip_force = load.tip_force_n.head<2>().squaredNorm() > 0.0;
+  const bool weight = load.gravity_m_s2 && load.gravity_m_s2->head<2>().squaredNorm() > 0.0;
+  if (model == StaticsModel::kCcsub && (tip_force || weight)) {
+    const double n2 = static_cast<double>(boom.disk_count) * boom.disk_count;
+    const double error = std::max(tip_force ? kTipForceErrorTimesDisks2 : 0.0,
+                                  weight ? kSelfWeightErrorTimesDisks2 : 0.0) /
+                         n2;
+    if (error > kWarnAboveRelativeError) {
+      std::snprintf(buf, sizeof buf,
+                    "; warning: ccsub takes the mean moment per subsegment under a transverse %s: "
+                    "on %d disks the tip deflection is about -%.1f %% off the elastica (cosserat; "
+                    "second order in L / disks); use cosserat for this load",
+                    tip_force && weight ? "tip force and self-weight"
+                    : tip_force         ? "tip force"
+                                        : "self-weight",
+                    boom.disk_count, 100.0 * error);
+      note += buf;
+    }
+  }
+  return note;
 }
 
 double ChordTorsionFactor(double helical_turns, int disk_count) {

@@ -121,6 +121,27 @@ double ChordTorsionFactor(double helical_turns, int disk_count);
 std::string HelicalRoutingNote(const BoomSpec& boom, const StaticsLoad& load, StaticsModel model,
                                const StaticsOptions& options);
 
+// Warnings where a disk-discretised model is known to be more than 1 % off the continuous rod
+// (cosserat), "" elsewhere (appended to a converged verdict):
+//  - a helical tendon under a bend that is not perpendicular to its offset (a section with
+//    E Ixx != E Iyy, or external loads): ccsub writes each subsegment's moment at its proximal
+//    disk, where the straight run to the next disk is tilted by the subsegment's own bend
+//    (its end lies l^2 u / 2 off the axis), so the run's moment about the axis picks up
+//    tau l (r . u) / 2, first order in l, which the continuous rod does not have. Its twist,
+//    sum of tau l^2 (r . u) / (2 G J) over the subsegments, is evaluated from the solution and
+//    stated against the rest of the twist (the same at the joints of guided prb, h = l / joints;
+//    disks-only prb has other span errors and is not estimated). Measured against cosserat (2000
+//    steps) on solar_cruiser (E Ixx 124, E Iyy 85 N m^2): 0.1-1.0 turns, 0 and 45 deg, 20 and 80
+//    disks: the estimate is the difference to within 1 % of the twist (ccsub +0.01448 estimated
+//    for +0.01440 at a quarter turn, 100 N, 20 disks, where the sign reverses). Whole and half
+//    turns sum to ~0 (the mission's tendon roll is silent);
+//  - ccsub under a transverse tip force or self-weight: the mean moment per subsegment is
+//    second order in L / disks, tip deflection about -0.25 / n^2 (tip force) and -0.33 / n^2
+//    (self-weight) of the elastica's (measured -0.06 % / -0.08 % on 20 disks, -1.2 ... -3.7 % on
+//    the 3-4-disk prototypes).
+std::string DiscretisationNote(const BoomSpec& boom, const StaticsLoad& load, StaticsModel model,
+                               const StaticsOptions& options, const StaticsResult& result);
+
 // Solves the statics. Invalid input or a failed solve come back as a Verdict with converged = false
 // (never NaN). `warm_start` (a previous result of the same model and boom) seeds the solver.
 StaticsResult SolveStatics(const BoomSpec& boom, const StaticsLoad& load, StaticsModel model,

@@ -272,7 +272,8 @@ TEST(Mission, ValidationNamesTheField) {
   spec.srp.film.r = 1.5;
   std::map<std::string, std::string> e;
   for (const auto& err : spec.Validate()) e[err.path] = err.message;
-  EXPECT_EQ(e["/spacecraft/sail_area_m2"], "must be > 0");
+  EXPECT_EQ(e["/spacecraft/sail_area_m2"],
+            "must be > 0 and <= 2e8 (2 L^2, Eq 2.3, of the longest boom, 10 km)");
   EXPECT_EQ(e["/requirements/cases/1/sia_deg"], "must be >= 0 and < 90");
   EXPECT_EQ(e.count("/elements"), 1u);
   EXPECT_EQ(e.count("/film/r"), 1u);
