@@ -511,6 +511,7 @@ double FillBackbone(const BoomSpec& boom, ChainProblem& P, bool prb, const Stati
   const std::vector<Frame>& disks = P.disks();
   const int n = boom.disk_count;
   const int per = options.backbone_samples_per_segment;
+  result.backbone_m.reserve(prb ? 1 + P.elements() + n : 1 + n * per);
   result.backbone_m.push_back(Vec3::Zero());
   double twist = 0.0, turning = 0.0;
   if (!prb) {
@@ -518,7 +519,8 @@ double FillBackbone(const BoomSpec& boom, ChainProblem& P, bool prb, const Stati
     for (int j = 1; j <= n; ++j) {
       const Vec3 u = x.segment<3>(3 * (j - 1));
       for (int k = 1; k <= per; ++k)
-        result.backbone_m.push_back(disks[j - 1].Then(ScrewExp(u, seg * k / per)).p);
+        result.backbone_m.push_back(disks[j - 1].p +
+                                    disks[j - 1].R * ScrewPosition(u, seg * k / per));
       twist += u.z() * seg;
       turning += std::hypot(u.x(), u.y()) * seg;
     }

@@ -320,6 +320,23 @@ Frame ScrewExp(const Vec3& u, double h) {
   return f;
 }
 
+Vec3 ScrewPosition(const Vec3& u, double h) {
+  const Vec3 phi = u * h;
+  const double t2 = phi.squaredNorm();
+  double b, c;  // as ScrewExp
+  if (t2 < 1e-6) {
+    b = 0.5 - t2 / 24.0 + t2 * t2 / 720.0;
+    c = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0;
+  } else {
+    const double t = std::sqrt(t2);
+    b = (1.0 - std::cos(t)) / t2;
+    c = (t - std::sin(t)) / (t2 * t);
+  }
+  const Vec3 v(0.0, 0.0, h);
+  const Vec3 hv = phi.cross(v);
+  return v + b * hv + c * phi.cross(hv);
+}
+
 std::vector<Tendon> PrepareTendons(const StaticsLoad& load, double length_m) {
   std::vector<Tendon> out;
   out.reserve(load.tendons.size());

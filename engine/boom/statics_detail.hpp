@@ -30,6 +30,8 @@ struct Frame {
 // Constant-curvature-and-torsion segment of length h with body curvature u (1/m) and unit
 // tangent speed along d3 (inextensible, unshearable): g = exp(h [u; e3]^) in SE(3).
 Frame ScrewExp(const Vec3& u, double h);
+// Its origin alone (ScrewExp(u, h).p to round-off, without the rotation).
+Vec3 ScrewPosition(const Vec3& u, double h);
 
 // A tendon reduced to what the models need: hole angle a(s) = angle0_rad + rate_rad_per_m * s.
 struct Tendon {

@@ -78,6 +78,16 @@ void ElementArrays::FinishRows() {
   g.col(5) = g.col(6) * g.col(1) - g.col(7) * g.col(0);
 }
 
+void ElementArrays::AppendMirrorY() {
+  const int n = rows_;
+  Reserve(2 * n);
+  constexpr double kSign[9] = {1, -1, 1, -1, 1, -1, 1, -1, 1};
+  for (int j = 0; j < 9; ++j) geometry_.col(j).segment(n, n) = kSign[j] * geometry_.col(j).head(n);
+  area_.segment(n, n) = area_.head(n);
+  inv_area_.segment(n, n) = inv_area_.head(n);
+  rows_ = 2 * n;
+}
+
 std::size_t ElementArrays::Bytes() const {
   return sizeof(*this) + sizeof(double) * (geometry_.size() + 2 * area_.size());
 }
@@ -160,10 +170,15 @@ void BentBoomSidesInto(double L, const BentBoom& boom0, ElementArrays& out) {
   // the front is +z on both sides; rows (side 0: 0..n-1, side 1: n..2n-1).
   const auto& p = boom0.stations_m;
   const int n = static_cast<int>(p.size()) - 1;
-  out.Resize(2 * n);
+  // A boom bent in its (e_0, z) plane (every station at y = 0, a direct tendon): side 1 is the
+  // mirror image of side 0 under y -> -y, exactly (the same operations with signs flipped).
+  const bool in_plane =
+      std::all_of(p.begin(), p.end(), [](const Vector3d& v) { return v.y() == 0.0; });
+  out.Reserve(2 * n);
+  out.Resize(in_plane ? n : 2 * n);
   double* col[9];
   for (int j = 0; j < 9; ++j) col[j] = out.Column(j);
-  for (int half = 0; half < 2; ++half) {
+  for (int half = 0; half < (in_plane ? 1 : 2); ++half) {
     const double side = half == 0 ? 1.0 : -1.0;
     for (int i = 0; i < n; ++i) {
       const Vector3d& a = p[i];
@@ -186,6 +201,7 @@ void BentBoomSidesInto(double L, const BentBoom& boom0, ElementArrays& out) {
     }
   }
   out.FinishRows();
+  if (in_plane) out.AppendMirrorY();
 }
 
 SailLoads BentPairLoads(double L, const ElementArrays& sides, bool both, const SrpModel& srp,

@@ -38,6 +38,10 @@ class ElementArrays {
   void Resize(int rows);
   double* Column(int j) { return geometry_.col(j).data(); }
   void FinishRows();
+  // Appends the mirror images (y -> -y) of all rows with their area vectors turned to keep the
+  // front on the same side: a -> (a_x, -a_y, a_z), r likewise, m = r x a -> (-m_x, m_y, -m_z).
+  // Exact in floating point (sign flips only).
+  void AppendMirrorY();
 
   // The loads of all elements under the sun direction `sun` (unit).
   SailLoads Loads(const SrpModel& srp, const Eigen::Vector3d& sun) const;
