@@ -147,7 +147,9 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
   r.requirement_source = From(spec, row);
   r.required_torque_nm = spec.margin * row.roll_torque_nm;
   const Vector3d sun = sail::SunDirection(row.sia_deg * kDeg, 0.0, 0);
-  sail::ElementArrays quadrant;  // reused by every evaluation of the case
+  // The strips of one twist, rebuilt at every evaluation: one buffer per thread, so its 170 kB
+  // (580 strips) are not mapped and faulted in afresh for every case of every check.
+  thread_local sail::ElementArrays quadrant;
   auto loads_at = [&](double twist_rad) {
     if (spec.roll_method == RollMethod::kSimplified)
       return sail::ComputeLoads(sail::SimplifiedRollElements(L, spec.spreader_length_m, twist_rad),

@@ -117,14 +117,15 @@ const BentShape& ShapeCache::At(double tension) {
     throw std::logic_error("mission check: statics rejected its derived input: " +
                            shape->statics.verdict.message);
   if (shape->statics.verdict.converged && need_stations_) {
-    shape->stations = StationsFromBackbone(shape->statics.backbone_m, elements_);
     // The strip geometry once per shape: every case's sun reuses it (boom 2, when bent, is
-    // boom 0 turned by 180 deg: sail::BentPairLoads).
+    // boom 0 turned by 180 deg: sail::BentPairLoads). The backbone and the stations it is made
+    // of are not kept: a memo holds many shapes, and each is only read through its strips.
     sail::BentBoom b;
     b.boom = 0;
-    b.stations_m.reserve(shape->stations.size());
-    for (const auto& p : shape->stations) b.stations_m.push_back(sail::BoomToSail(p, 0, +1.0));
+    b.stations_m = StationsFromBackbone(shape->statics.backbone_m, elements_);
+    for (auto& p : b.stations_m) p = sail::BoomToSail(p, 0, +1.0);
     sail::BentBoomSidesInto(boom_.length_m, b, shape->boom0_sides);
+    std::vector<Vector3d>().swap(shape->statics.backbone_m);
   }
   shapes_.push_back(std::move(shape));
   return *shapes_.back();
@@ -195,7 +196,7 @@ std::size_t CurveBytes(const CurveSamples& c) {
 }
 
 std::size_t ShapeBytes(const BentShape& s) {
-  std::size_t n = sizeof s + kVector3Bytes * (s.statics.backbone_m.size() + s.stations.size());
+  std::size_t n = sizeof s + kVector3Bytes * s.statics.backbone_m.size();
   n += s.boom0_sides.Bytes() - sizeof s.boom0_sides;
   return n;
 }

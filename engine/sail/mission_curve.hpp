@@ -101,13 +101,12 @@ std::size_t CurveBytes(const CurveSamples& c);  // the memo's size estimate
 boom::TendonSpec BendingTendon();
 boom::TendonSpec RollTendon(double turns);
 
-// A bent boom at one tension: the statics result, the sail stations along it and the two booms
-// it stands for in the sail frame. Immutable once made (a memo may share it between runs).
+// A bent boom at one tension: the statics result (without its backbone) and the sail's strips on
+// both sides of boom 0 (sail frame). Immutable once made (a memo may share it between runs).
 struct BentShape {
   double tension_n = 0.0;
   boom::StaticsResult statics;
-  std::vector<Eigen::Vector3d> stations;  // boom frame
-  sail::ElementArrays boom0_sides;        // the sail on both sides of boom 0 (sail frame)
+  sail::ElementArrays boom0_sides;  // the sail on both sides of boom 0 (sail frame)
 };
 std::size_t ShapeBytes(const BentShape& s);  // the memo's size estimate
 

@@ -66,6 +66,7 @@ void ElementArrays::Add(const SailElement& e) {
 void ElementArrays::Resize(int rows) {
   Reserve(rows);
   rows_ = rows;
+  mirror_y_ = false;
 }
 
 void ElementArrays::FinishRows() {
@@ -78,23 +79,25 @@ void ElementArrays::FinishRows() {
   g.col(5) = g.col(6) * g.col(1) - g.col(7) * g.col(0);
 }
 
-void ElementArrays::AppendMirrorY() {
-  const int n = rows_;
-  Reserve(2 * n);
-  constexpr double kSign[9] = {1, -1, 1, -1, 1, -1, 1, -1, 1};
-  for (int j = 0; j < 9; ++j) geometry_.col(j).segment(n, n) = kSign[j] * geometry_.col(j).head(n);
-  area_.segment(n, n) = area_.head(n);
-  inv_area_.segment(n, n) = inv_area_.head(n);
-  rows_ = 2 * n;
-}
-
 std::size_t ElementArrays::Bytes() const {
   return sizeof(*this) + sizeof(double) * (geometry_.size() + 2 * area_.size());
 }
 
 SailLoads ElementArrays::Loads(const SrpModel& srp, const Vector3d& sun) const {
+  SailLoads loads = RowLoads(srp, sun);
+  if (!mirror_y_) return loads;
+  const Vector3d m(1.0, -1.0, 1.0);
+  const SailLoads image = RowLoads(srp, sun.cwiseProduct(m));
+  loads.force_n += image.force_n.cwiseProduct(m);
+  loads.torque_nm -= image.torque_nm.cwiseProduct(m);
+  loads.normal_force_n += image.normal_force_n;
+  loads.area_m2 += image.area_m2;
+  return loads;
+}
+
+SailLoads ElementArrays::RowLoads(const SrpModel& srp, const Vector3d& sun) const {
   SailLoads loads;
-  loads.area_m2 = area_m2();
+  loads.area_m2 = area_.head(rows_).sum();
   const ArrayCoefficients k = CoefficientsOf(srp);
   const double* col[9];
   for (int j = 0; j < 9; ++j) col[j] = geometry_.col(j).data();
@@ -171,10 +174,10 @@ void BentBoomSidesInto(double L, const BentBoom& boom0, ElementArrays& out) {
   const auto& p = boom0.stations_m;
   const int n = static_cast<int>(p.size()) - 1;
   // A boom bent in its (e_0, z) plane (every station at y = 0, a direct tendon): side 1 is the
-  // mirror image of side 0 under y -> -y, exactly (the same operations with signs flipped).
+  // mirror image of side 0 under y -> -y (its rows would be side 0's with signs flipped, exactly):
+  // only side 0 is stored, and Loads adds its image.
   const bool in_plane =
       std::all_of(p.begin(), p.end(), [](const Vector3d& v) { return v.y() == 0.0; });
-  out.Reserve(2 * n);
   out.Resize(in_plane ? n : 2 * n);
   double* col[9];
   for (int j = 0; j < 9; ++j) col[j] = out.Column(j);
@@ -201,7 +204,7 @@ void BentBoomSidesInto(double L, const BentBoom& boom0, ElementArrays& out) {
     }
   }
   out.FinishRows();
-  if (in_plane) out.AppendMirrorY();
+  if (in_plane) out.MirrorY();
 }
 
 SailLoads BentPairLoads(double L, const ElementArrays& sides, bool both, const SrpModel& srp,

@@ -27,21 +27,24 @@ namespace cablessail::engine::sail {
 // Elements as rows: area vector, moment of the area vector about the hub, centroid (sail frame).
 class ElementArrays {
  public:
-  void Clear() { rows_ = 0; }
+  void Clear() {
+    rows_ = 0;
+    mirror_y_ = false;
+  }
   void Reserve(int rows);
   void Add(const SailElement& e);
   int size() const { return rows_; }
-  double area_m2() const { return area_.head(rows_).sum(); }
+  double area_m2() const { return (mirror_y_ ? 2.0 : 1.0) * area_.head(rows_).sum(); }
 
   // Direct filling by a builder: Resize, write the area vector (columns 0-2) and the centroid
   // (6-8) of every row, then FinishRows (|a|, 1 / |a| and m = r x a, vectorised).
   void Resize(int rows);
   double* Column(int j) { return geometry_.col(j).data(); }
   void FinishRows();
-  // Appends the mirror images (y -> -y) of all rows with their area vectors turned to keep the
-  // front on the same side: a -> (a_x, -a_y, a_z), r likewise, m = r x a -> (-m_x, m_y, -m_z).
-  // Exact in floating point (sign flips only).
-  void AppendMirrorY();
+  // From now on (until Clear or Resize) the rows stand for themselves and for their mirror
+  // images under y -> -y with the front kept on the same side (area vector and centroid
+  // mirrored): Loads adds the image's loads, F' = M F(M u), T' = -M T(M u), M = diag(1, -1, 1).
+  void MirrorY() { mirror_y_ = true; }
 
   // The loads of all elements under the sun direction `sun` (unit).
   SailLoads Loads(const SrpModel& srp, const Eigen::Vector3d& sun) const;
@@ -53,6 +56,9 @@ class ElementArrays {
   Rows geometry_;
   Eigen::ArrayXd area_, inv_area_;  // |a|, 1 / |a| (0 for a degenerate element)
   int rows_ = 0;
+  bool mirror_y_ = false;
+
+  SailLoads RowLoads(const SrpModel& srp, const Eigen::Vector3d& sun) const;  // the rows alone
 };
 
 // Vector rotated by quarter_turns x 90 deg about z (exact).

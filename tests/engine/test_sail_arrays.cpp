@@ -79,21 +79,24 @@ TEST(SailArrays, BentSailEqualsElementByElementReference) {
   for (double L : {29.0, 59.0}) {
     for (int n : {1, 7, 580}) {
       for (double kappa : {0.0, 1e-3, 2e-2}) {
-        const auto stations = BentStations(L, kappa, 0.05, n);
-        BentBoom boom0;
-        boom0.boom = 0;
-        for (const auto& p : stations) boom0.stations_m.push_back(BoomToSail(p, 0, +1.0));
-        ElementArrays sides;
-        BentBoomSidesInto(L, boom0, sides);
-        for (bool both : {false, true}) {
-          const auto elements =
-              mission::BentSail(L, stations, both ? std::vector<int>{0, 2} : std::vector<int>{0});
-          for (const auto& srp : Models())
-            for (const auto& sun : Suns())
-              ExpectSameLoads(BentPairLoads(L, sides, both, srp, sun),
-                              ComputeLoads(elements, srp, sun), L,
-                              "L " + std::to_string(L) + " n " + std::to_string(n) + " kappa " +
-                                  std::to_string(kappa) + " both " + std::to_string(both));
+        for (double drift : {0.0, 0.05}) {  // in the boom's plane (one side and its image)
+          const auto stations = BentStations(L, kappa, drift, n);
+          BentBoom boom0;
+          boom0.boom = 0;
+          for (const auto& p : stations) boom0.stations_m.push_back(BoomToSail(p, 0, +1.0));
+          ElementArrays sides;
+          BentBoomSidesInto(L, boom0, sides);
+          for (bool both : {false, true}) {
+            const auto elements =
+                mission::BentSail(L, stations, both ? std::vector<int>{0, 2} : std::vector<int>{0});
+            for (const auto& srp : Models())
+              for (const auto& sun : Suns())
+                ExpectSameLoads(BentPairLoads(L, sides, both, srp, sun),
+                                ComputeLoads(elements, srp, sun), L,
+                                "L " + std::to_string(L) + " n " + std::to_string(n) + " kappa " +
+                                    std::to_string(kappa) + " drift " + std::to_string(drift) +
+                                    " both " + std::to_string(both));
+          }
         }
       }
     }
