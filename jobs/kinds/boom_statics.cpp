@@ -87,6 +87,9 @@ class BoomStaticsKind final : public JobKind {
             << " m, tip at (" << result.tip.position_m.x() << ", " << result.tip.position_m.y()
             << ", " << result.tip.position_m.z() << ") m; converged in "
             << result.verdict.iterations << " iterations, residual " << result.verdict.residual;
+    // A model used outside the regime where it holds says so where it is read first.
+    const auto warning = result.verdict.message.find("; warning: ");
+    if (warning != std::string::npos) summary << result.verdict.message.substr(warning);
     const auto& q = result.tip.quaternion_wxyz;
     return {{"tip",
              {{"position_m", Vec3ToJson(result.tip.position_m)},

@@ -31,6 +31,25 @@ json RunOk(const json& request) {
   return *outcome.result;
 }
 
+// A model outside the regime where it holds says so in the summary, not only in the verdict
+// (issue 25: a quarter-turn helical tendon on ccsub twists the boom the wrong way).
+TEST(BoomStaticsKind, SummaryCarriesTheVerdictsWarning) {
+  const json helical = {
+      {"kind", "boom_statics"},
+      {"spec",
+       {{"boom", {{"preset", "solar_cruiser"}}},
+        {"model", "ccsub"},
+        {"tendons", {{{"routing", "helical"}, {"helical_turns", 0.25}, {"tension_n", 100}}}}}}};
+  const auto r = RunOk(helical);
+  const auto summary = r["summary"].get<std::string>();
+  EXPECT_NE(summary.find("warning: helical tendon under a bend"), std::string::npos) << summary;
+  const auto direct =
+      RunOk({{"kind", "boom_statics"},
+             {"spec",
+              {{"boom", {{"preset", "solar_cruiser"}}}, {"tendons", {{{"tension_n", 84.5198}}}}}}});
+  EXPECT_EQ(direct["summary"].get<std::string>().find("warning"), std::string::npos);
+}
+
 TEST(BoomJson, PresetExpandsToExplicitNumbersWithOverrides) {
   auto parsed = Parse(
       {{"kind", "boom_statics"},
