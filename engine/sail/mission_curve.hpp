@@ -17,6 +17,7 @@
 #include "engine/boom/statics.hpp"
 #include "engine/sail/mission.hpp"
 #include "engine/sail/sail.hpp"
+#include "engine/sail/sail_arrays.hpp"
 
 namespace cablessail::engine::mission::detail {
 
@@ -100,13 +101,12 @@ std::size_t CurveBytes(const CurveSamples& c);  // the memo's size estimate
 boom::TendonSpec BendingTendon();
 boom::TendonSpec RollTendon(double turns);
 
-// A bent boom at one tension: the statics result, the sail stations along it and the two booms
-// it stands for in the sail frame. Immutable once made (a memo may share it between runs).
+// A bent boom at one tension: the statics result (without its backbone) and the sail's strips on
+// both sides of boom 0 (sail frame). Immutable once made (a memo may share it between runs).
 struct BentShape {
   double tension_n = 0.0;
   boom::StaticsResult statics;
-  std::vector<Eigen::Vector3d> stations;   // boom frame
-  std::vector<sail::BentBoom> sail_booms;  // booms 0 and 2 in the sail frame
+  sail::ElementArrays boom0_sides;  // the sail on both sides of boom 0 (sail frame)
 };
 std::size_t ShapeBytes(const BentShape& s);  // the memo's size estimate
 
@@ -129,6 +129,7 @@ class ShapeCache {
   const Shape& At(double tension);
 
   int solves() const { return solves_; }
+  const boom::StaticsOptions& options() const { return options_; }
 
  private:
   boom::BoomSpec boom_;
