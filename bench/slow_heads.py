@@ -52,7 +52,7 @@ class SlowCrowd:
     def connect(self, sel, due):
         try:
             s = socket.create_connection(("127.0.0.1", self.port), timeout=2)
-            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: slow\r\n")
+            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1:%d\r\n" % self.port)
             s.setblocking(False)
             sel.register(s, selectors.EVENT_READ)
             due[s] = time.monotonic() + self.interval
@@ -101,7 +101,7 @@ def probe(port, count, pause):
     for _ in range(count):
         start = time.monotonic()
         try:
-            ok = exchange(port, b"GET /healthz HTTP/1.1\r\nHost: probe\r\nConnection: close\r\n\r\n",
+            ok = exchange(port, b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nConnection: close\r\n\r\n" % port,
                           timeout=5.0).startswith(b"HTTP/1.1 200")
         except OSError:
             ok = False
@@ -142,7 +142,7 @@ def main():
 
     tmp = tempfile.mkdtemp(prefix="cablessail-slow-")
     server = subprocess.Popen([args.binary, "serve", "--db", os.path.join(tmp, "slow.db"), "--port",
-                               "0", "--workers", "1"] + args.server_args,
+                               "0", "--workers", "1", "--allowed-hosts", "127.0.0.1"] + args.server_args,
                               stdout=subprocess.PIPE, text=True)
     nginx = None
     try:

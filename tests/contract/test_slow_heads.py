@@ -19,7 +19,10 @@ from live_server import ROOT, LiveServer, self_signed_cert
 sys.path.insert(0, os.path.join(ROOT, "tests", "deploy"))
 from proxy_probe import start_nginx  # noqa: E402
 
-HEALTH = b"GET /healthz HTTP/1.1\r\nHost: t\r\n\r\n"
+def health(port):
+    """A /healthz request naming the server as a local client does (the Host check answers 421
+    to other names)."""
+    return b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1:%d\r\n\r\n" % port
 
 
 def read_response(sock, timeout=5.0):
@@ -48,7 +51,7 @@ def read_response(sock, timeout=5.0):
 def probe_ms(port):
     start = time.monotonic()
     with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
-        s.sendall(HEALTH)
+        s.sendall(health(port))
         answer = read_response(s)
     if not answer.startswith(b"HTTP/1.1 200"):
         raise AssertionError("healthz answered %r" % answer[:80])
@@ -104,10 +107,10 @@ class SlowHeads(unittest.TestCase):
     def test_keep_alive_wait_does_not_count_against_the_next_head(self):
         with LiveServer("--head-timeout-s", "1", "--keep-alive-s", "5") as server:
             with socket.create_connection(("127.0.0.1", server.port), timeout=5) as s:
-                s.sendall(HEALTH)
+                s.sendall(health(server.port))
                 self.assertTrue(read_response(s).startswith(b"HTTP/1.1 200"))
                 time.sleep(2.5)  # idle longer than the head deadline, shorter than keep-alive
-                s.sendall(HEALTH)
+                s.sendall(health(server.port))
                 self.assertTrue(read_response(s).startswith(b"HTTP/1.1 200"))
 
     def test_tls_handshake_is_part_of_the_head(self):
@@ -125,7 +128,7 @@ class SlowHeads(unittest.TestCase):
                 raw = socket.create_connection(("127.0.0.1", server.port), timeout=5)
                 with context.wrap_socket(raw, server_hostname="localhost") as s:
                     for _ in range(2):  # keep-alive over TLS
-                        s.sendall(HEALTH)
+                        s.sendall(health(server.port))
                         self.assertTrue(read_response(s).startswith(b"HTTP/1.1 200"))
 
 
@@ -141,7 +144,7 @@ def open_trickling(port, count):
 @unittest.skipUnless(shutil.which("nginx") or os.access("/usr/sbin/nginx", os.X_OK), "no nginx")
 class BehindNginx(unittest.TestCase):
     def test_health_holds_and_nginx_cuts_the_whole_head_at_10_s(self):
-        with LiveServer() as server, tempfile.TemporaryDirectory() as tmp:
+        with LiveServer("--allowed-hosts", "127.0.0.1") as server, tempfile.TemporaryDirectory() as tmp:
             nginx, port = start_nginx(tmp, server.port)
             try:
                 start = time.monotonic()
