@@ -274,13 +274,31 @@ TEST_F(SweepApiTest, KillNineMidSweepLosesNoChildAndRunsNoneTwice) {
 // Group commit (a worker finishes a batch of short children in one transaction): kill -9 twice in
 // the middle of an 800-child sweep, each time right after reading which children the API
 // reported succeeded. Every child ends with exactly one job row and one result, and none the API
-// had acknowledged is lost or run again (its attempt stays 1, its collected value unchanged).
+// had acknowledged is lost or run again (its attempt stays what it was at the kill, its collected
+// value unchanged). (A child may have run twice before it was acknowledged: with a 1 s lease on a
+// slow build a lease can expire mid-run and the job is claimed again; that is not a duplicate.)
 TEST_F(SweepApiTest, KillNineDuringGroupCommitsLosesNoAcknowledgedChildAndDuplicatesNone) {
   std::vector<double> last_y;
   for (int i = 0; i < 400; ++i) last_y.push_back(9.0 + 0.01 * i);
   const int points = 800;
   std::string id;
-  std::map<std::string, json> acknowledged;  // job id -> its r2, as reported before a kill
+  std::map<std::string, json> acknowledged;    // job id -> its r2, as reported before a kill
+  std::map<std::string, int> attempt_at_kill;  // job id -> its attempt once the server was killed
+  // The attempts of the sweep's jobs, read from the database file (no server writing it).
+  const auto attempts = [&] {
+    std::map<std::string, int> out;
+    sqlite3* raw = nullptr;
+    EXPECT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(raw, "SELECT id, attempt FROM jobs WHERE sweep_id = ?1", -1, &st, nullptr);
+    sqlite3_bind_text(st, 1, id.c_str(), -1, SQLITE_TRANSIENT);
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      out[reinterpret_cast<const char*>(sqlite3_column_text(st, 0))] = sqlite3_column_int(st, 1);
+    }
+    sqlite3_finalize(st);
+    sqlite3_close(raw);
+    return out;
+  };
   for (const int kill_after : {150, 450}) {
     ServerProcess server(db, {"--workers", "2", "--lease-s", "1"});
     auto c = server.Client();
@@ -292,8 +310,12 @@ TEST_F(SweepApiTest, KillNineDuringGroupCommitsLosesNoAcknowledgedChildAndDuplic
     }
     const json table = Body(c.Get(("/v1/sweeps/" + id + "/table").c_str()));
     server.Kill();
+    const auto now = attempts();
     for (const auto& row : table["rows"]) {
-      if (row[5] == "succeeded") acknowledged[row[7].get<std::string>()] = row[4];
+      if (row[5] != "succeeded") continue;
+      const std::string job = row[7].get<std::string>();
+      if (!acknowledged.count(job)) attempt_at_kill[job] = now.at(job);
+      acknowledged[job] = row[4];
     }
   }
   ASSERT_GE(acknowledged.size(), 450u);
@@ -322,7 +344,8 @@ TEST_F(SweepApiTest, KillNineDuringGroupCommitsLosesNoAcknowledgedChildAndDuplic
     ids.insert(job);
     EXPECT_EQ(sqlite3_column_int(st, 2), 1) << job << ": one stored result per child";
     if (acknowledged.count(job)) {
-      EXPECT_EQ(sqlite3_column_int(st, 1), 1) << job << " was acknowledged, then run again";
+      EXPECT_EQ(sqlite3_column_int(st, 1), attempt_at_kill.at(job))
+          << job << " was acknowledged, then run again";
       EXPECT_EQ(r2_now[job], acknowledged[job]) << job;
     }
   }
