@@ -139,6 +139,60 @@ json RowsWithoutIds(const json& table) {
   return rows;
 }
 
+// A sampling sweep of Solar Cruiser's tension under a normal cable-radius tolerance (attitude,
+// roll none: T = 0.02 · 86.43860 / r exactly, a few ms a child): `sampling` "sobol" over the
+// radius alone, or "saltelli" over the radius and the margin (samples × 4 children).
+json ToleranceSweep(const std::string& sampling, int samples) {
+  json axes = {{{"path", "/spacecraft/boom/cable_radius_m"},
+                {"distribution", {{"type", "normal"}, {"mean", 0.02}, {"sd", 0.002}}}}};
+  if (sampling == "saltelli") {
+    axes.push_back(
+        {{"path", "/margin"}, {"distribution", {{"type", "uniform"}, {"min", 1.8}, {"max", 2.2}}}});
+  }
+  return {{"kind", "mission_check"},
+          {"base",
+           {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},
+            {"control", "attitude"},
+            {"roll_method", "none"},
+            {"max_tension_n", 200}}},
+          {"mode", "sample"},
+          {"sampling", sampling},
+          {"samples", samples},
+          {"seed", 7},
+          {"axes", axes},
+          {"collect", {{"tension_n", "/required_tension_n"}, {"outcome", "/outcome"}}},
+          {"reuse", "never"}};
+}
+
+// The statistics text of a finished sweep (the bytes the server sends), or "" on an error.
+std::string StatisticsText(httplib::Client& c, const std::string& id) {
+  const std::string path =
+      "/v1/sweeps/" + id + "/statistics?column=tension_n&above=95&quantiles=0.05,0.5,0.95";
+  auto r = c.Get(path.c_str());
+  return r && r->status == 200 ? r->body : "";
+}
+
+// Both tolerance sweeps (sobol: 256 children; saltelli: 48 base samples, 192 children) on one
+// server, and their statistics texts.
+std::vector<std::string> ToleranceStatistics(httplib::Client& c, const std::string& executor,
+                                             std::vector<std::string>& ids) {
+  std::vector<std::string> out;
+  for (const auto& [sampling, samples] :
+       {std::pair<std::string, int>{"sobol", 256}, {"saltelli", 48}}) {
+    json body = ToleranceSweep(sampling, samples);
+    if (!executor.empty()) body["executor"] = executor;
+    int status = 0;
+    const json s = Post(c, "/v1/sweeps", body, &status);
+    EXPECT_EQ(status, 202) << s.dump();
+    ids.push_back(s.value("id", ""));
+  }
+  for (const auto& id : ids) {
+    EXPECT_EQ(WaitForSweep(c, id, {"succeeded", "failed"}, 120s)["state"], "succeeded") << id;
+    out.push_back(StatisticsText(c, id));
+  }
+  return out;
+}
+
 // Occupies nodes with a sleeping job each, so what is submitted next stays PENDING there.
 class Blockers {
  public:
@@ -229,6 +283,47 @@ TEST_F(SlurmExecutorTest, FiftyPointSweepEqualsTheLocalTableBitForBit) {
     EXPECT_EQ(sid.substr(sid.find('_') + 1), std::to_string(j["sweep_index"].get<int>() / 5));
   }
   EXPECT_EQ(arrays.size(), 1u);
+}
+
+TEST_F(SlurmExecutorTest, SamplingSweepStatisticsEqualTheLocalOnesToTheLastDigit) {
+  std::vector<std::string> local;
+  {
+    ServerProcess server(dir.File("local.db"), {"--workers", "2"});
+    auto c = server.Client();
+    std::vector<std::string> ids;
+    local = ToleranceStatistics(c, "", ids);
+  }
+  auto server = Serve(dir.File("slurm.db"), {"--slurm-chunk", "16"});
+  auto c = server->Client();
+  std::vector<std::string> ids;
+  const std::vector<std::string> slurm = ToleranceStatistics(c, "slurm", ids);
+  ASSERT_EQ(local.size(), 2u);
+  ASSERT_EQ(slurm.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    ASSERT_FALSE(local[i].empty()) << i;
+    EXPECT_EQ(slurm[i], local[i]) << (i == 0 ? "sobol" : "saltelli");
+  }
+  // The documents hold what the comparison is about: every child, quantiles, the probability
+  // with its convergence, and on the saltelli design the indices of both axes.
+  for (const auto& text : local) {
+    const json s = json::parse(text);
+    EXPECT_EQ(s["complete"], true);
+    EXPECT_EQ(s["missing"], 0);
+    EXPECT_EQ(s["quantiles"].size(), 3u);
+    EXPECT_GT(s["exceedance"]["events"].get<int>(), 0);
+    EXPECT_FALSE(s["convergence"]["rows"].empty());
+  }
+  const json sobol = json::parse(local[0]), saltelli = json::parse(local[1]);
+  EXPECT_EQ(sobol["count"], 256);
+  EXPECT_FALSE(sobol.contains("sobol"));
+  EXPECT_EQ(saltelli["count"], 48 * 4);
+  EXPECT_EQ(saltelli["sobol_base_samples"], 48);
+  EXPECT_EQ(saltelli["sobol"].size(), 2u) << saltelli.dump();
+  for (const auto& id : ids) {
+    const auto children = Children(c, id);
+    EXPECT_FALSE(children.empty());
+    for (const auto& j : children) EXPECT_EQ(j["executor"], "slurm") << j.dump();
+  }
 }
 
 TEST_F(SlurmExecutorTest, ArrayTasksSpreadOverBothNodesInChunksOfK) {
