@@ -14,11 +14,12 @@
 #include "jobs/queue/service.hpp"
 #include "jobs/sweep/sweep.hpp"
 #include "jobs/sweep/sweep_statistics.hpp"
+#include "tests/support/solar_cruiser_closed_form.hpp"
 
 namespace cablessail::jobs {
 namespace {
 
-constexpr double kSc = 0.02 * 86.43860;  // T·r of Solar Cruiser, attitude, roll none (N·m)
+constexpr double kSc = testing::kScTensionTimesRadiusNm;  // T·r (N·m)
 
 json Tolerances(int samples, const std::string& sampling, int axes) {
   json request = {{"kind", "mission_check"},

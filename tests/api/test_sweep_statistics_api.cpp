@@ -11,6 +11,7 @@
 
 #include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
+#include "tests/support/solar_cruiser_closed_form.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace cablessail {
@@ -22,7 +23,7 @@ using testing::Body;
 using testing::Post;
 using testing::ServerProcess;
 
-constexpr double kSc = 0.02 * 86.43860;  // T·r, N·m
+constexpr double kSc = testing::kScTensionTimesRadiusNm;  // T·r, N·m
 
 const json kBase = json::parse(R"({"spacecraft": {"preset": "solar_cruiser", "boom": {}},
   "control": "attitude", "roll_method": "none", "max_tension_n": 200})");

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "engine/search/search.hpp"
+#include "tests/support/solar_cruiser_closed_form.hpp"
 
 namespace cablessail::engine::search {
 namespace {
@@ -50,7 +51,7 @@ struct Model {
   }
 };
 
-const double kC = 0.02 * 86.43860;  // T = kC / r: Solar Cruiser's 86.4386 N at r = 0.02 m
+constexpr double kC = testing::kScTensionTimesRadiusNm;  // T = kC / r (Solar Cruiser)
 
 std::vector<Variable> Radius() { return {{"r", 0.005, 0.05, false, std::nullopt, std::nullopt}}; }
 

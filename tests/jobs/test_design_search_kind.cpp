@@ -7,6 +7,7 @@
 
 #include "jobs/core/kind.hpp"
 #include "jobs/core/request.hpp"
+#include "tests/support/solar_cruiser_closed_form.hpp"
 
 namespace cablessail::jobs {
 namespace {
@@ -14,8 +15,8 @@ namespace {
 const JobKind& Kind() { return *BuiltinKinds().Find("design_search"); }
 const JobKind& Mission() { return *BuiltinKinds().Find("mission_check"); }
 
-// T ∝ 1/r exactly in ccsub: Solar Cruiser needs 86.43860 N at r = 0.02 m (attitude, margin 2).
-const double kScTensionAt2cm = 86.43860;
+// T ∝ 1/r exactly in ccsub: Solar Cruiser's T·r (attitude, margin 2, roll none), N·m.
+constexpr double kScTr = testing::kScTensionTimesRadiusNm;
 
 std::map<std::string, std::string> ErrorsOf(const std::string& spec) {
   auto parsed = ParseJobRequest(json::parse(R"({"kind": "design_search", "spec": )" + spec + "}"),
@@ -115,7 +116,7 @@ TEST(DesignSearchKind, RejectsBadInputNamingTheField) {
 TEST(DesignSearchKind, SolarCruiserSmallestPassingRadius) {
   const json r = RunSpec(RadiusSearch(kSc));
   ASSERT_TRUE(r.is_object());
-  const double expected = 0.02 * kScTensionAt2cm / 100;
+  const double expected = kScTr / 100;
   const double found = r["optimum"]["r"];
   EXPECT_NEAR(found, expected, 1e-4 * expected);
   EXPECT_LE(r["evaluations"].get<int>(), 30);
@@ -135,7 +136,7 @@ TEST(DesignSearchKind, BrentOnTheTensionMarginNeedsFewerEvaluations) {
       RunSpec(RadiusSearch(kSc, R"(, "constraints": [{"result": "/outcome", "equals": "pass"},
               {"result": "/required_tension_n", "max": 90}])"));
   ASSERT_TRUE(r.is_object());
-  const double expected = 0.02 * kScTensionAt2cm / 90;
+  const double expected = kScTr / 90;
   EXPECT_NEAR(r["optimum"]["r"].get<double>(), expected, 1e-4 * expected);
   EXPECT_EQ(r["method"], "brent");
   EXPECT_LE(r["evaluations"].get<int>(), 15);
@@ -198,12 +199,12 @@ TEST(DesignSearchKind, FormOnTheSolarCruiserRadius) {
     "constraints": [{"result": "/required_tension_n", "max": 95}],
     "goal": {"reliability": "form"}})"));
   ASSERT_TRUE(r.is_object());
-  const double beta = (0.02 - 0.02 * kScTensionAt2cm / 95) / 0.002;
+  const double beta = (0.02 - kScTr / 95) / 0.002;
   EXPECT_NEAR(r["beta"].get<double>(), beta, 1e-3);
   EXPECT_TRUE(r["converged"]);
   EXPECT_NEAR(r["probability_of_failure"].get<double>(), 0.5 * std::erfc(beta / std::sqrt(2.0)),
               1e-4);
-  EXPECT_NEAR(r["design_point"]["r"].get<double>(), 0.02 * kScTensionAt2cm / 95, 1e-6);
+  EXPECT_NEAR(r["design_point"]["r"].get<double>(), kScTr / 95, 1e-6);
   EXPECT_NEAR(r["importance"]["r"].get<double>(), 1.0, 1e-12);
   EXPECT_NEAR(r["outputs"]["sc"]["/required_tension_n"].get<double>(), 95.0, 1e-3);
 }
@@ -244,7 +245,7 @@ TEST(DesignSearchKind, BoundaryReusesItsEndsAndStopsWhenCancelled) {
   ASSERT_TRUE(r.is_object());
   EXPECT_TRUE(r["converged"]);
   EXPECT_GE(r["memo_hits"].get<int>(), 2);  // the two ends, asked for again by the bracket
-  EXPECT_NEAR(r["boundary"]["r"].get<double>(), 0.02 * kScTensionAt2cm / 100, 2e-3 * 0.0173);
+  EXPECT_NEAR(r["boundary"]["r"].get<double>(), kScTr / 100, 2e-3 * 0.0173);
   engine::FieldErrors errors;
   const auto n = Kind().Normalize(json::parse(spec), errors);
   RunContext context;

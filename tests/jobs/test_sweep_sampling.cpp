@@ -8,11 +8,12 @@
 
 #include "jobs/sweep/sweep.hpp"
 #include "jobs/sweep/sweep_statistics.hpp"
+#include "tests/support/solar_cruiser_closed_form.hpp"
 
 namespace cablessail::jobs {
 namespace {
 
-constexpr double kSc = 0.02 * 86.43860;  // T·r of Solar Cruiser, attitude, roll none (N·m)
+constexpr double kSc = testing::kScTensionTimesRadiusNm;  // T·r (N·m)
 
 json RadiusMarginSweep(int samples, const std::string& sampling = "sobol") {
   json r = json::parse(R"({"kind": "mission_check",
