@@ -63,6 +63,13 @@ function axisOpts(fig: HTMLElement, which: 'x' | 'y', log: boolean, px: number):
   };
 }
 
+// The y axis' length of a plot `height` px tall (the x axis and its label take 70 px), and how
+// many ticks it asks for: a caller's fixed yRange can end on a tick.
+const yAxisPx = (height = 320) => height - 70;
+export function yTickCount(height = 320): number {
+  return tickCount(yAxisPx(height), false);
+}
+
 // Finite [min, max] of some columns (positive values only on a log axis), or null.
 function extent(cols: (number | null)[][], log: boolean): [number, number] | null {
   let lo = Infinity,
@@ -148,7 +155,7 @@ export function plot(spec: PlotSpec): HTMLElement {
         stroke: '#24292f',
         grid: { stroke: '#eaeef2' },
         size: 70,
-        ...axisOpts(fig, 'y', !!spec.yLog, (spec.height ?? 320) - 70),
+        ...axisOpts(fig, 'y', !!spec.yLog, yAxisPx(spec.height)),
       },
     ],
     series: [

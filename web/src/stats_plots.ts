@@ -45,6 +45,15 @@ export function histogram(values: (number | null)[], maxBins = 40): Histogram {
   return { edges, counts, step };
 }
 
+// The y range of a histogram's plot: from 0 to the first multiple of the tick step at or above
+// the tallest bin, the step being the one niceTicks picks for about `ticks` ticks over that range
+// (a 1, 2 or 5 × 10^k count, at least 1), so the top tick is at or above every bin.
+export function histogramYRange(hist: Histogram, ticks: number): [number, number] {
+  const tallest = Math.max(1, ...hist.counts);
+  const step = Math.max(1, roundStep(tallest / Math.max(1, ticks)));
+  return [0, Math.ceil(tallest / step - 1e-9) * step];
+}
+
 // The histogram's outline as a step line (x: each edge twice) and the threshold as a vertical
 // segment from 0 to the tallest bin, for plot.ts: [x, outline, threshold]. A threshold more
 // than the histogram's width beyond it is left out (it would squeeze the bins to a sliver).

@@ -6,12 +6,13 @@
 import { h, fmt, downloadText, errorBox } from '../dom';
 import { api } from '../api';
 import { column, readableName, unitOf, Table } from '../shape';
-import { plot, measureText, LINE_RED } from '../plot';
+import { plot, measureText, yTickCount, LINE_RED } from '../plot';
 import {
   convergenceData,
   defaultThreshold,
   histogram,
   histogramLines,
+  histogramYRange,
   sobolSvg,
   statisticsCsv,
   StatisticsDoc,
@@ -217,6 +218,7 @@ function histogramFigure(
       { label, color: LINE_RED, width: 2, dash: [8, 4] },
     ],
     data,
+    yRange: histogramYRange(hist, yTickCount()), // the top tick covers the tallest bin
   });
   fig.dataset.bins = String(hist.counts.length);
   fig.dataset.threshold = thresholdDrawn ? String(threshold) : '';

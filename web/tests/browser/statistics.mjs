@@ -70,6 +70,21 @@ export async function statisticsTests({ test, api, server, signedIn, shot, inkCo
     const reds = await redCount(page, `${hist} canvas`);
     assert.ok(reds > 100, `threshold line drawn (${reds} red px)`);
     assert.ok((await page.textContent(`${hist} .u-legend`)).includes('threshold > 95 N'));
+    // The y axis covers the tallest bin (its count from the plot's CSV) with round ticks, from 0.
+    const [hc] = await Promise.all([page.waitForEvent('download'), page.click(`${hist} button:text("CSV")`)]);
+    const outline = readFileSync(await hc.path(), 'utf8')
+      .trim()
+      .split('\n')
+      .slice(1)
+      .map((r) => Number(r.split(',')[1]));
+    const tallest = Math.max(...outline.filter(Number.isFinite));
+    const yTicks = JSON.parse(await page.getAttribute(hist, 'data-y-ticks'));
+    assert.deepEqual(tickProblems(yTicks, 'histogram y'), []);
+    assert.equal(yTicks[0][0], 0, `histogram y ticks ${JSON.stringify(yTicks)} start at 0`);
+    assert.ok(
+      yTicks[yTicks.length - 1][0] >= tallest,
+      `histogram y ticks ${JSON.stringify(yTicks)} reach the tallest bin (${tallest} samples)`,
+    );
     // The probability and its interval are the server's, and hold the closed form.
     const stats = await api.get(`/v1/sweeps/${sobol.id}/statistics?column=tension_n&above=95`);
     const text = await page.textContent('.stat-summary');

@@ -1,9 +1,11 @@
 import { describe, expect, it } from 'vitest';
+import { niceTicks } from '../../src/axis';
 import {
   convergenceData,
   defaultThreshold,
   histogram,
   histogramLines,
+  histogramYRange,
   roundStep,
   sobolRange,
   sobolSvg,
@@ -56,6 +58,29 @@ describe('histogram', () => {
     expect(one.counts).toEqual([3]);
     expect(one.edges[0]).toBeLessThanOrEqual(3);
     expect(one.edges[1]).toBeGreaterThan(3);
+  });
+});
+
+describe('histogramYRange', () => {
+  const of = (counts: number[]) => ({ edges: [], counts, step: 1 });
+  it('ends on a round tick at or above the tallest bin (55 samples: 0 … 60, not … 40)', () => {
+    expect(histogramYRange(of([3, 55, 20]), 5)).toEqual([0, 60]);
+    expect(niceTicks(0, 60, 5)).toEqual([0, 20, 40, 60]);
+    expect(histogramYRange(of([45]), 5)).toEqual([0, 50]);
+    expect(histogramYRange(of([40]), 5)).toEqual([0, 40]);
+    expect(histogramYRange(of([]), 5)).toEqual([0, 1]);
+  });
+  it("whole-count steps, and the plot's ticks over the range end on its top, for any tallest bin", () => {
+    for (let ticks = 2; ticks <= 10; ++ticks)
+      for (let tallest = 1; tallest <= 1000; ++tallest) {
+        const [lo, hi] = histogramYRange(of([0, tallest, 1]), ticks);
+        expect(lo).toBe(0);
+        expect(hi).toBeGreaterThanOrEqual(tallest);
+        expect(Number.isInteger(hi)).toBe(true);
+        const t = niceTicks(lo, hi, ticks);
+        expect(t[t.length - 1]).toBe(hi);
+        expect(hi - tallest).toBeLessThan(t[1] - t[0] || 1);
+      }
   });
 });
 
