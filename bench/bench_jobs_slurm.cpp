@@ -4,8 +4,10 @@
 //   same 2 cores: throughput ratio (target ≥ 80 %)
 //   submit → first child running via Slurm (≤ 3 s)
 //   the service's bookkeeping per child: ingest + tracking time / children (≤ 1 ms)
+//   "sampling": a Sobol' tolerance sweep (issue 24) whose statistics must be the same text on
+//   both executors
 // Run: eval "$(deploy/slurm/up.sh)"; build/bench_jobs_slurm build/cablessail [K] [points]
-// [margin|grid]
+// [margin|grid|grid_no_roll|sampling]
 #include <unistd.h>
 
 #include <chrono>
@@ -18,6 +20,7 @@
 #include "jobs/slurm/slurm_executor.hpp"
 #include "jobs/slurm/slurm_files.hpp"
 #include "jobs/store/slurm_store.hpp"
+#include "jobs/sweep/sweep_statistics.hpp"
 
 namespace cablessail::jobs {
 namespace {
@@ -28,13 +31,25 @@ using Clock = std::chrono::steady_clock;
 // (each process's own), so a child is mostly queue, JSON and store.
 // "grid": cable radius x boom length (points / 40 x 40), a full check per child with the kind's
 // defaults (attitude, trapezoid roll), as a design study over the hardware is; "grid_no_roll":
-// the same without the roll cases (a child ~1/3 of the CPU).
+// the same without the roll cases (a child ~1/3 of the CPU). "sampling": `points` Sobol'
+// samples of Solar Cruiser's cable radius ~ N(0.02, 0.002) m (attitude, roll none).
 json MissionSweep(const std::string& workload, int points, const char* executor) {
   json body = {{"kind", "mission_check"},
                {"executor", executor},
                {"collect", {{"outcome", "/outcome"}, {"tension_n", "/required_tension_n"}}},
                {"reuse", "never"}};
-  if (workload == "grid" || workload == "grid_no_roll") {
+  if (workload == "sampling") {
+    body["base"] = {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},
+                    {"control", "attitude"},
+                    {"roll_method", "none"},
+                    {"max_tension_n", 200}};
+    body["mode"] = "sample";
+    body["sampling"] = "sobol";
+    body["samples"] = points;
+    body["seed"] = 7;
+    body["axes"] = {{{"path", "/spacecraft/boom/cable_radius_m"},
+                     {"distribution", {{"type", "normal"}, {"mean", 0.02}, {"sd", 0.002}}}}};
+  } else if (workload == "grid" || workload == "grid_no_roll") {
     const int lengths = 40, radii = std::max(1, points / lengths);
     body["base"] = {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},
                     {"boom_length", "given"}};
@@ -54,7 +69,22 @@ json MissionSweep(const std::string& workload, int points, const char* executor)
 struct Timing {
   double total_s = 0, first_running_s = -1;
   std::int64_t succeeded = 0;
+  std::string statistics;  // of tension_n above 95 N with quantiles, as the API sends it
+  double statistics_ms = 0;
 };
+
+// The sweep's statistics text (GET /v1/sweeps/{id}/statistics?column=tension_n&above=95&
+// quantiles=0.05,0.5,0.95) and the time to read the table and compute them.
+void Statistics(JobService& service, const std::string& id, Timing& t) {
+  const auto start = Clock::now();
+  const auto table = service.SweepTable(id, Principal::Local());
+  const std::map<std::string, std::string> params = {
+      {"column", "tension_n"}, {"above", "95"}, {"quantiles", "0.05,0.5,0.95"}};
+  const auto q = ParseStatisticsQuery(params, table->definition);
+  const auto s = SweepStatistics(table->definition, table->rows, std::get<StatisticsQuery>(q));
+  t.statistics_ms = 1e3 * std::chrono::duration<double>(Clock::now() - start).count();
+  t.statistics = std::holds_alternative<json>(s) ? std::get<json>(s).dump() : "";
+}
 
 // Submits the sweep and polls the store every 5 ms until no child is queued or running.
 Timing RunSweep(JobService& service, const json& body) {
@@ -75,6 +105,7 @@ Timing RunSweep(JobService& service, const json& body) {
     if (s->counts.queued == 0 && s->counts.running == 0) {
       t.total_s = now;
       t.succeeded = s->counts.succeeded;
+      Statistics(service, id, t);
       return t;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -198,7 +229,12 @@ int Main(int argc, char** argv) {
   std::printf("  of which result files %.3f ms, store writes %.3f ms per child\n",
               1e3 * files_s / std::max<std::int64_t>(1, ingested),
               1e3 * store_s / std::max<std::int64_t>(1, ingested));
-  return 0;
+  std::printf("statistics of tension_n (%.1f / %.1f ms local / slurm): %s\n", local.statistics_ms,
+              slurm.statistics_ms,
+              local.statistics.empty()               ? "none"
+              : local.statistics == slurm.statistics ? "the same text on both executors"
+                                                     : "DIFFER between the executors");
+  return local.statistics == slurm.statistics ? 0 : 1;
 }
 
 }  // namespace
