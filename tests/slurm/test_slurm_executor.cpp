@@ -1,8 +1,9 @@
 // The Slurm executor against a real two-node Slurm (deploy/slurm/up.sh: n1, n2 on this machine)
 // and a real server over HTTP with a real SQLite file: sweeps as job arrays equal to the local
-// executor's table to the bit, K-child chunks spread over both nodes, cancel of queued and running
-// work (scancel seen in squeue), a truncated result file never ingested, and a service killed
-// mid-sweep that re-attaches on restart and runs nothing twice. Skipped only when
+// executor's table to the bit, a sampling sweep's statistics text (Sobol' indices too) equal to
+// the local one's byte for byte, K-child chunks spread over both nodes, cancel of queued and
+// running work (scancel seen in squeue), a truncated result file never ingested, and a service
+// killed mid-sweep that re-attaches on restart and runs nothing twice. Skipped only when
 // CABLESSAIL_NO_SLURM is set.
 #include <gtest/gtest.h>
 
