@@ -34,12 +34,16 @@ std::string CaseKey(double sia_deg, double clock_deg, std::size_t booms) {
 
 }  // namespace
 
-// A memo entry: the bending shapes as they stood after the first pitch/yaw curve (before any root
-// was sought, so before anything the margin changes) and each case's curve by its geometry.
+// A memo entry: each case's curve by its geometry, the solves the bending shapes took before any
+// root was sought (so before anything the margin changes) and, once a second run of the key has
+// asked for them, those shapes themselves. The first run of a key keeps its curves only: its
+// shapes (~50 kB each, 21 a check) are read again only by a later run that solves (Brent, or a
+// case geometry not yet on a curve), and most keys never come again (a sweep over the geometry);
+// such a run makes them afresh, lazily, exactly as the first did, and keeps them.
 struct MissionCurves {
   std::vector<std::shared_ptr<const detail::BentShape>> bending_prefix;
   int prefix_solves = 0;
-  bool has_prefix = false;
+  bool has_prefix = false;  // bending_prefix holds the shapes
   std::map<std::string, std::shared_ptr<const detail::CurveSamples>> pitch_yaw, roll;
   std::size_t bytes = 0;
 };
@@ -112,13 +116,13 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
   // Pitch/yaw: one direct tendon at 0 deg bends boom 0 (and 2) toward +z.
   detail::ShapeCache bending(spec.boom, spec.boom_model, detail::BendingTendon(), spec.elements,
                              true);
-  if (curves->has_prefix) bending.Seed(curves->bending_prefix, curves->prefix_solves);
   const auto flat = BentSail(
       L, StationsFromBackbone({Vector3d::Zero(), L * Vector3d::UnitZ()}, spec.elements), {});
-  if (!curves->has_prefix) {
-    // The shapes every root search warm-starts from: the tension grid (and the largest solvable
-    // tension) in the order a curve visits them, made before any margin-dependent solve, with
-    // or without a memo, so a memoised run gives the same numbers to the last bit.
+  // The shapes every root search warm-starts from: the tension grid (and the largest solvable
+  // tension) in the order a curve visits them, made before any margin-dependent solve, with or
+  // without a memo, so a memoised run gives the same numbers to the last bit.
+  bool prefix_made = false;  // by this run
+  const auto make_prefix = [&] {
     detail::SampleCurve(
         [&](double t) {
           detail::Sample s;
@@ -126,10 +130,15 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
           return s;
         },
         spec.max_tension_n, spec.curve_points, spec.tension_tolerance_n);
-    curves->bending_prefix = bending.shapes();
     curves->prefix_solves = bending.solves();
-    curves->has_prefix = true;
-  }
+    prefix_made = true;
+  };
+  if (curves->has_prefix)
+    bending.Seed(curves->bending_prefix, curves->prefix_solves);
+  else if (known)
+    bending.BeforeFirstUse(make_prefix);  // a run whose curves are all known solves nothing
+  else
+    make_prefix();
   for (const auto& c : py_cases) {
     auto& curve = curves->pitch_yaw[CaseKey(c.sia_deg, c.clock_deg, c.booms.size())];
     result.pitch_yaw.push_back(detail::RunPitchYawCase(spec, c, bending, flat, tick, curve));
@@ -150,10 +159,21 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
       result.roll.push_back(detail::RunRollCase(spec, row, twisting.get(), tick, curve));
     }
   }
-  result.statics_solves = bending.solves() + (twisting ? twisting->solves() : 0);
+  // Solves as a run without the memo counts them: its prefix (made, seeded or, when not needed,
+  // as the first run counted it) and whatever the root searches added.
+  const bool prefix_counted = prefix_made || curves->has_prefix;
+  result.statics_solves = (prefix_counted ? bending.solves() : curves->prefix_solves) +
+                          (twisting ? twisting->solves() : 0);
   detail::BindCases(result);
   result.summary = detail::MissionSummary(spec, result);
-  if (memoised && (!known || curves->pitch_yaw.size() != known->pitch_yaw.size() ||
+  // The shapes are kept from the key's second run on (see MissionCurves).
+  const bool keep_shapes = known && prefix_made;
+  if (keep_shapes) {
+    curves->bending_prefix.assign(bending.shapes().begin(),
+                                  bending.shapes().begin() + curves->prefix_solves);
+    curves->has_prefix = true;
+  }
+  if (memoised && (!known || keep_shapes || curves->pitch_yaw.size() != known->pitch_yaw.size() ||
                    curves->roll.size() != known->roll.size())) {
     curves->bytes = sizeof(MissionCurves);
     for (const auto& s : curves->bending_prefix) curves->bytes += detail::ShapeBytes(*s);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace cablessail::engine::mission {
 
@@ -95,6 +96,7 @@ ShapeCache::ShapeCache(const boom::BoomSpec& boom, boom::StaticsModel model,
 }
 
 const BentShape& ShapeCache::At(double tension) {
+  if (before_first_use_) std::exchange(before_first_use_, {})();  // it calls At() itself
   const Shape* nearest = nullptr;
   for (const auto& s : shapes_) {
     if (s->tension_n == tension) return *s;  // the same grid or root point again

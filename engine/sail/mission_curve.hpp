@@ -124,6 +124,11 @@ class ShapeCache {
     shapes_ = prefix;
     solves_ = solves;
   }
+  // Or makes that prefix itself when first asked for a shape: `make_prefix` runs once, at the
+  // first At(), before that call looks for its warm start (a run that needs no shape solves none).
+  void BeforeFirstUse(std::function<void()> make_prefix) {
+    before_first_use_ = std::move(make_prefix);
+  }
   const std::vector<std::shared_ptr<const Shape>>& shapes() const { return shapes_; }
 
   const Shape& At(double tension);
@@ -140,6 +145,7 @@ class ShapeCache {
   boom::StaticsOptions options_;
   std::vector<std::shared_ptr<const Shape>> shapes_;
   int solves_ = 0;
+  std::function<void()> before_first_use_;
 };
 
 }  // namespace cablessail::engine::mission::detail
