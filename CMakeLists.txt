@@ -226,7 +226,8 @@ if(CABLESSAIL_BUILD_BENCH)
       # bench_<component>_*.cpp links that component's library
       string(REGEX MATCH "^bench_([a-z]+)" _m ${name})
       set(lib cablessail_${CMAKE_MATCH_1})
-      if(name MATCHES "^bench_design_")  # design_search runs the kinds: the jobs library
+      # design_search runs the kinds, and bench_mission a sweep of them: the jobs library
+      if(name MATCHES "^bench_design_" OR name STREQUAL "bench_mission")
         set(lib cablessail_jobs)
       endif()
       if(NOT TARGET ${lib})

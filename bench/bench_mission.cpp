@@ -1,17 +1,22 @@
-// Mission check benchmarks (single thread, engine only: RunMissionCheck with defaults — ccsub, 580
-// strips, 21 curve points, Brent to 1e-6 N / 1e-6 deg, Ft included).
+// Mission check benchmarks (single thread; RunMissionCheck with defaults — ccsub, 580 strips, 21
+// curve points, roots to 1e-6 N / 1e-6 deg, Ft included — and the sweep of issue 25 as
+// `cablessail run sweep.json --threads 1` runs it, through the kind and its memo).
 // Run: build/bench_mission --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// Targets: one spacecraft, attitude + stabilisation, all pitch/yaw cases <= 100 ms; both
-// spacecraft with roll (trapezoid) <= 300 ms.
+// Targets (issue 25): <= 2.5 ms per check without roll, <= 5 ms with trapezoid roll.
 #include <benchmark/benchmark.h>
+
+#include <variant>
 
 #include "engine/boom/boom.hpp"
 #include "engine/sail/mission.hpp"
+#include "jobs/queue/service.hpp"
+#include "jobs/sweep/sweep.hpp"
 
 namespace {
 
 using namespace cablessail::engine;
 using namespace cablessail::engine::mission;
+namespace jobs = cablessail::jobs;
 
 MissionCheckSpec Spec(const char* craft, Control control, RollMethod roll) {
   MissionCheckSpec s = SpecForSpacecraft(craft);
@@ -63,6 +68,54 @@ void BM_CcsubWithBackbone580(benchmark::State& state) {
 }
 BENCHMARK(BM_CcsubWithBackbone580)->Unit(benchmark::kMicrosecond);
 
+// Issue 25's sweep: Solar Cruiser attitude at 60 boom lengths (20 ... 49.5 m), roll trapezoid
+// (arg 1) or none (arg 0): the request parsed and every child validated, then run in this process
+// on one thread with the sweep's memo, as `cablessail run sweep.json --threads 1` does.
+// per_check: the time per child (CPU; wall time in the /real_time runs).
+jobs::json BoomLengthSweep(bool roll) {
+  return {{"kind", "mission_check"},
+          {"base",
+           {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", jobs::json::object()}}},
+            {"control", "attitude"},
+            {"boom_length", "given"},
+            {"roll_method", roll ? "trapezoid" : "none"}}},
+          {"axes",
+           {{{"path", "/spacecraft/boom/length_m"},
+             {"range", {{"from", 20}, {"to", 49.5}, {"points", 60}}}}}},
+          {"collect",
+           {{"outcome", "/outcome"},
+            {"tension_n", "/required_tension_n"},
+            {"stroke_m", "/cable_displacement_m"},
+            {"twist_deg", "/required_twist_deg"},
+            {"deflection_m", "/boom_displacement_m"}}}};
+}
+
+void BM_SweepBoomLength60(benchmark::State& state) {
+  const auto request = BoomLengthSweep(state.range(0) == 1);
+  const auto& kinds = jobs::BuiltinKinds();
+  std::size_t points = 0;
+  for (auto _ : state) {
+    auto parsed = jobs::ParseSweepRequest(request, kinds, {});
+    const auto& prepared = std::get<jobs::PreparedSweep>(parsed);
+    auto rows = jobs::RunSweepLocally(prepared, kinds, 1);
+    points = rows.size();
+    benchmark::DoNotOptimize(rows.data());
+  }
+  state.counters["per_check"] = benchmark::Counter(
+      static_cast<double>(points),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.SetLabel(state.range(0) == 1 ? "roll trapezoid" : "roll none");
+}
+BENCHMARK(BM_SweepBoomLength60)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SweepBoomLength60)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  cablessail::jobs::KeepFreedMemoryForReuse();  // as the cablessail binary's main does
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
