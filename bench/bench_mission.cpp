@@ -4,6 +4,7 @@
 // Run: build/bench_mission --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Targets (issue 25): <= 2.5 ms per check without roll, <= 5 ms with trapezoid roll.
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <variant>
 
@@ -95,6 +96,11 @@ void BM_SweepBoomLength60(benchmark::State& state) {
   const auto& kinds = jobs::BuiltinKinds();
   std::size_t points = 0;
   for (auto _ : state) {
+    // Each sweep starts from memory given back to the system, as a fresh `cablessail run` does
+    // (else it reuses the freed heap of the one before, and what the sweep keeps costs nothing).
+    state.PauseTiming();
+    malloc_trim(0);
+    state.ResumeTiming();
     auto parsed = jobs::ParseSweepRequest(request, kinds, {});
     const auto& prepared = std::get<jobs::PreparedSweep>(parsed);
     auto rows = jobs::RunSweepLocally(prepared, kinds, 1);
