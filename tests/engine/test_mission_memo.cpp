@@ -69,6 +69,37 @@ TEST(MissionMemo, UnreachableAndLargestSolvableCasesToo) {
   EXPECT_EQ(memo.stats().hits, 2u);
 }
 
+TEST(MissionMemo, AKeysFirstRunKeepsItsCurvesAndALaterRunThatSolvesItsShapes) {
+  // A sweep over the geometry never reads a key's shapes again: its first run keeps the curves
+  // (kilobytes), not the 21 bent shapes (~1 MB). A later run that must solve (Brent's root
+  // search here) makes them again as the first run did, and keeps them for the runs after it.
+  MissionMemo memo;
+  MissionCheckSpec spec = SpecForSpacecraft("solar_cruiser");
+  spec.root_finding = RootFinding::kBrent;
+  std::vector<std::size_t> bytes;
+  for (double margin : {1.5, 2.0, 2.5}) {
+    spec.margin = margin;
+    ExpectIdentical(RunMissionCheck(spec), RunMissionCheck(spec, {}, &memo, "sc/brent"));
+    bytes.push_back(memo.stats().bytes);
+  }
+  EXPECT_LT(bytes[0], std::size_t{64} << 10);
+  EXPECT_GT(bytes[1], 10 * bytes[0]);  // the shapes, from the second run on
+  EXPECT_EQ(bytes[2], bytes[1]);       // seeded from them: nothing new to keep
+  EXPECT_EQ(memo.stats().hits, 2u);
+}
+
+TEST(MissionMemo, AHitWhoseCurvesAreKnownSolvesNothingAndCountsAsTheFirstRun) {
+  MissionMemo memo;
+  MissionCheckSpec spec = SpecForSpacecraft("solar_cruiser");
+  const auto first = RunMissionCheck(spec, {}, &memo, "sc/auto");
+  spec.margin = 1.5;  // roots on the memoised curves (root_finding auto)
+  const auto plain = RunMissionCheck(spec);
+  const auto memoised = RunMissionCheck(spec, {}, &memo, "sc/auto");
+  ExpectIdentical(plain, memoised);
+  EXPECT_EQ(memoised.statics_solves, first.statics_solves);
+  EXPECT_LT(memo.stats().bytes, std::size_t{64} << 10);  // it made no shapes to keep
+}
+
 TEST(MissionMemo, StaysWithinItsByteBound) {
   MissionMemo memo(1);  // smaller than any entry: only the newest stays
   for (double length : {27.0, 28.0, 29.0}) {

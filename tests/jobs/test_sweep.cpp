@@ -271,6 +271,50 @@ TEST(SweepTable, JsonAndCsvWithMissingColumnsAsNull) {
             json::parse("[3, null]"));
 }
 
+TEST(SweepLocal, MissionCheckRowsEqualSingleChecksWithoutTheMemo) {
+  // Boom lengths (a new memo key each) x root finding x margins (hits: curves only, then the
+  // shapes Brent's searches need, made lazily, then seeded from them), run in-process through
+  // the sweep's memo on one and on two threads: every collected value (each case whole, with its
+  // curve) equals the same child's spec run alone without a memo, to the last digit.
+  const json request = {{"kind", "mission_check"},
+                        {"base",
+                         {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},
+                          {"control", "attitude"},
+                          {"boom_length", "given"},
+                          {"roll_method", "trapezoid"}}},
+                        {"axes",
+                         {{{"path", "/spacecraft/boom/length_m"}, {"values", {27.5, 35.0, 45.0}}},
+                          {{"path", "/root_finding"}, {"values", {"auto", "brent"}}},
+                          {{"path", "/margin"}, {"values", {1.5, 2.0, 2.5}}}}},
+                        {"collect",
+                         {{"outcome", "/outcome"},
+                          {"tension_n", "/required_tension_n"},
+                          {"stroke_m", "/cable_displacement_m"},
+                          {"deflection_m", "/boom_displacement_m"},
+                          {"twist_deg", "/required_twist_deg"},
+                          {"pitch_yaw", "/pitch_yaw"},
+                          {"solves", "/statics_solves"},
+                          {"roll", "/roll"},
+                          {"summary", "/summary"}}}};
+  const PreparedSweep prepared = Prepare(request);
+  ASSERT_EQ(prepared.children.size(), 18u);
+  const JobKind& kind = *BuiltinKinds().Find("mission_check");
+  std::vector<std::string> alone;
+  for (const auto& child : prepared.children) {
+    const RunOutcome outcome = kind.Run(json::parse(child.spec), RunContext{});
+    ASSERT_TRUE(outcome.result.has_value()) << child.spec;
+    alone.push_back(CollectValues(*outcome.result, prepared.definition.collect).dump());
+  }
+  for (int threads : {1, 2}) {
+    const auto rows = RunSweepLocally(prepared, BuiltinKinds(), threads);
+    ASSERT_EQ(rows.size(), alone.size());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      EXPECT_EQ(rows[i].state, JobState::kSucceeded);
+      EXPECT_EQ(rows[i].collected.value_or(""), alone[i]) << "point " << i << ", " << threads;
+    }
+  }
+}
+
 TEST(SweepState, FromChildCounts) {
   SweepProgress p;
   p.queued = 3;
