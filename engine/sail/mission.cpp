@@ -152,6 +152,17 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
     twisting = std::make_unique<detail::ShapeCache>(spec.boom, spec.boom_model,
                                                     detail::RollTendon(spec.roll_helical_turns),
                                                     spec.elements, false);
+  if (roll && !twisting) {  // the twist methods' curves not yet known, all rows at once
+    std::vector<const RequirementCase*> unknown_rows;
+    std::vector<std::shared_ptr<const detail::CurveSamples>*> unknown;
+    for (const auto& row : rows) {
+      auto* curve = &curves->roll[CaseKey(row.sia_deg, 0.0, 4)];
+      if (*curve || std::find(unknown.begin(), unknown.end(), curve) != unknown.end()) continue;
+      unknown_rows.push_back(&row);
+      unknown.push_back(curve);
+    }
+    if (!unknown.empty()) detail::SampleTwistRollCurves(spec, unknown_rows, tick, unknown);
+  }
   if (roll) {
     for (const auto& row : rows) {
       std::shared_ptr<const detail::CurveSamples> local;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 #include "engine/sail/mission_inversion.hpp"
 
@@ -46,7 +47,81 @@ void UnreachableNote(std::ostream& s, const CaseResult& b, const std::string& ra
     s << "not resolved (" << b.verdict.message << ")";
 }
 
+// The roll sail of the twist methods (simplified; trapezoid, which the tendon method's sail
+// follows too) at one tip twist, loaded under any sun: made once per twist for all the suns.
+class TwistRollSail {
+ public:
+  explicit TwistRollSail(const MissionCheckSpec& spec) : spec_(spec) {}
+  void Twist(double twist_rad) {
+    const double L = spec_.boom.length_m;
+    if (spec_.roll_method == RollMethod::kSimplified)
+      simplified_ = sail::SimplifiedRollElements(L, spec_.spreader_length_m, twist_rad);
+    else
+      sail::TrapezoidRollQuadrantInto(L, spec_.spreader_length_m, twist_rad, spec_.elements,
+                                      Quadrant());
+  }
+  sail::SailLoads Loads(const Vector3d& sun) const {
+    if (spec_.roll_method == RollMethod::kSimplified)
+      return sail::ComputeLoads(simplified_, spec_.srp, sun);
+    return sail::FourQuadrantLoads(Quadrant(), spec_.srp, sun);
+  }
+
+ private:
+  // The trapezoid strips, rebuilt at every twist: one buffer per thread, so its 170 kB (580
+  // strips) are not mapped and faulted in afresh for every case of every check.
+  static sail::ElementArrays& Quadrant() {
+    thread_local sail::ElementArrays quadrant;
+    return quadrant;
+  }
+  const MissionCheckSpec& spec_;
+  std::vector<sail::SailElement> simplified_;
+};
+
+Vector3d RollSun(const RequirementCase& row) {
+  return sail::SunDirection(row.sia_deg * kDeg, 0.0, 0);
+}
+
+// A roll curve point at actuation x from the sail's loads (twist_deg set for the tendon method).
+Sample RollSample(double x, std::optional<double> twist_deg, const sail::SailLoads& loads,
+                  double fn0) {
+  Sample s;
+  s.point.actuation = x;
+  if (twist_deg) s.point.twist_deg = *twist_deg;
+  s.point.torque_nm = std::abs(loads.torque_nm.z());
+  s.point.normal_force_n = loads.normal_force_n;
+  s.point.normal_force_loss_pct = LossPct(loads.normal_force_n, fn0);
+  return s;
+}
+
 }  // namespace
+
+void SampleTwistRollCurves(const MissionCheckSpec& spec,
+                           const std::vector<const RequirementCase*>& rows,
+                           const std::function<void()>& tick,
+                           const std::vector<std::shared_ptr<const CurveSamples>*>& curves) {
+  const int points = spec.curve_points;
+  TwistRollSail sail(spec);
+  std::vector<double> fn0(rows.size());
+  std::vector<std::vector<Sample>> grid(rows.size());
+  for (int k = 0; k < points; ++k) {
+    const double x = spec.max_twist_deg * k / (points - 1);  // SampleCurve's grid
+    sail.Twist(x * kDeg);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      tick();
+      const auto loads = sail.Loads(RollSun(*rows[i]));
+      if (k == 0) fn0[i] = loads.normal_force_n;
+      grid[i].push_back(RollSample(x, std::nullopt, loads, fn0[i]));
+    }
+  }
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const auto on_grid = [&](double x) {
+      for (const auto& s : grid[i])
+        if (s.point.actuation == x) return s;
+      throw std::logic_error("mission check: roll curve point off its grid");
+    };
+    *curves[i] = SharedCurve(on_grid, spec.max_twist_deg, points, spec.twist_tolerance_deg, fn0[i]);
+  }
+}
 
 std::vector<PitchYawCase> PitchYawCases(const MissionCheckSpec& spec,
                                         const std::vector<RequirementCase>& rows) {
@@ -137,7 +212,6 @@ PitchYawResult RunPitchYawCase(const MissionCheckSpec& spec, const PitchYawCase&
 RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
                        ShapeCache* twisting, const std::function<void()>& tick,
                        std::shared_ptr<const CurveSamples>& curve) {
-  const double L = spec.boom.length_m;
   RollResult r;
   r.name = SiaName(row.sia_deg);
   r.sia_deg = row.sia_deg;
@@ -146,27 +220,22 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
   r.requirement_nm = row.roll_torque_nm;
   r.requirement_source = From(spec, row);
   r.required_torque_nm = spec.margin * row.roll_torque_nm;
-  const Vector3d sun = sail::SunDirection(row.sia_deg * kDeg, 0.0, 0);
-  // The strips of one twist, rebuilt at every evaluation: one buffer per thread, so its 170 kB
-  // (580 strips) are not mapped and faulted in afresh for every case of every check.
-  thread_local sail::ElementArrays quadrant;
+  const Vector3d sun = RollSun(row);
+  TwistRollSail sail(spec);
   auto loads_at = [&](double twist_rad) {
-    if (spec.roll_method == RollMethod::kSimplified)
-      return sail::ComputeLoads(sail::SimplifiedRollElements(L, spec.spreader_length_m, twist_rad),
-                                spec.srp, sun);
-    sail::TrapezoidRollQuadrantInto(L, spec.spreader_length_m, twist_rad, spec.elements, quadrant);
-    return sail::FourQuadrantLoads(quadrant, spec.srp, sun);
+    sail.Twist(twist_rad);
+    return sail.Loads(sun);
   };
   const double fn0 = curve ? curve->undeformed_normal_force_n : loads_at(0.0).normal_force_n;
   r.undeformed_normal_force_n = fn0;
   const bool tendon = spec.roll_method == RollMethod::kTendon;
   auto eval = [&](double x) {
-    Sample s;
     double twist = x * kDeg;
     if (tendon) {
       const auto& shape = twisting->At(x);
       if (!shape.statics.verdict.converged) {
         tick();
+        Sample s;
         s.ok = false;
         s.message = shape.statics.verdict.message;
         s.point.actuation = x;  // the rest unset: no shape
@@ -175,13 +244,7 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
       twist = std::abs(shape.statics.tip_twist_rad);
     }
     tick();
-    const auto loads = loads_at(twist);
-    s.point.actuation = x;
-    if (tendon) s.point.twist_deg = twist / kDeg;
-    s.point.torque_nm = std::abs(loads.torque_nm.z());
-    s.point.normal_force_n = loads.normal_force_n;
-    s.point.normal_force_loss_pct = LossPct(loads.normal_force_n, fn0);
-    return s;
+    return RollSample(x, tendon ? std::optional(twist / kDeg) : std::nullopt, loads_at(twist), fn0);
   };
   const double x_max = tendon ? spec.max_tension_n : spec.max_twist_deg;
   const double x_tol = tendon ? spec.tension_tolerance_n : spec.twist_tolerance_deg;

@@ -39,6 +39,14 @@ RollResult RunRollCase(const MissionCheckSpec& spec, const RequirementCase& row,
                        ShapeCache* twisting, const std::function<void()>& tick,
                        std::shared_ptr<const CurveSamples>& curve);
 
+// The curves of the twist roll methods (simplified, trapezoid) of several rows at once, into
+// `curves` (one per row): the sail at each grid twist is made once and loaded under every row's
+// sun. The same curves, to the last bit, as RunRollCase samples one row at a time.
+void SampleTwistRollCurves(const MissionCheckSpec& spec,
+                           const std::vector<const RequirementCase*>& rows,
+                           const std::function<void()>& tick,
+                           const std::vector<std::shared_ptr<const CurveSamples>*>& curves);
+
 // Binding cases (an unreachable case binds; else the largest required actuation) and pass/fail.
 void BindCases(MissionCheckResult& result);
 
