@@ -48,6 +48,34 @@ struct MissionCurves {
   std::size_t bytes = 0;
 };
 
+namespace {
+
+// The twist roll methods' curves the entry does not know yet, of all rows at once (the roll sail
+// built once per twist for every row's sun).
+void SampleUnknownTwistRollCurves(const MissionCheckSpec& spec,
+                                  const std::vector<RequirementCase>& rows,
+                                  const std::function<void()>& tick, MissionCurves& curves) {
+  std::vector<const RequirementCase*> unknown_rows;
+  std::vector<std::shared_ptr<const detail::CurveSamples>*> unknown;
+  for (const auto& row : rows) {
+    auto* curve = &curves.roll[CaseKey(row.sia_deg, 0.0, 4)];
+    if (*curve || std::find(unknown.begin(), unknown.end(), curve) != unknown.end()) continue;
+    unknown_rows.push_back(&row);
+    unknown.push_back(curve);
+  }
+  if (!unknown.empty()) detail::SampleTwistRollCurves(spec, unknown_rows, tick, unknown);
+}
+
+std::size_t Bytes(const MissionCurves& curves) {  // the memo's size estimate
+  std::size_t n = sizeof(MissionCurves);
+  for (const auto& s : curves.bending_prefix) n += detail::ShapeBytes(*s);
+  for (const auto* m : {&curves.pitch_yaw, &curves.roll})
+    for (const auto& [k, c] : *m) n += k.size() + (c ? detail::CurveBytes(*c) : 0);
+  return n;
+}
+
+}  // namespace
+
 MissionMemo::MissionMemo(std::size_t max_bytes) : max_bytes_(max_bytes) {}
 MissionMemo::~MissionMemo() = default;
 
@@ -88,6 +116,7 @@ MissionMemo::Stats MissionMemo::stats() const {
   std::lock_guard lock(mutex_);
   return {hits_, misses_, entries_.size(), bytes_};
 }
+
 MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressCallback& progress,
                                    MissionMemo* memo, const std::string& memo_key) {
   MissionCheckResult result;
@@ -152,17 +181,7 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
     twisting = std::make_unique<detail::ShapeCache>(spec.boom, spec.boom_model,
                                                     detail::RollTendon(spec.roll_helical_turns),
                                                     spec.elements, false);
-  if (roll && !twisting) {  // the twist methods' curves not yet known, all rows at once
-    std::vector<const RequirementCase*> unknown_rows;
-    std::vector<std::shared_ptr<const detail::CurveSamples>*> unknown;
-    for (const auto& row : rows) {
-      auto* curve = &curves->roll[CaseKey(row.sia_deg, 0.0, 4)];
-      if (*curve || std::find(unknown.begin(), unknown.end(), curve) != unknown.end()) continue;
-      unknown_rows.push_back(&row);
-      unknown.push_back(curve);
-    }
-    if (!unknown.empty()) detail::SampleTwistRollCurves(spec, unknown_rows, tick, unknown);
-  }
+  if (roll && !twisting) SampleUnknownTwistRollCurves(spec, rows, tick, *curves);
   if (roll) {
     for (const auto& row : rows) {
       std::shared_ptr<const detail::CurveSamples> local;
@@ -186,10 +205,7 @@ MissionCheckResult RunMissionCheck(const MissionCheckSpec& spec, const ProgressC
   }
   if (memoised && (!known || keep_shapes || curves->pitch_yaw.size() != known->pitch_yaw.size() ||
                    curves->roll.size() != known->roll.size())) {
-    curves->bytes = sizeof(MissionCurves);
-    for (const auto& s : curves->bending_prefix) curves->bytes += detail::ShapeBytes(*s);
-    for (const auto* m : {&curves->pitch_yaw, &curves->roll})
-      for (const auto& [k, c] : *m) curves->bytes += k.size() + (c ? detail::CurveBytes(*c) : 0);
+    curves->bytes = Bytes(*curves);
     memo->Put(memo_key, std::move(curves));
   }
   return result;
