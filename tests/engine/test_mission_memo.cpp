@@ -2,6 +2,8 @@
 // warm-start shapes, and give the same numbers to the last bit as runs without the memo.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "engine/sail/mission.hpp"
 
 namespace cablessail::engine::mission {
@@ -98,6 +100,35 @@ TEST(MissionMemo, AHitWhoseCurvesAreKnownSolvesNothingAndCountsAsTheFirstRun) {
   ExpectIdentical(plain, memoised);
   EXPECT_EQ(memoised.statics_solves, first.statics_solves);
   EXPECT_LT(memo.stats().bytes, std::size_t{64} << 10);  // it made no shapes to keep
+}
+
+TEST(MissionMemo, RollRowsSampledTogetherEqualEachRowAlone) {
+  // The twist roll methods sample every row's curve over one sail per twist: each roll case must
+  // be the one a check with that row alone gives, to the last bit.
+  for (RollMethod method : {RollMethod::kTrapezoid, RollMethod::kSimplified}) {
+    MissionCheckSpec spec = SpecForSpacecraft("solar_polar_imager");
+    spec.requirements = *NamedRequirements("envelope", "solar_polar_imager");
+    spec.roll_method = method;
+    ASSERT_GE(spec.requirements.cases.size(), 2u);
+    const auto together = RunMissionCheck(spec);
+    ASSERT_EQ(together.roll.size(), spec.requirements.cases.size());
+    for (const auto& row : spec.requirements.cases) {
+      MissionCheckSpec one = spec;
+      one.requirements.cases = {row};
+      const auto alone = RunMissionCheck(one);
+      ASSERT_EQ(alone.roll.size(), 1u);
+      const auto it = std::find_if(together.roll.begin(), together.roll.end(),
+                                   [&](const RollResult& r) { return r.sia_deg == row.sia_deg; });
+      ASSERT_NE(it, together.roll.end());
+      const RollResult &a = alone.roll[0], &t = *it;
+      EXPECT_EQ(a.required_twist_deg, t.required_twist_deg) << a.name;  // exact, not near
+      EXPECT_EQ(a.normal_force_loss_pct, t.normal_force_loss_pct);
+      EXPECT_EQ(a.undeformed_normal_force_n, t.undeformed_normal_force_n);
+      EXPECT_EQ(a.max_torque_found_nm, t.max_torque_found_nm);
+      EXPECT_EQ(a.verdict.message, t.verdict.message);
+      EXPECT_EQ(a.curve.rows, t.curve.rows);
+    }
+  }
 }
 
 TEST(MissionMemo, StaysWithinItsByteBound) {
