@@ -2,6 +2,8 @@
 // warm-start shapes, and give the same numbers to the last bit as runs without the memo.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "engine/sail/mission.hpp"
 
 namespace cablessail::engine::mission {
@@ -67,6 +69,66 @@ TEST(MissionMemo, UnreachableAndLargestSolvableCasesToo) {
     ExpectIdentical(RunMissionCheck(spec), RunMissionCheck(spec, {}, &memo, "spi/10000"));
   }
   EXPECT_EQ(memo.stats().hits, 2u);
+}
+
+TEST(MissionMemo, AKeysFirstRunKeepsItsCurvesAndALaterRunThatSolvesItsShapes) {
+  // A sweep over the geometry never reads a key's shapes again: its first run keeps the curves
+  // (kilobytes), not the 21 bent shapes (~1 MB). A later run that must solve (Brent's root
+  // search here) makes them again as the first run did, and keeps them for the runs after it.
+  MissionMemo memo;
+  MissionCheckSpec spec = SpecForSpacecraft("solar_cruiser");
+  spec.root_finding = RootFinding::kBrent;
+  std::vector<std::size_t> bytes;
+  for (double margin : {1.5, 2.0, 2.5}) {
+    spec.margin = margin;
+    ExpectIdentical(RunMissionCheck(spec), RunMissionCheck(spec, {}, &memo, "sc/brent"));
+    bytes.push_back(memo.stats().bytes);
+  }
+  EXPECT_LT(bytes[0], std::size_t{64} << 10);
+  EXPECT_GT(bytes[1], 10 * bytes[0]);  // the shapes, from the second run on
+  EXPECT_EQ(bytes[2], bytes[1]);       // seeded from them: nothing new to keep
+  EXPECT_EQ(memo.stats().hits, 2u);
+}
+
+TEST(MissionMemo, AHitWhoseCurvesAreKnownSolvesNothingAndCountsAsTheFirstRun) {
+  MissionMemo memo;
+  MissionCheckSpec spec = SpecForSpacecraft("solar_cruiser");
+  const auto first = RunMissionCheck(spec, {}, &memo, "sc/auto");
+  spec.margin = 1.5;  // roots on the memoised curves (root_finding auto)
+  const auto plain = RunMissionCheck(spec);
+  const auto memoised = RunMissionCheck(spec, {}, &memo, "sc/auto");
+  ExpectIdentical(plain, memoised);
+  EXPECT_EQ(memoised.statics_solves, first.statics_solves);
+  EXPECT_LT(memo.stats().bytes, std::size_t{64} << 10);  // it made no shapes to keep
+}
+
+TEST(MissionMemo, RollRowsSampledTogetherEqualEachRowAlone) {
+  // The twist roll methods sample every row's curve over one sail per twist: each roll case must
+  // be the one a check with that row alone gives, to the last bit.
+  for (RollMethod method : {RollMethod::kTrapezoid, RollMethod::kSimplified}) {
+    MissionCheckSpec spec = SpecForSpacecraft("solar_polar_imager");
+    spec.requirements = *NamedRequirements("envelope", "solar_polar_imager");
+    spec.roll_method = method;
+    ASSERT_GE(spec.requirements.cases.size(), 2u);
+    const auto together = RunMissionCheck(spec);
+    ASSERT_EQ(together.roll.size(), spec.requirements.cases.size());
+    for (const auto& row : spec.requirements.cases) {
+      MissionCheckSpec one = spec;
+      one.requirements.cases = {row};
+      const auto alone = RunMissionCheck(one);
+      ASSERT_EQ(alone.roll.size(), 1u);
+      const auto it = std::find_if(together.roll.begin(), together.roll.end(),
+                                   [&](const RollResult& r) { return r.sia_deg == row.sia_deg; });
+      ASSERT_NE(it, together.roll.end());
+      const RollResult &a = alone.roll[0], &t = *it;
+      EXPECT_EQ(a.required_twist_deg, t.required_twist_deg) << a.name;  // exact, not near
+      EXPECT_EQ(a.normal_force_loss_pct, t.normal_force_loss_pct);
+      EXPECT_EQ(a.undeformed_normal_force_n, t.undeformed_normal_force_n);
+      EXPECT_EQ(a.max_torque_found_nm, t.max_torque_found_nm);
+      EXPECT_EQ(a.verdict.message, t.verdict.message);
+      EXPECT_EQ(a.curve.rows, t.curve.rows);
+    }
+  }
 }
 
 TEST(MissionMemo, StaysWithinItsByteBound) {
