@@ -14,6 +14,7 @@
 #include "jobs/queue/service.hpp"
 #include "jobs/sweep/sweep.hpp"
 #include "jobs/sweep/sweep_statistics.hpp"
+#include "tests/support/sc_tolerance_sweep.hpp"
 #include "tests/support/solar_cruiser_closed_form.hpp"
 
 namespace cablessail::jobs {
@@ -22,26 +23,8 @@ namespace {
 constexpr double kSc = testing::kScTensionTimesRadiusNm;  // T·r (N·m)
 
 json Tolerances(int samples, const std::string& sampling, int axes) {
-  json request = {{"kind", "mission_check"},
-                  {"base",
-                   {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},
-                    {"control", "attitude"},
-                    {"roll_method", "none"},
-                    {"max_tension_n", 200}}},
-                  {"mode", "sample"},
-                  {"sampling", sampling},
-                  {"samples", samples},
-                  {"seed", 7},
-                  {"collect", {{"tension_n", "/required_tension_n"}, {"outcome", "/outcome"}}},
-                  {"reuse", "never"}};
-  request["axes"] = json::array();
-  request["axes"].push_back(
-      {{"path", "/spacecraft/boom/cable_radius_m"},
-       {"distribution", {{"type", "normal"}, {"mean", 0.02}, {"sd", 0.002}}}});
-  if (axes > 1) {
-    request["axes"].push_back(
-        {{"path", "/margin"}, {"distribution", {{"type", "uniform"}, {"min", 1.8}, {"max", 2.2}}}});
-  }
+  json request = testing::ScToleranceSweep(sampling, samples, axes > 1);
+  request["reuse"] = "never";
   return request;
 }
 

@@ -21,6 +21,7 @@
 #include "jobs/slurm/slurm_files.hpp"
 #include "jobs/store/slurm_store.hpp"
 #include "jobs/sweep/sweep_statistics.hpp"
+#include "tests/support/sc_tolerance_sweep.hpp"
 
 namespace cablessail::jobs {
 namespace {
@@ -39,16 +40,7 @@ json MissionSweep(const std::string& workload, int points, const char* executor)
                {"collect", {{"outcome", "/outcome"}, {"tension_n", "/required_tension_n"}}},
                {"reuse", "never"}};
   if (workload == "sampling") {
-    body["base"] = {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},
-                    {"control", "attitude"},
-                    {"roll_method", "none"},
-                    {"max_tension_n", 200}};
-    body["mode"] = "sample";
-    body["sampling"] = "sobol";
-    body["samples"] = points;
-    body["seed"] = 7;
-    body["axes"] = {{{"path", "/spacecraft/boom/cable_radius_m"},
-                     {"distribution", {{"type", "normal"}, {"mean", 0.02}, {"sd", 0.002}}}}};
+    body.update(testing::ScToleranceSweep("sobol", points));
   } else if (workload == "grid" || workload == "grid_no_roll") {
     const int lengths = 40, radii = std::max(1, points / lengths);
     body["base"] = {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "tests/support/http_client.hpp"
+#include "tests/support/sc_tolerance_sweep.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/solar_cruiser_closed_form.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -25,19 +26,9 @@ using testing::ServerProcess;
 
 constexpr double kSc = testing::kScTensionTimesRadiusNm;  // T·r, N·m
 
-const json kBase = json::parse(R"({"spacecraft": {"preset": "solar_cruiser", "boom": {}},
-  "control": "attitude", "roll_method": "none", "max_tension_n": 200})");
+const json kBase = testing::ScToleranceBase();
 
-json TolerancedSweep(int samples) {
-  json r = json::parse(R"({"kind": "mission_check", "mode": "sample", "sampling": "sobol",
-    "seed": 7,
-    "axes": [{"path": "/spacecraft/boom/cable_radius_m",
-              "distribution": {"type": "normal", "mean": 0.02, "sd": 0.002}}],
-    "collect": {"tension_n": "/required_tension_n", "outcome": "/outcome"}})");
-  r["base"] = kBase;
-  r["samples"] = samples;
-  return r;
-}
+json TolerancedSweep(int samples) { return testing::ScToleranceSweep("sobol", samples); }
 
 template <typename Done>
 json WaitFor(httplib::Client& c, const std::string& path, Done done, std::chrono::seconds limit) {

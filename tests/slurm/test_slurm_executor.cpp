@@ -20,6 +20,7 @@
 
 #include "jobs/slurm/slurm_process.hpp"
 #include "tests/support/sanitizer_scale.hpp"
+#include "tests/support/sc_tolerance_sweep.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -140,29 +141,13 @@ json RowsWithoutIds(const json& table) {
   return rows;
 }
 
-// A sampling sweep of Solar Cruiser's tension under a normal cable-radius tolerance (attitude,
-// roll none: T = 0.02 · 86.43860 / r exactly, a few ms a child): `sampling` "sobol" over the
-// radius alone, or "saltelli" over the radius and the margin (samples × 4 children).
+// A sampling sweep of Solar Cruiser's tension under a normal cable-radius tolerance (a few ms a
+// child): `sampling` "sobol" over the radius alone, or "saltelli" over the radius and the margin
+// (samples × 4 children).
 json ToleranceSweep(const std::string& sampling, int samples) {
-  json axes = {{{"path", "/spacecraft/boom/cable_radius_m"},
-                {"distribution", {{"type", "normal"}, {"mean", 0.02}, {"sd", 0.002}}}}};
-  if (sampling == "saltelli") {
-    axes.push_back(
-        {{"path", "/margin"}, {"distribution", {{"type", "uniform"}, {"min", 1.8}, {"max", 2.2}}}});
-  }
-  return {{"kind", "mission_check"},
-          {"base",
-           {{"spacecraft", {{"preset", "solar_cruiser"}, {"boom", json::object()}}},
-            {"control", "attitude"},
-            {"roll_method", "none"},
-            {"max_tension_n", 200}}},
-          {"mode", "sample"},
-          {"sampling", sampling},
-          {"samples", samples},
-          {"seed", 7},
-          {"axes", axes},
-          {"collect", {{"tension_n", "/required_tension_n"}, {"outcome", "/outcome"}}},
-          {"reuse", "never"}};
+  json body = testing::ScToleranceSweep(sampling, samples, sampling == "saltelli");
+  body["reuse"] = "never";
+  return body;
 }
 
 // The statistics text of a finished sweep (the bytes the server sends), or "" on an error.

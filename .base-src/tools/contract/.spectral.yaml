@@ -1,1 +1,0 @@
-extends: ["spectral:oas"]
