@@ -64,6 +64,9 @@ file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(cablessail_engine STATIC ${ENGINE_SOURCES})
 target_include_directories(cablessail_engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(cablessail_engine PUBLIC Eigen3::Eigen PkgConfig::NLOPT Boost::headers)
+# The network's evaluation pass: one rounding per product and per sum, whatever the instruction
+# set, so a prediction's bits do not depend on the batch (engine/nn/infer.hpp).
+set_source_files_properties(engine/nn/infer.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # jobs: kind registry, JSON adapters, SQLite store, queue, worker pool.
 file(GLOB_RECURSE JOBS_SOURCES CONFIGURE_DEPENDS jobs/*.cpp)

@@ -14,6 +14,8 @@ void AddRoutes(Router& r) {
   r.Add("GET", "/v1/jobs", A::kReader, h::ListJobs);
   r.Add("GET", "/v1/jobs/{id}", A::kReader, h::GetJob);
   r.Add("GET", "/v1/jobs/{id}/result", A::kReader, h::GetJobResult);
+  // read-only (a reader may predict), but it computes: rate-limited like a submission
+  r.Add("POST", "/v1/jobs/{id}/predict", A::kReader, h::PredictJob, kRateLimited | kJsonBody);
   r.Add("POST", "/v1/jobs/{id}/cancel", A::kWriter, h::CancelJob);
   r.Add("PATCH", "/v1/jobs/{id}", A::kWriter, h::PatchJob, kJsonBody);
   r.Add("GET", "/v1/jobs/{id}/request", A::kReader, h::GetJobRequest);

@@ -3,12 +3,16 @@
 // the threads come from jobs/core/thread_team.hpp as in the nn_fk kind. Run:
 //   build/bench_nn --benchmark_filter=Target
 //   build/bench_nn --benchmark_filter=Epoch    (one epoch, 1 and 2 threads)
+//   build/bench_nn --benchmark_filter=Infer    (inference of the 3×100 network on one thread,
+//                                               poses/s as items_per_second; target >= 1e6)
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 
 #include "engine/boom/boom.hpp"
 #include "engine/nn/fk_dataset.hpp"
+#include "engine/nn/fk_training.hpp"
+#include "engine/nn/infer.hpp"
 #include "engine/nn/mlp.hpp"
 #include "jobs/core/thread_team.hpp"
 
@@ -112,6 +116,75 @@ void BM_NnEpoch3x100(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 90000);
 }
 BENCHMARK(BM_NnEpoch3x100)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Inference of the 3×100 network (4 → 100 → 100 → 100 → 7, as the nn_fk kind trains it for the
+// thesis' chapter 3) on one thread, over a batch of 65,536 standardised poses.
+constexpr int kInferPoses = 65536;
+
+nn::Mlp<float> Net3x100() {
+  nn::Mlp<float> net({4, 100, 100, 100, 7});
+  net.Initialize(1);
+  return net;
+}
+
+// Before: the training pass (Eigen products) called on one pose at a time.
+void BM_NnInferPerPose3x100(benchmark::State& state) {
+  const auto net = Net3x100();
+  const MatF x = MatF::Random(4, kInferPoses);
+  nn::Mlp<float>::Workspace ws;
+  MatF y;
+  for (auto _ : state) {
+    for (int t = 0; t < kInferPoses; ++t) {
+      net.Forward(x.col(t), y, ws);
+      benchmark::DoNotOptimize(y.data());
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * kInferPoses);
+}
+BENCHMARK(BM_NnInferPerPose3x100)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The training pass on blocks of nn::kEvalBlock poses (matrix-matrix products).
+void BM_NnInferEigenBlocks3x100(benchmark::State& state) {
+  const auto net = Net3x100();
+  const MatF x = MatF::Random(4, kInferPoses);
+  nn::Mlp<float>::Workspace ws;
+  MatF y;
+  for (auto _ : state) {
+    for (int t = 0; t < kInferPoses; t += nn::kEvalBlock) {
+      net.Forward(x.middleCols(t, nn::kEvalBlock), y, ws);
+      benchmark::DoNotOptimize(y.data());
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * kInferPoses);
+}
+BENCHMARK(BM_NnInferEigenBlocks3x100)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// After: the evaluation pass (engine/nn/infer.hpp) that MeanLoss, Predict and the predict
+// endpoint share, through nn::Predict on one thread.
+void BM_NnInferBatch3x100(benchmark::State& state) {
+  const auto net = Net3x100();
+  const MatF x = MatF::Random(4, kInferPoses);
+  for (auto _ : state) {
+    const MatF y = nn::Predict(net, x);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kInferPoses);
+}
+BENCHMARK(BM_NnInferBatch3x100)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole SI path of a prediction: standardise (double), evaluate (float), un-standardise.
+void BM_NnInferSiBatch3x100(benchmark::State& state) {
+  nn::RegressionNetwork model{Net3x100(), {}, {}, {}, {}, {}, {}};
+  const Eigen::MatrixXd x = Eigen::MatrixXd::Random(4, kInferPoses);
+  model.input = nn::Standardizer::Fit(x);
+  model.output = nn::Standardizer::Fit(Eigen::MatrixXd::Random(7, 100));
+  for (auto _ : state) {
+    const Eigen::MatrixXd y = model.Predict(x);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kInferPoses);
+}
+BENCHMARK(BM_NnInferSiBatch3x100)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -1,6 +1,7 @@
 // The API's handlers, plain functions of one Call, grouped by resource (one file each):
 //   jobs.cpp      submit, list, get, cancel, edit (PATCH), the reproducing request
 //   results.cpp   a job's result: ETag, Range, ?table= (JSON or CSV)
+//   predict.cpp   what a succeeded nn_fk or fk_poly job's model predicts for new inputs
 //   sweeps.cpp    submit, list, get, table (JSON, CSV), cancel, retry, extend
 //   team.cpp      compare, audit, whoami
 //   kinds.cpp     kinds, one kind, presets
@@ -27,6 +28,8 @@ void PatchJob(Call& call);
 void GetJobRequest(Call& call);
 // results.cpp
 void GetJobResult(Call& call);
+// predict.cpp
+void PredictJob(Call& call);
 // sweeps.cpp
 void SubmitSweep(Call& call);
 void ListSweeps(Call& call);

@@ -51,21 +51,6 @@ ProgressCallback Stage(const ProgressCallback& progress, double from, double wid
   return [&progress, from, width](double f) { return progress(from + width * f); };
 }
 
-FkRmse Rmse(const Eigen::MatrixXd& predicted, const Eigen::MatrixXd& truth) {
-  FkRmse out;
-  double sum = 0.0;
-  const double n = static_cast<double>(truth.cols());
-  for (int i = 0; i < 7; ++i) {
-    const double rmse =
-        n > 0 ? std::sqrt((predicted.row(i) - truth.row(i)).squaredNorm() / n) : 0.0;
-    out.per_output[i] = rmse;
-    sum += rmse;
-  }
-  out.mean = sum / 7.0;
-  out.samples = truth.cols();
-  return out;
-}
-
 // Standardises with the training part only; out-of-plane components (x2, qx, qz) are zero for
 // in-plane bending and are predicted by their mean. Returns the standardised targets.
 Eigen::MatrixXd BuildNetwork(const FkTrainingSpec& spec, FkTrainingResult& r) {
@@ -73,10 +58,12 @@ Eigen::MatrixXd BuildNetwork(const FkTrainingSpec& spec, FkTrainingResult& r) {
   for (int l = 0; l < spec.layers; ++l) sizes.push_back(spec.nodes);
   sizes.push_back(7);
   auto& model = r.model;
-  model = RegressionNetwork{Mlp<float>(sizes), {}, {}, {}, {}};
+  model = RegressionNetwork{Mlp<float>(sizes), {}, {}, {}, {}, {}, {}};
   model.net.Initialize(DeriveSeed(spec.seed, 3));
   model.input = Standardizer::Fit(r.data.inputs.leftCols(r.training));
   model.output = Standardizer::Fit(r.data.outputs.leftCols(r.training));
+  model.input_min = r.data.inputs.leftCols(r.training).rowwise().minCoeff();
+  model.input_max = r.data.inputs.leftCols(r.training).rowwise().maxCoeff();
   for (int i = 0; i < 7; ++i) {
     if (model.output.constant[i]) {
       model.net.ClearOutputRow(i);
@@ -121,6 +108,21 @@ Eigen::MatrixXd RegressionNetwork::Predict(const Eigen::MatrixXd& inputs) const 
   const Eigen::MatrixXd scaled = input.Apply(inputs);
   const auto y = nn::Predict(net, scaled.cast<float>());
   return output.Invert(y.cast<double>());
+}
+
+FkRmse PoseRmse(const Eigen::MatrixXd& predicted, const Eigen::MatrixXd& truth) {
+  FkRmse out;
+  double sum = 0.0;
+  const double n = static_cast<double>(truth.cols());
+  for (int i = 0; i < 7; ++i) {
+    const double rmse =
+        n > 0 ? std::sqrt((predicted.row(i) - truth.row(i)).squaredNorm() / n) : 0.0;
+    out.per_output[i] = rmse;
+    sum += rmse;
+  }
+  out.mean = sum / 7.0;
+  out.samples = truth.cols();
+  return out;
 }
 
 long FkParameterCount(int layers, int nodes) {
@@ -173,8 +175,8 @@ FkTrainingResult TrainFkNetwork(const FkTrainingSpec& spec, const ParallelFor& p
   r.verdict.iterations = static_cast<int>(r.report.training_loss.size());
   // RMSE in SI units on the held-out split and on the other distribution's set.
   const Eigen::MatrixXd truth_val = r.data.outputs.rightCols(r.validation);
-  r.rmse_same = Rmse(r.model.Predict(r.data.inputs.rightCols(r.validation)), truth_val);
-  r.rmse_other = Rmse(r.model.Predict(r.other_data.inputs), r.other_data.outputs);
+  r.rmse_same = PoseRmse(r.model.Predict(r.data.inputs.rightCols(r.validation)), truth_val);
+  r.rmse_other = PoseRmse(r.model.Predict(r.other_data.inputs), r.other_data.outputs);
   return r;
 }
 

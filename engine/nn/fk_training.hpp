@@ -24,8 +24,13 @@ struct RegressionNetwork {
   Mlp<float> net{std::vector<int>{1, 1}};
   Standardizer input, output;
   std::vector<std::string> input_names, output_names;
+  // Per input, the least and greatest value of the training data (SI); empty when unknown (a
+  // model stored before they were).
+  Eigen::VectorXd input_min, input_max;
 
-  // Raw (SI) inputs, features × samples → raw outputs.
+  // Raw (SI) inputs, features × samples → raw outputs: standardised (double), the evaluation
+  // forward pass (float, engine/nn/infer.hpp), un-standardised (double). The RMSEs a training
+  // run reports come from this function.
   Eigen::MatrixXd Predict(const Eigen::MatrixXd& inputs) const;
 };
 
@@ -52,6 +57,9 @@ struct FkRmse {
   double mean = 0.0;
   long samples = 0;
 };
+
+// RMSE per pose component (SI) of predicted against true poses (7 × samples each), and their mean.
+FkRmse PoseRmse(const Eigen::MatrixXd& predicted, const Eigen::MatrixXd& truth);
 
 struct FkTrainingResult {
   Verdict verdict;  // not converged: too many statics failures, or training diverged

@@ -1,5 +1,7 @@
 #include "engine/nn/mlp.hpp"
 
+#include "engine/nn/infer.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -322,9 +324,8 @@ double MeanLoss(const Mlp<Scalar>& net, const typename Mlp<Scalar>::Matrix& x,
   parallel_for(blocks, [&](int k) {
     const Eigen::Index c0 = static_cast<Eigen::Index>(k) * kEvalBlock;
     const Eigen::Index cols = std::min<Eigen::Index>(kEvalBlock, n - c0);
-    typename Mlp<Scalar>::Workspace ws;
     Matrix y;
-    net.Forward(x.middleCols(c0, cols), y, ws);
+    Evaluate(net, x.middleCols(c0, cols), y);
     y -= r.middleCols(c0, cols);
     double s = 0.0;
     for (Eigen::Index i = 0; i < y.size(); ++i) {
@@ -348,9 +349,8 @@ typename Mlp<Scalar>::Matrix Predict(const Mlp<Scalar>& net, const typename Mlp<
   parallel_for(blocks, [&](int k) {
     const Eigen::Index c0 = static_cast<Eigen::Index>(k) * kEvalBlock;
     const Eigen::Index cols = std::min<Eigen::Index>(kEvalBlock, n - c0);
-    typename Mlp<Scalar>::Workspace ws;
     Matrix y;
-    net.Forward(x.middleCols(c0, cols), y, ws);
+    Evaluate(net, x.middleCols(c0, cols), y);
     out.middleCols(c0, cols) = y;
   });
   return out;

@@ -105,7 +105,9 @@ class Mlp {
   ConstMatrixMap Weight(int layer) const;
   ConstVectorMap Bias(int layer) const;
 
-  // y = network(x) for the columns of x (standardised units).
+  // y = network(x) for the columns of x (standardised units), as the training pass computes it
+  // (Eigen matrix products; a column's last bits may depend on the batch). Evaluation and
+  // prediction use Evaluate() (engine/nn/infer.hpp).
   void Forward(const Eigen::Ref<const Matrix>& x, Matrix& y, Workspace& ws) const;
 
   // Over the columns of x and targets r: returns Σ_t ½‖y_t − r_t‖² and ADDS Σ_t ∂(½‖y_t − r_t‖²)/∂w
@@ -159,7 +161,9 @@ TrainReport Train(Mlp<Scalar>& net, const typename Mlp<Scalar>::Matrix& x_train,
                   const EpochCallback& on_epoch = nullptr);
 
 // Mean half-MSE (Eq 3.17) of the network on (x, r). Evaluated in fixed blocks of kEvalBlock
-// columns (independent of the thread count) through parallel_for, summed in block order.
+// columns (independent of the thread count) through parallel_for, summed in block order. MeanLoss
+// and Predict run the evaluation forward pass (engine/nn/infer.hpp), whose bits do not depend on
+// the batch; Forward (the training pass, inside LossAndGradient) is Eigen's matrix products.
 constexpr int kEvalBlock = 1024;
 template <typename Scalar>
 double MeanLoss(const Mlp<Scalar>& net, const typename Mlp<Scalar>::Matrix& x,

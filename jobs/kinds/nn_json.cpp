@@ -72,16 +72,24 @@ json NetworkToJson(const NetworkModel& model) {
     for (Eigen::Index i = 0; i < b.size(); ++i) biases.push_back(static_cast<double>(b(i)));
     layers.push_back({{"weights", std::move(rows)}, {"biases", std::move(biases)}});
   }
-  return {{"format", "cablessail.mlp/1"},
-          {"scalar", "float32"},
-          {"activation", "relu"},
-          {"output_activation", "linear"},
-          {"layer_sizes", model.net.layer_sizes()},
-          {"inputs", model.input_names},
-          {"outputs", model.output_names},
-          {"input_scaling", ScalingToJson(model.input)},
-          {"output_scaling", ScalingToJson(model.output)},
-          {"layers", std::move(layers)}};
+  json out = {{"format", "cablessail.mlp/1"},
+              {"scalar", "float32"},
+              {"activation", "relu"},
+              {"output_activation", "linear"},
+              {"layer_sizes", model.net.layer_sizes()},
+              {"inputs", model.input_names},
+              {"outputs", model.output_names},
+              {"input_scaling", ScalingToJson(model.input)},
+              {"output_scaling", ScalingToJson(model.output)},
+              {"layers", std::move(layers)}};
+  const auto n = static_cast<Eigen::Index>(model.net.layer_sizes().front());
+  if (model.input_min.size() == n && model.input_max.size() == n) {
+    const auto& lo = model.input_min;
+    const auto& hi = model.input_max;
+    out["training_range"] = {{"min", std::vector<double>(lo.data(), lo.data() + n)},
+                             {"max", std::vector<double>(hi.data(), hi.data() + n)}};
+  }
+  return out;
 }
 
 std::optional<NetworkModel> NetworkFromJson(const json& weights, engine::FieldErrors& errors) {
@@ -109,7 +117,7 @@ std::optional<NetworkModel> NetworkFromJson(const json& weights, engine::FieldEr
     errors.push_back({"/layer_sizes", "must list at least 2 positive layer sizes"});
     return std::nullopt;
   }
-  NetworkModel model{engine::nn::Mlp<float>(sizes), {}, {}, {}, {}};
+  NetworkModel model{engine::nn::Mlp<float>(sizes), {}, {}, {}, {}, {}, {}};
   const json layers = weights.value("layers", json());
   if (!layers.is_array() || layers.size() + 1 != sizes.size()) {
     errors.push_back({"/layers", "must have " + std::to_string(sizes.size() - 1) + " layers"});
@@ -143,6 +151,19 @@ std::optional<NetworkModel> NetworkFromJson(const json& weights, engine::FieldEr
       Names(weights.value("inputs", json::array()), sizes.front(), "/inputs", errors);
   model.output_names =
       Names(weights.value("outputs", json::array()), sizes.back(), "/outputs", errors);
+  const json range = weights.value("training_range", json());
+  if (!range.is_null()) {
+    if (!range.is_object() || !FiniteNumbers(range.value("min", json()), sizes.front()) ||
+        !FiniteNumbers(range.value("max", json()), sizes.front())) {
+      errors.push_back({"/training_range", "must have min and max arrays of " +
+                                               std::to_string(sizes.front()) + " finite numbers"});
+    } else {
+      const auto lo = range["min"].get<std::vector<double>>();
+      const auto hi = range["max"].get<std::vector<double>>();
+      model.input_min = Eigen::Map<const Eigen::VectorXd>(lo.data(), sizes.front());
+      model.input_max = Eigen::Map<const Eigen::VectorXd>(hi.data(), sizes.front());
+    }
+  }
   if (errors.size() != before || !in_scaling || !out_scaling) return std::nullopt;
   model.input = *in_scaling;
   model.output = *out_scaling;

@@ -1,0 +1,35 @@
+// The evaluation forward pass of a trained Mlp (engine/nn/mlp.hpp): the one function that turns
+// inputs into outputs wherever a network is evaluated rather than trained — the validation loss
+// and RMSE a training run reports (MeanLoss, Predict, RegressionNetwork::Predict) and the predict
+// endpoint that answers with a stored model. So a stored model re-predicting its validation data
+// gives the reported numbers to the last bit.
+//
+// Each output element is computed by one fixed formula, independent of the batch it is in:
+//     a_i = b_i;  a_i = a_i + W_ik · x_k  for k = 0, 1, ..., K − 1 (a product, then a sum);
+//     hidden layers: a_i = max(a_i, 0) (ReLU, Eq 3.18)
+// in the network's scalar, with the source compiled without floating-point contraction
+// (-ffp-contract=off; no fused multiply-add) and without reassociation. The batch is cut into
+// chunks of kInferLanes samples (the last one padded with zeros) that every layer processes as
+// vectors across the samples, kInferRows output nodes at a time held in registers; every sample
+// goes through the same instructions in its lane, so a pose predicted alone, in a batch, or in
+// any position of one gives the same bits.
+//
+// Threads: none (callers split a batch into column blocks, as MeanLoss and Predict do).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "engine/nn/mlp.hpp"
+
+namespace cablessail::engine::nn {
+
+inline constexpr int kInferLanes = 8;  // samples per chunk
+inline constexpr int kInferRows = 5;   // output nodes per register block
+
+// y = network(x) for the columns of x (features × samples, standardised units); y is resized to
+// outputs × samples.
+template <typename Scalar>
+void Evaluate(const Mlp<Scalar>& net, const Eigen::Ref<const typename Mlp<Scalar>::Matrix>& x,
+              typename Mlp<Scalar>::Matrix& y);
+
+}  // namespace cablessail::engine::nn
