@@ -174,18 +174,23 @@ __attribute__((target("avx2"))) void Run32(const Batch<Scalar>& batch) {
 
 }  // namespace
 
+bool WideInferenceAvailable() {
+#ifdef CABLESSAIL_INFER_AVX2
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
 template <typename Scalar>
 void Evaluate(const Mlp<Scalar>& net, const Eigen::Ref<const typename Mlp<Scalar>::Matrix>& x,
-              typename Mlp<Scalar>::Matrix& y) {
+              typename Mlp<Scalar>::Matrix& y, InferPath path) {
   const auto& sizes = net.layer_sizes();
   if (x.rows() != sizes.front())
     throw std::invalid_argument("Evaluate: input rows do not match the network");
   y.resize(sizes.back(), x.cols());
   if (x.cols() == 0) return;
-  bool wide = false;
-#ifdef CABLESSAIL_INFER_AVX2
-  wide = __builtin_cpu_supports("avx2");
-#endif
+  const bool wide = path != InferPath::kNarrow && WideInferenceAvailable();
   std::vector<Scalar> storage;
   const auto layers = Pack(net, wide ? kRows32 : kRows16, storage);
   // one aligned block of kInferLanes scalars per node
@@ -211,8 +216,8 @@ void Evaluate(const Mlp<Scalar>& net, const Eigen::Ref<const typename Mlp<Scalar
 }
 
 template void Evaluate<float>(const Mlp<float>&, const Eigen::Ref<const Mlp<float>::Matrix>&,
-                              Mlp<float>::Matrix&);
+                              Mlp<float>::Matrix&, InferPath);
 template void Evaluate<double>(const Mlp<double>&, const Eigen::Ref<const Mlp<double>::Matrix>&,
-                               Mlp<double>::Matrix&);
+                               Mlp<double>::Matrix&, InferPath);
 
 }  // namespace cablessail::engine::nn

@@ -10,9 +10,10 @@
 // in the network's scalar, with the source compiled without floating-point contraction
 // (-ffp-contract=off; no fused multiply-add) and without reassociation. The batch is cut into
 // chunks of kInferLanes samples (the last one padded with zeros) that every layer processes as
-// vectors across the samples, kInferRows output nodes at a time held in registers; every sample
-// goes through the same instructions in its lane, so a pose predicted alone, in a batch, or in
-// any position of one gives the same bits.
+// vectors across the samples (16 bytes with SSE2, which every x86-64 has, or 32 with AVX2 where
+// the processor has it, chosen at run time; neither uses FMA), a few output nodes at a time held
+// in registers; every sample goes through the same operations in its lane, so a pose predicted
+// alone, in a batch, in any position of one, or on either vector width gives the same bits.
 //
 // Threads: none (callers split a batch into column blocks, as MeanLoss and Predict do).
 #pragma once
@@ -24,12 +25,17 @@
 namespace cablessail::engine::nn {
 
 inline constexpr int kInferLanes = 8;  // samples per chunk
-inline constexpr int kInferRows = 5;   // output nodes per register block
+
+// Which vector width runs: the widest the processor has (kAuto), or one of them (for tests that
+// compare the two; kWide falls back to kNarrow on a processor without AVX2).
+enum class InferPath { kAuto, kNarrow /* 16-byte vectors, SSE2 */, kWide /* 32-byte, AVX2 */ };
+// True when kWide really runs the AVX2 code here.
+bool WideInferenceAvailable();
 
 // y = network(x) for the columns of x (features × samples, standardised units); y is resized to
 // outputs × samples.
 template <typename Scalar>
 void Evaluate(const Mlp<Scalar>& net, const Eigen::Ref<const typename Mlp<Scalar>::Matrix>& x,
-              typename Mlp<Scalar>::Matrix& y);
+              typename Mlp<Scalar>::Matrix& y, InferPath path = InferPath::kAuto);
 
 }  // namespace cablessail::engine::nn

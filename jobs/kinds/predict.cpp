@@ -25,6 +25,8 @@ struct Estimator {
   std::vector<std::string> inputs, outputs;
   std::vector<double> lo, hi;  // per input, the training data's range; empty when unknown
   std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)> predict;  // inputs × n -> outputs × n
+  // Whether value v of input k can be evaluated (null: any finite value can).
+  std::function<bool(std::size_t k, double v)> representable;
 };
 
 std::optional<Estimator> NnEstimator(const json& result, FieldErrors& errors) {
@@ -48,6 +50,11 @@ std::optional<Estimator> NnEstimator(const json& result, FieldErrors& errors) {
     e.lo.assign(model->input_min.data(), model->input_min.data() + sizes.front());
     e.hi.assign(model->input_max.data(), model->input_max.data() + sizes.front());
   }
+  // The network runs in float: a standardised input past float's range would be infinite.
+  e.representable = [mean = model->input.mean, scale = model->input.scale](std::size_t k,
+                                                                           double v) {
+    return std::isfinite(static_cast<float>((v - mean(k)) / scale(k)));
+  };
   e.predict = [m = std::move(*model)](const Eigen::MatrixXd& x) { return m.Predict(x); };
   return e;
 }
@@ -191,6 +198,9 @@ std::optional<Eigen::MatrixXd> ReadInputs(const json& inputs, const Estimator& e
     for (std::size_t j = 0; j < row.size(); ++j) {
       if (!row[j].is_number() || !std::isfinite(row[j].get<double>())) {
         errors.push_back({at + "/" + std::to_string(j), "must be a finite number"});
+      } else if (e.representable && !e.representable(index[j], row[j].get<double>())) {
+        errors.push_back({at + "/" + std::to_string(j),
+                          "lies too far outside the training range for the float32 network"});
       } else {
         x(index[j], t) = row[j].get<double>();
       }
