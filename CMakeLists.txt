@@ -119,7 +119,7 @@ set_source_files_properties(api/static_assets.cpp PROPERTIES COMPILE_DEFINITIONS
 
 # server: thin main wiring it together.
 add_executable(cablessail server/main.cpp server/config.cpp server/client.cpp server/client_output.cpp
-                          server/admin.cpp)
+                          server/admin.cpp server/predict_cli.cpp)
 target_link_libraries(cablessail PRIVATE cablessail_api)
 set_target_properties(cablessail PROPERTIES UNITY_BUILD ${CABLESSAIL_UNITY_BUILD}
                                             UNITY_BUILD_CODE_BEFORE_INCLUDE "${EIGEN_BEFORE_HTTPLIB}")

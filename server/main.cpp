@@ -24,6 +24,7 @@
 #include "server/admin.hpp"
 #include "server/client.hpp"
 #include "server/config.hpp"
+#include "server/predict_cli.hpp"
 
 namespace {
 
@@ -37,6 +38,9 @@ constexpr const char* kUsage =
     "       cablessail run SWEEP --statistics COLUMN [--above X|--below X|--equals V]\n"
     "                      [--quantiles 0.05,0.5,0.95] [--method wilson|clopper_pearson]\n"
     "                                    a sweep's statistics of one column instead of its table\n"
+    "       cablessail predict RESULT.json INPUTS.csv\n"
+    "                                    what a saved nn_fk or fk_poly result predicts for the\n"
+    "                                    CSV's rows; CSV with an outside_training_range column\n"
     "       cablessail run-chunk DIR TASK   one Slurm array task: the children of "
     "DIR/task-TASK.json\n"
     "       cablessail submit|get|list|result|cancel|watch ...   client of a server (see: "
@@ -296,6 +300,7 @@ int main(int argc, char** argv) {
   if (command == "serve") return Serve(args);
   if (command == "run") return Run(args);
   if (command == "run-chunk") return RunChunkCommand(args);
+  if (command == "predict") return cablessail::server::PredictCommand(args);
   if (cablessail::server::IsClientCommand(command))
     return cablessail::server::RunClient(command, args);
   if (command == "token") return cablessail::server::TokenCommand(args);
