@@ -12,6 +12,7 @@ import sys
 import tempfile
 import time
 import unittest
+import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from live_server import LiveServer, binary, self_signed_cert  # noqa: E402
@@ -63,6 +64,63 @@ class CliTest(unittest.TestCase):
         result = json.loads(out.stdout)
         self.assertGreater(result["tip_deflection_m"], 8.0)  # docs/kinds/boom_statics.md: 8.129 m at 84.5 N
         self.assertIn("spec_hash", result)
+
+    def test_predict_prints_csv_with_the_range_flags(self):
+        """`cablessail predict RESULT.json INPUTS.csv` in-process: an nn_fk result saved with
+        `cablessail result`, its outputs per row and the columns outside the training range."""
+        job = self.file({"kind": "nn_fk", "spec": {
+            "boom": {"preset": "solar_cruiser"}, "model": "cc", "samples": 200, "layers": 1,
+            "nodes": 8, "epochs": 3, "batch_size": 32, "optimizer": "adam", "seed": 1}})
+        out = self.cli("submit", job)
+        self.assertEqual(out.returncode, 0, out.stderr)
+        job_id = json.loads(out.stdout)["id"]
+        for _ in range(600):
+            with urllib.request.urlopen(self.server.url + "/v1/jobs/" + job_id) as r:
+                if json.load(r)["state"] not in ("queued", "running"):
+                    break
+            time.sleep(0.1)
+        saved = self.cli("result", job_id)
+        self.assertEqual(saved.returncode, 0, saved.stderr)
+        result_path = os.path.join(self.dir.name, "nn_result.json")
+        with open(result_path, "w") as f:
+            f.write(saved.stdout)
+        result = json.loads(saved.stdout)
+        high = result["weights"]["training_range"]["max"][0] + 10
+        inputs = os.path.join(self.dir.name, "poses.csv")
+        with open(inputs, "w") as f:
+            f.write("tension_180_n,tension_0_n,cable_displacement_0_m,cable_displacement_180_m\r\n")
+            f.write("20,40,0.002,-0.002\r\n")
+            f.write(f"20,{high},0.002,-0.002\r\n")
+        out = run_cli(["predict", result_path, inputs], False)
+        self.assertEqual(out.returncode, 0, out.stderr)
+        rows = list(csv.reader(io.StringIO(out.stdout)))
+        self.assertEqual(rows[0], result["weights"]["outputs"] + ["outside_training_range"])
+        self.assertEqual(len(rows), 3)
+        self.assertEqual(rows[1][-1], "")
+        self.assertEqual(rows[2][-1], "tension_0_n")
+        # the same numbers as the server's endpoint, to the last digit
+        with urllib.request.urlopen(urllib.request.Request(
+                self.server.url + "/v1/jobs/" + job_id + "/predict", method="POST",
+                headers={"Content-Type": "application/json"},
+                data=json.dumps({"inputs": {"columns": ["tension_180_n", "tension_0_n",
+                                                        "cable_displacement_0_m",
+                                                        "cable_displacement_180_m"],
+                                            "rows": [[20, 40, 0.002, -0.002]]}}).encode())) as r:
+            served = json.load(r)
+        self.assertEqual([float(v) for v in rows[1][:-1]], served["rows"][0])
+        # a non-numeric cell: exit 2, the problem names the row and column
+        with open(inputs, "w") as f:
+            f.write("tension_180_n,tension_0_n,cable_displacement_0_m,cable_displacement_180_m\n")
+            f.write("20,forty,0.002,-0.002\n")
+        out = run_cli(["predict", result_path, inputs], False)
+        self.assertEqual(out.returncode, 2)
+        problem = json.loads(out.stderr)
+        self.assertEqual(problem["errors"][0]["path"], "/inputs/rows/0/1")
+        # not an estimator's result
+        other = self.file({"summary": "a boom_statics result"})
+        out = run_cli(["predict", other, inputs], False)
+        self.assertEqual(out.returncode, 2)
+        self.assertEqual(json.loads(out.stderr)["errors"][0]["path"], "/result")
 
     def test_submit_get_result_list(self):
         out = self.cli("submit", "-", stdin=json.dumps(BOOM))
