@@ -426,6 +426,16 @@ class Client:
         """GET /v1/jobs/{id}/result (Conflict if it has not succeeded)."""
         return self._request("GET", "/v1/jobs/" + self._id(job) + "/result")[2]
 
+    def predict(self, job, columns, rows):
+        """POST /v1/jobs/{id}/predict: what a succeeded nn_fk or fk_poly job's model predicts for
+        `rows` (lists of numbers, one per name in `columns`, the model's inputs in any order; at
+        most 10,000 rows). Returns {"job", "kind", "columns", "rows", "outside_training_range"
+        (per row the input columns outside the training data's range; None when the model does
+        not know it), "training_range"}. ValidationError names a wrong column, cell or row;
+        Conflict if the job has not succeeded."""
+        body = {"inputs": {"columns": list(columns), "rows": [list(r) for r in rows]}}
+        return self._request("POST", "/v1/jobs/" + self._id(job) + "/predict", body)[2]
+
     def run(self, kind, spec, timeout_s=None, **submit_args):
         """submit + wait + result."""
         job = self.wait(self.submit(kind, spec, **submit_args), timeout_s=timeout_s)

@@ -84,6 +84,27 @@ class WithWorkers(unittest.TestCase):
             self.assertGreater(live["training_loss"], 0)
         self.assertEqual([e["epoch"] for e in epochs], sorted(e["epoch"] for e in epochs))
 
+    def test_predict_with_a_trained_network(self):
+        spec = {"boom": SC, "model": "cc", "samples": 200, "layers": 1, "nodes": 8, "epochs": 3,
+                "batch_size": 32, "optimizer": "adam", "seed": 1}
+        job = self.client.wait(self.client.submit("nn_fk", spec), timeout_s=60)
+        self.assertEqual(job["state"], "succeeded")
+        weights = self.client.result(job)["weights"]
+        top = weights["training_range"]["max"][0]
+        answer = self.client.predict(job, weights["inputs"],
+                                     [[40, 20, 0.002, -0.002], [top + 5, 20, 0.002, -0.002]])
+        self.assertEqual(answer["job"], job["id"])
+        self.assertEqual(answer["columns"], weights["outputs"])
+        self.assertEqual(len(answer["rows"]), 2)
+        self.assertEqual(answer["outside_training_range"], [[], ["tension_0_n"]])
+        with self.assertRaises(cs.ValidationError) as ctx:
+            self.client.predict(job, ["tension_0_n", "tension_180_n"], [[1, 2]])
+        self.assertIn("/inputs/columns", [e.path for e in ctx.exception.errors])
+        with self.assertRaises(cs.ValidationError) as ctx:
+            self.client.predict(job, weights["inputs"], [[1, 2, 3]])
+        self.assertEqual(ctx.exception.errors,
+                         [cs.FieldError("/inputs/rows/0", "has 3 cells; the columns are 4")])
+
     def test_validation_error_names_the_field(self):
         bad = {"boom": {"preset": "solar_cruiser", "length_m": -1}, "model": "ccsub",
                "tendons": [{"tension_n": 10}]}
@@ -226,6 +247,12 @@ class AcceptOnly(unittest.TestCase):
         job = self.client.submit("boom_statics", BOOM)
         with self.assertRaises(cs.Conflict) as ctx:
             self.client.result(job)
+        self.assertEqual(ctx.exception.errors, [cs.FieldError("/state", "is queued, not succeeded")])
+
+    def test_predict_with_a_queued_job_is_a_conflict(self):
+        job = self.client.submit("fk_poly", {"boom": SC})
+        with self.assertRaises(cs.Conflict) as ctx:
+            self.client.predict(job, ["tension_n"], [[10]])
         self.assertEqual(ctx.exception.errors, [cs.FieldError("/state", "is queued, not succeeded")])
 
     def test_cancel_then_wait_raises_job_failed(self):
