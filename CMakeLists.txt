@@ -104,7 +104,7 @@ set_target_properties(cablessail_api PROPERTIES UNITY_BUILD_CODE_BEFORE_INCLUDE
 # them buys nothing at run time and costs a third of their compile time. (Per-file options also
 # keep them out of the unity batches, so they compile beside them.)
 set_source_files_properties(api/openapi.cpp api/openapi_sweeps.cpp api/openapi_statistics.cpp
-                            PROPERTIES COMPILE_OPTIONS -O1)
+                            api/openapi_predict.cpp PROPERTIES COMPILE_OPTIONS -O1)
 if(CABLESSAIL_UNITY_BUILD)
   # With the batches, the heavy headers are parsed once per target from a precompiled header
   # (Eigen before httplib, as above).

@@ -570,6 +570,7 @@ void AddServicePaths(json& paths) {
                  {"404", ProblemResponse("The dashboard was not built")}});
   AddSweepPaths(paths);
   AddTeamPaths(paths);
+  AddPredictPaths(paths);
   AttachExamples(paths);
   AddResponseHeaders(paths);
   // Every GET answers HEAD too (same headers, no body); OpenAPI lists it once per path here.
@@ -639,6 +640,7 @@ json BuildOpenApi(const jobs::KindRegistry& kinds) {
   AddServiceSchemas(schemas, names);
   AddSweepSchemas(schemas);
   AddTeamSchemas(schemas);
+  AddPredictSchemas(schemas);
   json paths = JobPaths(request_examples, result_examples);
   AddServicePaths(paths);
   return {

@@ -83,6 +83,9 @@ void AddSweepPaths(json& paths);
 void AddStatisticsSchemas(json& schemas);
 void AddStatisticsPaths(json& paths);
 void AddTeamPaths(json& paths);
+// POST /v1/jobs/{id}/predict and its PredictRequest and Prediction (api/openapi_predict.cpp).
+void AddPredictSchemas(json& schemas);
+void AddPredictPaths(json& paths);
 // The response headers the server sets (api/openapi_headers.cpp), on every operation in `paths`.
 void AddResponseHeaders(json& paths);
 
