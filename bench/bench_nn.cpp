@@ -172,6 +172,21 @@ void BM_NnInferBatch3x100(benchmark::State& state) {
 }
 BENCHMARK(BM_NnInferBatch3x100)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same pass forced onto 16-byte vectors (SSE2: what a processor without AVX2 runs).
+void BM_NnInferBatchSse2Only3x100(benchmark::State& state) {
+  const auto net = Net3x100();
+  const MatF x = MatF::Random(4, kInferPoses);
+  MatF y;
+  for (auto _ : state) {
+    for (int t = 0; t < kInferPoses; t += nn::kEvalBlock) {
+      nn::Evaluate(net, x.middleCols(t, nn::kEvalBlock), y, nn::InferPath::kNarrow);
+      benchmark::DoNotOptimize(y.data());
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * kInferPoses);
+}
+BENCHMARK(BM_NnInferBatchSse2Only3x100)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The whole SI path of a prediction: standardise (double), evaluate (float), un-standardise.
 void BM_NnInferSiBatch3x100(benchmark::State& state) {
   nn::RegressionNetwork model{Net3x100(), {}, {}, {}, {}, {}, {}};
