@@ -105,9 +105,22 @@ void TrainNetwork(const FkTrainingSpec& spec, const Eigen::MatrixXd& rs,
 }  // namespace
 
 Eigen::MatrixXd RegressionNetwork::Predict(const Eigen::MatrixXd& inputs) const {
-  const Eigen::MatrixXd scaled = input.Apply(inputs);
-  const auto y = nn::Predict(net, scaled.cast<float>());
-  return output.Invert(y.cast<double>());
+  // Standardizer::Apply and Invert element by element (a few features per column: plain loops
+  // beat Eigen's column-wise broadcasts here), in double, the network in float.
+  Mlp<float>::Matrix scaled(inputs.rows(), inputs.cols());
+  for (Eigen::Index t = 0; t < inputs.cols(); ++t) {
+    for (Eigen::Index i = 0; i < inputs.rows(); ++i)
+      scaled(i, t) = static_cast<float>((inputs(i, t) - input.mean(i)) / input.scale(i));
+  }
+  const Mlp<float>::Matrix y = nn::Predict(net, scaled);
+  Eigen::MatrixXd out(y.rows(), y.cols());
+  for (Eigen::Index t = 0; t < y.cols(); ++t) {
+    for (Eigen::Index i = 0; i < y.rows(); ++i) {
+      const double product = static_cast<double>(y(i, t)) * output.scale(i);
+      out(i, t) = product + output.mean(i);
+    }
+  }
+  return out;
 }
 
 FkRmse PoseRmse(const Eigen::MatrixXd& predicted, const Eigen::MatrixXd& truth) {
