@@ -64,6 +64,9 @@ file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(cablessail_engine STATIC ${ENGINE_SOURCES})
 target_include_directories(cablessail_engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(cablessail_engine PUBLIC Eigen3::Eigen PkgConfig::NLOPT Boost::headers)
+# The network's evaluation pass: one rounding per product and per sum, whatever the instruction
+# set, so a prediction's bits do not depend on the batch (engine/nn/infer.hpp).
+set_source_files_properties(engine/nn/infer.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # jobs: kind registry, JSON adapters, SQLite store, queue, worker pool.
 file(GLOB_RECURSE JOBS_SOURCES CONFIGURE_DEPENDS jobs/*.cpp)
@@ -101,7 +104,7 @@ set_target_properties(cablessail_api PROPERTIES UNITY_BUILD_CODE_BEFORE_INCLUDE
 # them buys nothing at run time and costs a third of their compile time. (Per-file options also
 # keep them out of the unity batches, so they compile beside them.)
 set_source_files_properties(api/openapi.cpp api/openapi_sweeps.cpp api/openapi_statistics.cpp
-                            PROPERTIES COMPILE_OPTIONS -O1)
+                            api/openapi_predict.cpp PROPERTIES COMPILE_OPTIONS -O1)
 if(CABLESSAIL_UNITY_BUILD)
   # With the batches, the heavy headers are parsed once per target from a precompiled header
   # (Eigen before httplib, as above).
@@ -116,7 +119,7 @@ set_source_files_properties(api/static_assets.cpp PROPERTIES COMPILE_DEFINITIONS
 
 # server: thin main wiring it together.
 add_executable(cablessail server/main.cpp server/config.cpp server/client.cpp server/client_output.cpp
-                          server/admin.cpp)
+                          server/admin.cpp server/predict_cli.cpp)
 target_link_libraries(cablessail PRIVATE cablessail_api)
 set_target_properties(cablessail PROPERTIES UNITY_BUILD ${CABLESSAIL_UNITY_BUILD}
                                             UNITY_BUILD_CODE_BEFORE_INCLUDE "${EIGEN_BEFORE_HTTPLIB}")

@@ -51,21 +51,6 @@ ProgressCallback Stage(const ProgressCallback& progress, double from, double wid
   return [&progress, from, width](double f) { return progress(from + width * f); };
 }
 
-FkRmse Rmse(const Eigen::MatrixXd& predicted, const Eigen::MatrixXd& truth) {
-  FkRmse out;
-  double sum = 0.0;
-  const double n = static_cast<double>(truth.cols());
-  for (int i = 0; i < 7; ++i) {
-    const double rmse =
-        n > 0 ? std::sqrt((predicted.row(i) - truth.row(i)).squaredNorm() / n) : 0.0;
-    out.per_output[i] = rmse;
-    sum += rmse;
-  }
-  out.mean = sum / 7.0;
-  out.samples = truth.cols();
-  return out;
-}
-
 // Standardises with the training part only; out-of-plane components (x2, qx, qz) are zero for
 // in-plane bending and are predicted by their mean. Returns the standardised targets.
 Eigen::MatrixXd BuildNetwork(const FkTrainingSpec& spec, FkTrainingResult& r) {
@@ -73,10 +58,12 @@ Eigen::MatrixXd BuildNetwork(const FkTrainingSpec& spec, FkTrainingResult& r) {
   for (int l = 0; l < spec.layers; ++l) sizes.push_back(spec.nodes);
   sizes.push_back(7);
   auto& model = r.model;
-  model = RegressionNetwork{Mlp<float>(sizes), {}, {}, {}, {}};
+  model = RegressionNetwork{Mlp<float>(sizes), {}, {}, {}, {}, {}, {}};
   model.net.Initialize(DeriveSeed(spec.seed, 3));
   model.input = Standardizer::Fit(r.data.inputs.leftCols(r.training));
   model.output = Standardizer::Fit(r.data.outputs.leftCols(r.training));
+  model.input_min = r.data.inputs.leftCols(r.training).rowwise().minCoeff();
+  model.input_max = r.data.inputs.leftCols(r.training).rowwise().maxCoeff();
   for (int i = 0; i < 7; ++i) {
     if (model.output.constant[i]) {
       model.net.ClearOutputRow(i);
@@ -118,9 +105,37 @@ void TrainNetwork(const FkTrainingSpec& spec, const Eigen::MatrixXd& rs,
 }  // namespace
 
 Eigen::MatrixXd RegressionNetwork::Predict(const Eigen::MatrixXd& inputs) const {
-  const Eigen::MatrixXd scaled = input.Apply(inputs);
-  const auto y = nn::Predict(net, scaled.cast<float>());
-  return output.Invert(y.cast<double>());
+  // Standardizer::Apply and Invert element by element (a few features per column: plain loops
+  // beat Eigen's column-wise broadcasts here), in double, the network in float.
+  Mlp<float>::Matrix scaled(inputs.rows(), inputs.cols());
+  for (Eigen::Index t = 0; t < inputs.cols(); ++t) {
+    for (Eigen::Index i = 0; i < inputs.rows(); ++i)
+      scaled(i, t) = static_cast<float>((inputs(i, t) - input.mean(i)) / input.scale(i));
+  }
+  const Mlp<float>::Matrix y = nn::Predict(net, scaled);
+  Eigen::MatrixXd out(y.rows(), y.cols());
+  for (Eigen::Index t = 0; t < y.cols(); ++t) {
+    for (Eigen::Index i = 0; i < y.rows(); ++i) {
+      const double product = static_cast<double>(y(i, t)) * output.scale(i);
+      out(i, t) = product + output.mean(i);
+    }
+  }
+  return out;
+}
+
+FkRmse PoseRmse(const Eigen::MatrixXd& predicted, const Eigen::MatrixXd& truth) {
+  FkRmse out;
+  double sum = 0.0;
+  const double n = static_cast<double>(truth.cols());
+  for (int i = 0; i < 7; ++i) {
+    const double rmse =
+        n > 0 ? std::sqrt((predicted.row(i) - truth.row(i)).squaredNorm() / n) : 0.0;
+    out.per_output[i] = rmse;
+    sum += rmse;
+  }
+  out.mean = sum / 7.0;
+  out.samples = truth.cols();
+  return out;
 }
 
 long FkParameterCount(int layers, int nodes) {
@@ -173,8 +188,8 @@ FkTrainingResult TrainFkNetwork(const FkTrainingSpec& spec, const ParallelFor& p
   r.verdict.iterations = static_cast<int>(r.report.training_loss.size());
   // RMSE in SI units on the held-out split and on the other distribution's set.
   const Eigen::MatrixXd truth_val = r.data.outputs.rightCols(r.validation);
-  r.rmse_same = Rmse(r.model.Predict(r.data.inputs.rightCols(r.validation)), truth_val);
-  r.rmse_other = Rmse(r.model.Predict(r.other_data.inputs), r.other_data.outputs);
+  r.rmse_same = PoseRmse(r.model.Predict(r.data.inputs.rightCols(r.validation)), truth_val);
+  r.rmse_other = PoseRmse(r.model.Predict(r.other_data.inputs), r.other_data.outputs);
   return r;
 }
 
