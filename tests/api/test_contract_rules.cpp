@@ -84,6 +84,7 @@ TEST_F(ContractRules, AWherePointerNoSchemaCanHaveIs422) {
 // none; every value that is not * or a list of ETags is a 400 instead of a silent no-condition.
 TEST_F(ContractRules, AnIfMatchThatIsNoEtagListIs400AndChangesNothing) {
   const std::string id = SubmitFit();
+  WaitFor(c, id, {"succeeded"});  // the ETag moves with the state: read it once the job is done
   const std::string path = "/v1/jobs/" + id;
   const std::string etag = Get(path)->get_header_value("ETag");
   const auto patch = [&](const std::string& if_match, const std::string& note) {
