@@ -38,8 +38,10 @@ void Checkpointer::Loop() {
   bool truncated = false;
   std::unique_lock lock(mutex_);
   while (!stopping_) {
-    cv_.wait_for(lock, std::chrono::duration<double>(options_.checkpoint_interval_s));
+    cv_.wait_for(lock, std::chrono::duration<double>(options_.checkpoint_interval_s),
+                 [this] { return stopping_ || nudged_; });
     if (stopping_) break;
+    nudged_ = false;
     lock.unlock();
     const auto now = std::chrono::steady_clock::now();
     if (counters_.commits != seen_commits) {
@@ -56,6 +58,16 @@ void Checkpointer::Loop() {
     }
     lock.lock();
   }
+}
+
+void Checkpointer::Nudge(int frames) {
+  if (frames < options_.checkpoint_frames / 2) return;
+  {
+    std::lock_guard lock(mutex_);
+    if (nudged_) return;
+    nudged_ = true;
+  }
+  cv_.notify_one();
 }
 
 void Checkpointer::Passive() {

@@ -29,6 +29,10 @@ class Checkpointer {
   // Copies every frame and truncates the WAL to zero bytes; false when a reader or the writer
   // was active (BUSY).
   bool Truncate();
+  // The writer's commit left `frames` in the WAL: from half the threshold on, the checkpointer
+  // copies them now rather than at its next tick, so the writer's own copy between batches
+  // (Writer::CheckpointIfFull) finds only the last few frames left (cheap; any thread).
+  void Nudge(int frames);
 
  private:
   void Loop();
@@ -41,6 +45,7 @@ class Checkpointer {
   std::mutex mutex_;
   std::condition_variable cv_;
   bool stopping_ = false;
+  bool nudged_ = false;
   std::thread thread_;
 };
 

@@ -29,27 +29,37 @@ const std::string& SaturatedSweepsSql() {
   return sql;
 }
 
-// Moves a running job held by `owner` to a final state, with its collected columns (if any);
-// its seq, or nullopt if the lease was lost.
+// Moves a running job held by `owner` to a final state, with its collected columns and its final
+// live report (if any); its seq, or nullopt if the lease was lost. The row is found by id first
+// and updated by seq without RETURNING: SQLite runs RETURNING as a trigger, which made this update
+// cost about four times its own work (docs/benchmarks.md, "Where the writer's time went").
 std::optional<std::int64_t> EndRunningJob(Connection& db, const Store::Finish& f,
                                           const std::string& owner) {
+  std::optional<std::int64_t> seq;
+  {
+    auto find = db.Prepare("SELECT seq FROM jobs WHERE id = ?1");
+    find.Bind(1, f.id);
+    if (find.Step()) seq = find.Int(0);
+    find.Run();
+  }
+  if (!seq) return std::nullopt;
   static const std::string sql =
       "UPDATE jobs SET state = ?1, finished_at = ?2, error = ?3, lease_owner = NULL, "
       "progress = CASE WHEN ?1 = " +
       SqlState(JobState::kSucceeded) +
-      " THEN 1 ELSE progress END, collected = COALESCE(?6, collected), version = version + 1 "
-      "WHERE id = ?4 AND lease_owner = ?5 AND state = " +
-      SqlState(JobState::kRunning) + " RETURNING seq";
+      " THEN 1 ELSE progress END, collected = COALESCE(?6, collected), live = COALESCE(?7, live), "
+      "version = version + 1 WHERE seq = ?4 AND lease_owner = ?5 AND state = " +
+      SqlState(JobState::kRunning);
   auto s = db.Prepare(sql);
   s.Bind(1, std::string(StateName(f.state)))
       .Bind(2, Rfc3339Now())
       .Bind(3, f.error)
-      .Bind(4, f.id)
+      .Bind(4, *seq)
       .Bind(5, owner)
-      .Bind(6, f.collected);
-  std::optional<std::int64_t> seq;
-  if (s.Step()) seq = s.Int(0);
+      .Bind(6, f.collected)
+      .Bind(7, f.live);
   s.Run();
+  if (db.Changes() != 1) return std::nullopt;
   return seq;
 }
 
@@ -147,17 +157,32 @@ const std::string& ClaimableSql() {
 }  // namespace
 
 std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, double lease_s) {
-  std::optional<JobRecord> claimed;
-  static const std::string sql = "UPDATE jobs SET state = " + SqlState(JobState::kRunning) +
-                                 ", attempt = attempt + 1, started_at = ?1, lease_owner = ?2, "
-                                 "lease_expires_at = ?3, version = version + 1 WHERE seq = "
-                                 "(SELECT seq FROM jobs WHERE " +
-                                 ClaimableSql() + " ORDER BY seq LIMIT 1) RETURNING " + kJobColumns;
-  auto s = db.Prepare(sql);
-  s.Bind(1, Rfc3339Now()).Bind(2, owner).Bind(3, UnixNow() + lease_s);
-  if (s.Step()) claimed = ReadJob(s);
-  s.Run();
-  return claimed;
+  // Three statements rather than one UPDATE ... RETURNING: SQLite runs RETURNING as a trigger,
+  // which costs more than the claim itself (see EndRunningJob). One transaction: nothing can
+  // take the job between the pick and the update.
+  static const std::string pick =
+      "SELECT seq FROM jobs WHERE " + ClaimableSql() + " ORDER BY seq LIMIT 1";
+  std::optional<std::int64_t> seq;
+  {
+    auto s = db.Prepare(pick);
+    if (s.Step()) seq = s.Int(0);
+  }
+  if (!seq) return std::nullopt;
+  static const std::string claim = "UPDATE jobs SET state = " + SqlState(JobState::kRunning) +
+                                   ", attempt = attempt + 1, started_at = ?1, lease_owner = ?2, "
+                                   "lease_expires_at = ?3, version = version + 1 WHERE seq = ?4";
+  db.Prepare(claim)
+      .Bind(1, Rfc3339Now())
+      .Bind(2, owner)
+      .Bind(3, UnixNow() + lease_s)
+      .Bind(4, *seq)
+      .Run();
+  static const std::string read =
+      std::string("SELECT ") + kJobColumns + " FROM jobs WHERE seq = ?1";
+  auto s = db.Prepare(read);
+  s.Bind(1, *seq);
+  if (!s.Step()) return std::nullopt;
+  return ReadJob(s);
 }
 
 std::vector<JobRecord> ClaimBatchIn(Connection& db, const std::string& owner, double lease_s,
@@ -190,18 +215,28 @@ std::vector<JobRecord> ClaimBatchIn(Connection& db, const std::string& owner, do
 std::vector<std::string> HeartbeatIn(Connection& db, const std::string& owner,
                                      const std::map<std::string, double>& progress, double lease_s,
                                      const std::map<std::string, std::string>& live) {
-  static const std::string sql =
-      "UPDATE jobs SET lease_expires_at = ?1, progress = ?2, live = COALESCE(?5, live), "
-      "version = version + (progress <> ?2 OR (?5 IS NOT NULL AND live IS NOT ?5)) "
-      "WHERE id = ?3 AND lease_owner = ?4 AND state = " +
-      SqlState(JobState::kRunning) + " RETURNING cancel_requested";
+  // The row is read first and updated by seq, without RETURNING (see EndRunningJob).
+  static const std::string find =
+      "SELECT seq, cancel_requested FROM jobs WHERE id = ?1 AND "
+      "lease_owner = ?2 AND state = " +
+      SqlState(JobState::kRunning);
+  static const std::string renew =
+      "UPDATE jobs SET lease_expires_at = ?1, progress = ?2, live = COALESCE(?4, live), "
+      "version = version + (progress <> ?2 OR (?4 IS NOT NULL AND live IS NOT ?4)) WHERE seq = ?3";
   std::vector<std::string> cancel;
   for (const auto& [id, fraction] : progress) {
-    auto s = db.Prepare(sql);
-    s.Bind(1, UnixNow() + lease_s).Bind(2, fraction).Bind(3, id).Bind(4, owner);
+    std::int64_t seq = 0;
+    {
+      auto s = db.Prepare(find);
+      s.Bind(1, id).Bind(2, owner);
+      if (!s.Step()) continue;  // not ours any more
+      seq = s.Int(0);
+      if (s.Int(1) != 0) cancel.push_back(id);
+    }
+    auto s = db.Prepare(renew);
+    s.Bind(1, UnixNow() + lease_s).Bind(2, fraction).Bind(3, seq);
     const auto it = live.find(id);
-    s.Bind(5, it == live.end() ? std::optional<std::string>() : it->second);
-    if (s.Step() && s.Int(0) != 0) cancel.push_back(id);
+    s.Bind(4, it == live.end() ? std::optional<std::string>() : it->second);
     s.Run();
   }
   return cancel;
@@ -211,10 +246,6 @@ bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner) 
   if (f.state == JobState::kQueued) return RequeueIn(db, f.id, owner);
   const auto seq = EndRunningJob(db, f, owner);
   if (!seq) return false;
-  if (f.live) {
-    auto s = db.Prepare("UPDATE jobs SET live = ?1 WHERE seq = ?2");
-    s.Bind(1, *f.live).Bind(2, *seq).Run();
-  }
   if (f.artifact) {
     auto s = db.Prepare(
         "INSERT INTO results (job_seq, result, artifact, artifact_bytes, artifact_sha256) "

@@ -28,6 +28,8 @@ Store::Store(std::string path, StoreOptions options)
   writer_ = std::make_unique<Writer>(path_, options_);
   schema_version_ = Migrate(writer_->db());
   checkpointer_ = std::make_unique<Checkpointer>(path_, options_, writer_->counters());
+  writer_->OnWalFrames(
+      [checkpointer = checkpointer_.get()](int frames) { checkpointer->Nudge(frames); });
   readers_ =
       std::make_unique<ReaderPool>(path_, options_.read_connections, options_.reader_mmap_bytes);
   RemoveOrphanArtifacts();

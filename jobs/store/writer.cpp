@@ -54,6 +54,7 @@ Writer::Writer(const std::string& path, const StoreOptions& options) : options_(
         c.frames = frames;
         ++c.commits;
         ++(writer->synchronous_full_.value_or(true) ? c.full_commits : c.normal_commits);
+        if (writer->wal_listener_) writer->wal_listener_(frames);
         return SQLITE_OK;
       },
       this);

@@ -56,6 +56,11 @@ class Writer {
 
   // Before Start() only: the writer's connection (migrations, start-up reads).
   Connection& db() { return *db_; }
+  // Before Start() only: told the WAL's frame count after each commit that wrote frames (on the
+  // writer's thread, inside the commit: it must be quick and must not use the store).
+  void OnWalFrames(std::function<void(int frames)> listener) {
+    wal_listener_ = std::move(listener);
+  }
   void Start();
   // Commits what is queued, then joins the thread; later writes throw.
   void Stop();
@@ -88,6 +93,7 @@ class Writer {
   std::unique_ptr<Connection> db_;
   WalCounters counters_;
   std::optional<bool> synchronous_full_;  // the connection's synchronous mode
+  std::function<void(int)> wal_listener_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Pending> pending_;
