@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <set>
 #include <thread>
 
@@ -319,6 +320,54 @@ TEST_F(StoreTest, OrderByAnIndexedResultNumberWalksTheIndexAndPagesAcrossItsEnd)
   f.offset = 0;
   f.descending = false;
   EXPECT_EQ(page_ids(f), (V{ids[1], ids[0], ids[2], ids[3]}));
+}
+
+// A finish writes the job's final live report in the same update that ends it, and nothing at all
+// (neither state nor live report) for a worker that lost the lease.
+TEST_F(StoreTest, FinishStoresTheFinalLiveReportOnlyWithTheLease) {
+  Store store(path);
+  const auto job = store.Insert(MakeJob()).job;
+  ASSERT_TRUE(store.ClaimNext("w1", 60));
+  store.Heartbeat("w1", {{job.id, 0.5}}, 60, {{job.id, R"({"phase":"training"})"}});
+  const auto before = *store.Get(job.id, Scope::All());
+  Store::Finish lost;
+  lost.id = job.id;
+  lost.state = JobState::kSucceeded;
+  lost.result = R"({"x":1})";
+  lost.live = R"({"phase":"done"})";
+  Store::Finish mine = lost;
+  EXPECT_FALSE(store.FinishAndClaim(&lost, "w2", 60, false).finished);
+  const auto unchanged = *store.Get(job.id, Scope::All());
+  EXPECT_EQ(unchanged.state, JobState::kRunning);
+  EXPECT_EQ(unchanged.live, R"({"phase":"training"})");
+  EXPECT_EQ(unchanged.version, before.version);
+  EXPECT_TRUE(store.FinishAndClaim(&mine, "w1", 60, false).finished);
+  const auto done = *store.Get(job.id, Scope::All());
+  EXPECT_EQ(done.state, JobState::kSucceeded);
+  EXPECT_EQ(done.live, R"({"phase":"done"})");
+  EXPECT_EQ(done.version, before.version + 1);
+  EXPECT_EQ(*store.GetResult(job.id, Scope::All()), R"({"x":1})");
+}
+
+// Past half the frame threshold a commit wakes the background checkpointer at once (its tick
+// here is an hour), so the writer, copying only at the full threshold, finds little left to copy.
+TEST_F(StoreTest, CommitsPastHalfTheFrameThresholdWakeTheCheckpointer) {
+  StoreOptions options;
+  options.checkpoint_interval_s = 3600;
+  options.idle_checkpoint_s = 3600;
+  options.checkpoint_frames = 400;
+  Store store(path, options);
+  const std::int64_t frame_bytes = 4096 + 24;
+  const std::string padding(3000, 'x');
+  for (int i = 0; i < 200 && store.Stats().wal_bytes < 240 * frame_bytes; ++i) {
+    store.Insert(MakeJob("{\"n\":" + std::to_string(i) + ",\"pad\":\"" + padding + "\"}"));
+  }
+  // Short of the writer's own threshold: only the checkpointer can have copied frames.
+  ASSERT_LT(store.Stats().wal_bytes, 400 * frame_bytes);
+  for (int i = 0; i < 1000 && store.Stats().passive_checkpoints == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_GE(store.Stats().passive_checkpoints, 1u);
 }
 
 TEST_F(StoreTest, ConcurrentWritersLoseNothing) {
