@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <ctime>
 #include <limits>
+#include <set>
 #include <string_view>
 
 #include "jobs/core/canonical.hpp"
@@ -395,12 +396,31 @@ JobService::Ended JobService::RunJob(const JobRecord& job, const std::shared_ptr
   return ended;
 }
 
+bool JobService::Heartbeats(const std::string& id, Running& r,
+                            std::chrono::steady_clock::time_point now,
+                            std::map<std::string, double>& progress,
+                            std::map<std::string, std::string>& live) const {
+  const double fraction = r.progress;
+  progress[id] = fraction;
+  std::lock_guard live_lock(r.live_mutex);
+  if (!r.live.empty()) live[id] = r.live;
+  if (fraction != r.synced_progress || (!r.live.empty() && r.live != r.synced_live)) return true;
+  // Unchanged (a job claimed ahead, not started yet): its lease is written only once the next
+  // heartbeat would come later than a quarter of the lease after the last write. With hundreds of
+  // short jobs claimed ahead, renewing each twice a second was a row write per job per beat.
+  const double due_s = std::max(0.0, options_.lease_s / 4 - options_.heartbeat_s);
+  return now - r.lease_written >= std::chrono::duration<double>(due_s);
+}
+
 void JobService::HeartbeatLoop() {
   auto last_recovery = std::chrono::steady_clock::now();
   bool heartbeat_failing = false;
   for (;;) {
     std::map<std::string, double> progress;
     std::map<std::string, std::string> live;
+    std::set<std::string> check_only;
+    std::map<std::string, std::shared_ptr<Running>> written;  // whose lease this beat writes
+    std::chrono::steady_clock::time_point now;
     {
       std::unique_lock lock(mutex_);
       wake_.wait_for(lock, std::chrono::duration<double>(options_.heartbeat_s), [this] {
@@ -408,15 +428,24 @@ void JobService::HeartbeatLoop() {
       });
       // (a claim in flight may still register a job whose lease needs renewing)
       if (!claiming_ && running_.empty() && claims_in_flight_ == 0) return;
+      now = std::chrono::steady_clock::now();
       for (const auto& [id, r] : running_) {
-        progress[id] = r->progress;
-        std::lock_guard live_lock(r->live_mutex);
-        if (!r->live.empty()) live[id] = r->live;
+        if (Heartbeats(id, *r, now, progress, live)) {
+          written[id] = r;
+        } else {
+          check_only.insert(id);
+        }
       }
     }
     try {
-      const auto cancel = store_.Heartbeat(options_.owner, progress, options_.lease_s, live);
+      const auto cancel =
+          store_.Heartbeat(options_.owner, progress, options_.lease_s, live, check_only);
       std::lock_guard lock(mutex_);
+      for (const auto& [id, r] : written) {
+        r->synced_progress = progress.at(id);
+        if (const auto it = live.find(id); it != live.end()) r->synced_live = it->second;
+        r->lease_written = now;
+      }
       for (const auto& id : cancel) {
         if (auto it = running_.find(id); it != running_.end()) it->second->cancel = true;
       }

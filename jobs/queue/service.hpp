@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -147,6 +148,11 @@ class JobService {
     std::atomic<bool> cancel{false};
     std::mutex live_mutex;
     std::string live;  // latest RunContext::report, JSON text; "" until the kind reports
+    // The heartbeat's own (under mutex_): what it last stored of the job, and when it (or the
+    // claim, just before Register) last wrote the lease.
+    double synced_progress = 0.0;
+    std::string synced_live;
+    std::chrono::steady_clock::time_point lease_written = std::chrono::steady_clock::now();
   };
   void WorkerLoop();
   // Sweep children reuse identical succeeded work: links it and collects its columns.
@@ -168,6 +174,11 @@ class JobService {
   // The collected columns of a sweep child's result (nullopt for plain jobs).
   std::optional<std::string> Collect(const JobRecord& job, const json& result);
   void HeartbeatLoop();
+  // Adds job `id` to a heartbeat (its progress and live report); false when only its cancellation
+  // needs checking (nothing changed and its lease is not due). Under mutex_.
+  bool Heartbeats(const std::string& id, Running& r, std::chrono::steady_clock::time_point now,
+                  std::map<std::string, double>& progress,
+                  std::map<std::string, std::string>& live) const;
   struct Ended {
     Store::Finish finish;
     std::string project, kind, label;  // label: final state for metrics
@@ -197,7 +208,7 @@ class JobService {
   // of a batch is written that much later), 1 for jobs that long or longer.
   static int BatchSize(double last_run_s);
   static constexpr double kBatchSeconds = 0.05;
-  static constexpr int kMaxBatch = 64;
+  static constexpr int kMaxBatch = 256;
   // Writes `ended` after its finish failed with `error`, retrying as the worker loop does (given
   // up when the error can never succeed, or when the service aborts meanwhile).
   void FinishWithRetries(Ended& ended, std::exception_ptr error);

@@ -214,7 +214,8 @@ std::vector<JobRecord> ClaimBatchIn(Connection& db, const std::string& owner, do
 
 std::vector<std::string> HeartbeatIn(Connection& db, const std::string& owner,
                                      const std::map<std::string, double>& progress, double lease_s,
-                                     const std::map<std::string, std::string>& live) {
+                                     const std::map<std::string, std::string>& live,
+                                     const std::set<std::string>& check_only) {
   // The row is read first and updated by seq, without RETURNING (see EndRunningJob).
   static const std::string find =
       "SELECT seq, cancel_requested FROM jobs WHERE id = ?1 AND "
@@ -233,6 +234,7 @@ std::vector<std::string> HeartbeatIn(Connection& db, const std::string& owner,
       seq = s.Int(0);
       if (s.Int(1) != 0) cancel.push_back(id);
     }
+    if (check_only.count(id) != 0) continue;
     auto s = db.Prepare(renew);
     s.Bind(1, UnixNow() + lease_s).Bind(2, fraction).Bind(3, seq);
     const auto it = live.find(id);

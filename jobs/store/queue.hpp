@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,10 +28,12 @@ std::optional<JobRecord> ClaimIn(Connection& db, const std::string& owner, doubl
 std::vector<JobRecord> ClaimBatchIn(Connection& db, const std::string& owner, double lease_s,
                                     int max_claims, int min_claimable,
                                     const std::function<void(const JobRecord&)>& on_claim);
-// Renews the leases `owner` holds; returns the ids whose cancellation was requested.
+// Renews the leases `owner` holds (except those in `check_only`, only read); returns the ids whose
+// cancellation was requested.
 std::vector<std::string> HeartbeatIn(Connection& db, const std::string& owner,
                                      const std::map<std::string, double>& progress, double lease_s,
-                                     const std::map<std::string, std::string>& live);
+                                     const std::map<std::string, std::string>& live,
+                                     const std::set<std::string>& check_only = {});
 // Finishes (or requeues) a running job held by `owner`, with its result, its result_numbers and
 // its collected columns; false if the lease was lost. (Also the Slurm ingest's finish.)
 bool FinishIn(Connection& db, const Store::Finish& f, const std::string& owner);

@@ -189,11 +189,13 @@ std::optional<JobRecord> Store::ClaimNext(const std::string& owner, double lease
 std::vector<std::string> Store::Heartbeat(const std::string& owner,
                                           const std::map<std::string, double>& progress,
                                           double lease_s,
-                                          const std::map<std::string, std::string>& live) {
+                                          const std::map<std::string, std::string>& live,
+                                          const std::set<std::string>& check_only) {
   std::vector<std::string> cancel;
   if (progress.empty()) return cancel;
-  writer_->Write([&](Connection& db) { cancel = HeartbeatIn(db, owner, progress, lease_s, live); },
-                 Durability::kRecoverable);
+  writer_->Write(
+      [&](Connection& db) { cancel = HeartbeatIn(db, owner, progress, lease_s, live, check_only); },
+      Durability::kRecoverable);
   return cancel;
 }
 

@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -285,9 +286,12 @@ class Store {
   // Renews the leases of `ids` held by owner, storing their progress; returns the ids whose
   // cancellation was requested (by any process sharing the database).
   // `live` (optional): each job's latest live-progress JSON text, stored beside its progress.
+  // Jobs in `check_only` (of `progress`) are only checked for cancellation: their lease, progress
+  // and live report are left as they are (the service renews a lease only once it is due).
   std::vector<std::string> Heartbeat(const std::string& owner,
                                      const std::map<std::string, double>& progress, double lease_s,
-                                     const std::map<std::string, std::string>& live = {});
+                                     const std::map<std::string, std::string>& live = {},
+                                     const std::set<std::string>& check_only = {});
   // How a worker ends a job: state succeeded (with result), failed (with error), cancelled, or
   // queued (requeued on shutdown, the attempt not counted).
   // A result's numeric leaves reached through object keys, by JSON pointer (result_numbers).

@@ -179,6 +179,35 @@ TEST_F(StoreTest, HeartbeatRenewsLeaseAndReportsCancel) {
   EXPECT_FALSE(store.ClaimNext("w", 10)) << "a cancelled job is never claimed";
 }
 
+// A heartbeat's check-only jobs (claimed ahead, their lease not due) are read for cancellation but
+// not written: lease, progress and version stay; another worker's job is neither.
+TEST_F(StoreTest, HeartbeatChecksCancelOfCheckOnlyJobsWithoutWritingThem) {
+  Store store(path);
+  const auto a = store.Insert(MakeJob(R"({"n":1})")).job;
+  const auto b = store.Insert(MakeJob(R"({"n":2})")).job;
+  const auto other = store.Insert(MakeJob(R"({"n":3})")).job;
+  ASSERT_TRUE(store.ClaimNext("w", 60));
+  ASSERT_TRUE(store.ClaimNext("w", 60));
+  ASSERT_TRUE(store.ClaimNext("v", 60));
+  const auto before = *store.Get(b.id, Scope::All());
+  EXPECT_EQ(store.RequestCancel(b.id, Scope::All(), std::nullopt, "test"),
+            CancelOutcome::kRequested);
+  EXPECT_EQ(store.RequestCancel(other.id, Scope::All(), std::nullopt, "test"),
+            CancelOutcome::kRequested);
+  const auto requested = *store.Get(b.id, Scope::All());
+  const auto cancel =
+      store.Heartbeat("w", {{a.id, 0.5}, {b.id, 0.7}, {other.id, 0.1}}, 600, {}, {b.id, other.id});
+  EXPECT_EQ(cancel, std::vector<std::string>{b.id}) << "another owner's job is not reported";
+  const auto after = *store.Get(b.id, Scope::All());
+  EXPECT_EQ(after.lease_expires_at, before.lease_expires_at);
+  EXPECT_EQ(after.progress, 0.0);
+  EXPECT_EQ(after.version, requested.version);
+  const auto renewed = *store.Get(a.id, Scope::All());
+  EXPECT_EQ(renewed.progress, 0.5);
+  EXPECT_GT(renewed.lease_expires_at, before.lease_expires_at + 500);
+  EXPECT_EQ(store.Get(other.id, Scope::All())->progress, 0.0);
+}
+
 TEST_F(StoreTest, IdempotencyKeyReplaysOrConflicts) {
   Store store(path);
   auto job = MakeJob();
