@@ -7,12 +7,11 @@
 
 #include "engine/fk/fk_poly.hpp"
 #include "jobs/kinds/boom_json.hpp"
+#include "jobs/kinds/estimator_specs.hpp"
 #include "jobs/kinds/kinds.hpp"
 
 namespace cablessail::jobs {
-namespace {
 
-using engine::FieldErrors;
 namespace fk = engine::fk;
 
 fk::FkPolySpec FkPolySpecFromJson(const json& spec) {
@@ -40,6 +39,10 @@ fk::FkPolySpec FkPolySpecFromJson(const json& spec) {
   s.unit_norm_tolerance = spec["unit_norm_tolerance"];
   return s;
 }
+
+namespace {
+
+using engine::FieldErrors;
 
 std::string Label(int component, fk::FitAbscissa x) {
   static const char* labels[7] = {"x1 (m)", "x2 (m)", "x3 (m)", "qw", "qx", "qy", "qz"};

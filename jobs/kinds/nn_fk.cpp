@@ -10,14 +10,31 @@
 #include "engine/nn/fk_training.hpp"
 #include "jobs/core/thread_team.hpp"
 #include "jobs/kinds/boom_json.hpp"
+#include "jobs/kinds/estimator_specs.hpp"
 #include "jobs/kinds/kinds.hpp"
 #include "jobs/kinds/nn_json.hpp"
 
 namespace cablessail::jobs {
+
+namespace nn = engine::nn;
+
+nn::FkDatasetOptions NnFkDatasetOptions(const json& spec, engine::Spacing distribution, int samples,
+                                        std::uint64_t seed) {
+  nn::FkDatasetOptions o;
+  o.boom = BoomFromJson(spec["boom"]);
+  o.model = ModelFromJson(spec["model"]);
+  o.distribution = distribution;
+  o.tension_min_n = spec["tension_min_n"];
+  o.tension_max_n = spec["tension_max_n"];
+  o.samples = samples;
+  o.seed = seed;
+  o.samples_per_round = 16;
+  return o;
+}
+
 namespace {
 
 using engine::FieldErrors;
-namespace nn = engine::nn;
 
 // Keeps one mini-batch's work near a tenth of a second so cancellation stays well within 1 s.
 constexpr double kMaxBatchParameterProducts = 2e8;
@@ -31,20 +48,6 @@ engine::Spacing DistributionFromJson(const json& name) {
   engine::Spacing s = engine::Spacing::kUniformRandom;
   engine::ParseSpacing(name.get<std::string>(), s);
   return s;
-}
-
-nn::FkDatasetOptions DatasetOptions(const json& spec, engine::Spacing distribution, int samples,
-                                    std::uint64_t seed) {
-  nn::FkDatasetOptions o;
-  o.boom = BoomFromJson(spec["boom"]);
-  o.model = ModelFromJson(spec["model"]);
-  o.distribution = distribution;
-  o.tension_min_n = spec["tension_min_n"];
-  o.tension_max_n = spec["tension_max_n"];
-  o.samples = samples;
-  o.seed = seed;
-  o.samples_per_round = 16;
-  return o;
 }
 
 json RmseJson(const nn::FkRmse& r) {
@@ -78,7 +81,8 @@ constexpr double kLiveReportSeconds = 0.25;
 
 nn::FkTrainingSpec TrainingFromJson(const json& spec) {
   nn::FkTrainingSpec t;
-  t.dataset = DatasetOptions(spec, DistributionFromJson(spec["distribution"]), spec["samples"], 0);
+  t.dataset =
+      NnFkDatasetOptions(spec, DistributionFromJson(spec["distribution"]), spec["samples"], 0);
   t.validation_samples = ValidationCount(spec);
   t.layers = spec["layers"];
   t.nodes = spec["nodes"];
@@ -125,7 +129,7 @@ class NnFkKind final : public JobKind {
       errors.push_back({"/batch_size", m.str()});
     }
     if (!errors.empty()) return;
-    auto o = DatasetOptions(spec, DistributionFromJson(spec["distribution"]), n, 0);
+    auto o = NnFkDatasetOptions(spec, DistributionFromJson(spec["distribution"]), n, 0);
     for (auto e : o.Validate()) {
       if (e.path.rfind("/statics", 0) == 0) continue;  // no statics options in this spec
       errors.push_back(std::move(e));

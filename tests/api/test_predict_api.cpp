@@ -15,6 +15,7 @@
 #include "engine/nn/fk_dataset.hpp"
 #include "engine/nn/fk_training.hpp"
 #include "jobs/kinds/boom_json.hpp"
+#include "tests/support/cli_token.hpp"
 #include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -195,17 +196,9 @@ TEST(PredictApiStates, AJobWithoutAResultIsAConflictNamingTheState) {
   EXPECT_EQ(r->get_header_value("Retry-After"), "1");
 }
 
-// `cablessail token create` on the server's database; returns the secret.
 std::string Token(const std::string& db, const std::string& user, const std::string& project,
                   const std::string& role) {
-  const std::string cmd = std::string(CABLESSAIL_BINARY) + " token create --db " + db + " --user " +
-                          user + " --project " + project + " --role " + role + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  EXPECT_EQ(pclose(p), 0);
-  return out.substr(0, out.find('\n'));
+  return testing::CreateToken(db, user, project, role);
 }
 
 TEST(PredictApiAuth, ReadersOfTheProjectPredictOthersSeeNoJob) {

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/cli_token.hpp"
 #include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -114,14 +115,7 @@ TEST_F(SweepLimitsTest, TheServersMaxSweepWorkGoverns) {
 }
 
 std::string CreateToken(const std::string& db) {
-  const std::string cmd = std::string(CABLESSAIL_BINARY) + " token create --db " + db +
-                          " --user ann --project p1 --role writer 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  EXPECT_EQ(pclose(p), 0);
-  return out.substr(0, out.find('\n'));
+  return testing::CreateToken(db, "ann", "p1", "writer");
 }
 
 TEST_F(SweepLimitsTest, ATokensSweepsHaveASubmissionRateOfTheirOwn) {

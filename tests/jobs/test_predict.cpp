@@ -13,6 +13,7 @@
 #include "engine/nn/fk_training.hpp"
 #include "jobs/core/kind.hpp"
 #include "jobs/kinds/boom_json.hpp"
+#include "jobs/kinds/estimator_specs.hpp"
 #include "jobs/kinds/predict.hpp"
 
 namespace cablessail::jobs {
@@ -69,15 +70,8 @@ const char* kNnSpec = R"({"boom": {"preset": "solar_cruiser"}, "model": "cc", "s
 // seeds of engine/nn/fk_training.hpp; the data do not depend on the threads).
 nn::FkDataset DataSet(const json& spec, engine::Spacing distribution, int samples,
                       std::uint64_t stream) {
-  nn::FkDatasetOptions o;
-  o.boom = BoomFromJson(spec["boom"]);
-  o.model = ModelFromJson(spec["model"]);
-  o.distribution = distribution;
-  o.tension_min_n = spec["tension_min_n"];
-  o.tension_max_n = spec["tension_max_n"];
-  o.samples = samples;
-  o.seed = nn::DeriveSeed(spec["seed"].get<std::uint64_t>(), stream);
-  return nn::GenerateFkDataset(o);
+  return nn::GenerateFkDataset(NnFkDatasetOptions(
+      spec, distribution, samples, nn::DeriveSeed(spec["seed"].get<std::uint64_t>(), stream)));
 }
 
 Eigen::MatrixXd Outputs(const json& answer) {
@@ -149,16 +143,7 @@ TEST(Predict, FkPolyResultRepredictsItsValidationSolvesToTheReportedRmse) {
       "validation_points": 60})"),
                               &spec);
   // the same study in the engine, for its validation solves
-  engine::fk::FkPolySpec s;
-  s.boom = BoomFromJson(spec["boom"]);
-  s.model = ModelFromJson(spec["model"]);
-  s.tendon = TendonFromJson(spec["tendon"]);
-  s.tension_from_n = spec["tension_n"]["from"];
-  s.tension_to_n = spec["tension_n"]["to"];
-  s.points = spec["tension_n"]["points"];
-  s.orders = spec["orders"].get<std::vector<int>>();
-  s.validation_points = spec["validation_points"];
-  s.seed = spec["seed"];
+  const engine::fk::FkPolySpec s = FkPolySpecFromJson(spec);
   const auto engine_result = engine::fk::RunFkPoly(s);
   ASSERT_TRUE(engine_result.verdict.converged);
   Eigen::MatrixXd x(2, engine_result.uniform_random.size());
