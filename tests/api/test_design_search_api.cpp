@@ -97,8 +97,9 @@ TEST_F(DesignSearchApiTest, ASearchRunAgainReusesStoredEvaluationsWithTheSameAns
 TEST_F(DesignSearchApiTest, ARunningSearchReportsProgressAndStopsWhenCancelled) {
   ServerProcess server(db);
   auto c = server.Client();
-  // 10x the default sail strips: each mission_check run takes long enough to be caught running.
-  const std::string id = Submit(c, RadiusSearch(5800));
+  // The schema's most sail strips (172x the default): each mission_check run takes long enough
+  // (~0.3 s in Release) for the search to be caught running (10x was over in 0.5 s).
+  const std::string id = Submit(c, RadiusSearch(100000));
   ASSERT_FALSE(id.empty());
   json job;
   const auto until = std::chrono::steady_clock::now() + 120s;
